@@ -1,0 +1,32 @@
+# Two commands do all the set-up on a fresh machine:
+#   make demo   - create .venv, install aenav, run the main job
+#   make test   - create .venv, install aenav with dev extras, run lint + the test suite
+PYTHON ?= python3
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PIP := $(PY) -m pip
+
+.PHONY: demo test lint bench-env clean
+
+$(VENV)/.installed: pyproject.toml constraints.txt
+	$(PYTHON) -m venv $(VENV)
+	$(PIP) install --quiet torch==2.13.0
+	$(PIP) install --quiet -c constraints.txt -e ".[dev]"
+	touch $@
+
+demo: $(VENV)/.installed
+	$(PY) -m aenav.demo
+
+test: $(VENV)/.installed
+	$(VENV)/bin/ruff check aenav tests
+	$(PY) -m pytest -q
+
+lint: $(VENV)/.installed
+	$(VENV)/bin/ruff check aenav tests
+	$(VENV)/bin/ruff format --check aenav tests
+
+bench-env: $(VENV)/.installed
+	$(PY) -m aenav.bench.env_throughput
+
+clean:
+	rm -rf $(VENV) outputs multirun

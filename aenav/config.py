@@ -1,0 +1,34 @@
+"""Typed Hydra configs: the schemas of ``conf/``, registered in Hydra's ConfigStore.
+
+Each YAML under ``conf/`` is merged onto one of these dataclasses, so an unknown
+key or a value of the wrong type fails when the config is composed, naming the
+key; impossible values fail when the dataclass is built (``OmegaConf.to_object``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from hydra.core.config_store import ConfigStore
+
+from aenav.task import NavConfig
+
+CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
+
+
+@dataclass
+class DemoConfig:
+    """``python -m aenav.demo``: roll a baseline out on random maps and draw it."""
+
+    env: NavConfig = field(default_factory=NavConfig)
+    episodes: int = 256
+    seed: int = 0
+    device: str = "cpu"
+    threads: int = 2
+    panels: int = 9
+
+
+def register_configs() -> None:
+    cs = ConfigStore.instance()
+    cs.store(name="demo_schema", node=DemoConfig)

@@ -1,0 +1,65 @@
+"""The exact segment-versus-occupied-cell test of TASK.md (step rule 4).
+
+Each cell is a closed square. A segment meets an axis-aligned square iff they
+overlap on the x axis, on the y axis, and on the segment's normal (the square's
+corners are not all strictly on one side of the segment's line): the separating
+axis theorem, exact and division-free. Only the few cells around the segment's
+bounding box can be hit, so each robot tests a small fixed window, batched.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+
+
+def window_size(step_size: float, cell_size: float) -> int:
+    """Cells per axis that a segment of length ≤ ``step_size`` can touch, plus a margin."""
+    return math.floor(step_size / cell_size) + 3
+
+
+def segment_hits_grid(
+    start: torch.Tensor,
+    end: torch.Tensor,
+    grid: torch.Tensor,
+    cell_size: float,
+    window: int,
+    tolerance: float = 0.0,
+) -> torch.Tensor:
+    """Whether segment ``start → end`` (``[B, 2]``, metres) meets an occupied cell of ``grid``.
+
+    ``grid`` is ``[B, N, N]`` with row i ↔ y and column j ↔ x; cells outside the grid
+    are free here (leaving the map is a rule of its own). ``window`` must cover the
+    segment's extent (see :func:`window_size`). Computed in float64 so that the only
+    slack is ``tolerance`` (metres), by which every square is inflated.
+    """
+    n = grid.shape[-1]
+    p = start.double()
+    q = end.double()
+    lo = torch.minimum(p, q)
+    hi = torch.maximum(p, q)
+    offsets = torch.arange(window, device=grid.device)
+    first = torch.floor(lo / cell_size).long() - 1  # [B, 2]: first column (x), first row (y)
+    index = first[:, :, None] + offsets  # [B, 2, W]: candidate columns and rows
+    edge_lo = index.double() * cell_size - tolerance
+    edge_hi = (index + 1).double() * cell_size + tolerance
+    # Overlap on x (columns) and on y (rows).
+    overlap = (lo[:, :, None] <= edge_hi) & (hi[:, :, None] >= edge_lo)  # [B, 2, W]
+    # Overlap on the segment's normal: s(c) = dx·(c_y − p_y) − dy·(c_x − p_x) is
+    # separable into a row term minus a column term, so its min / max over a
+    # cell's four corners come from per-row and per-column extremes.
+    d = q - p
+    row_terms = d[:, 0, None, None] * (torch.stack((edge_lo[:, 1], edge_hi[:, 1]), -1) - p[:, 1, None, None])
+    col_terms = d[:, 1, None, None] * (torch.stack((edge_lo[:, 0], edge_hi[:, 0]), -1) - p[:, 0, None, None])
+    s_min = row_terms.amin(-1)[:, :, None] - col_terms.amax(-1)[:, None, :]  # [B, W(rows), W(cols)]
+    s_max = row_terms.amax(-1)[:, :, None] - col_terms.amin(-1)[:, None, :]
+    straddles = (s_min <= 0) & (s_max >= 0)
+    # Occupancy of the candidate cells (cells outside the grid are free).
+    rows, cols = index[:, 1], index[:, 0]
+    inside = ((rows >= 0) & (rows < n))[:, :, None] & ((cols >= 0) & (cols < n))[:, None, :]
+    flat = rows.clamp(0, n - 1)[:, :, None] * n + cols.clamp(0, n - 1)[:, None, :]
+    occupied = grid.reshape(grid.shape[0], -1).gather(1, flat.reshape(flat.shape[0], -1))
+    occupied = (occupied.reshape(flat.shape) > 0.5) & inside
+    hit = occupied & straddles & overlap[:, 1, :, None] & overlap[:, 0, None, :]
+    return hit.flatten(1).any(1)

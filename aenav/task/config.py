@@ -1,0 +1,114 @@
+"""The task's parameters: every number of TASK.md, with TASK.md's defaults.
+
+One dataclass serves Python callers and Hydra (it is the schema of the ``env``
+config group), so a misspelt key or a wrong type fails when the config is
+composed, and an impossible value fails here, at construction, naming the field.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any, Optional
+
+
+@dataclass
+class NavConfig:
+    """Parameters of the navigation task (TASK.md, version 1)."""
+
+    grid_size: int = 40
+    """N: the map is rasterised to an N×N occupancy grid."""
+    map_size: float = 4.0
+    """L: the map is the square [0, L]² in metres."""
+    step_size: float = 0.1
+    """d0: the robot moves this far along its heading each step (metres)."""
+    goal_radius: float = 0.1
+    """The goal is reached when the robot ends a step within this distance of the target."""
+    max_steps: int = 200
+    """Episodes are truncated (not terminated) after this many steps."""
+    min_obstacles: Optional[int] = None
+    """Smallest obstacle count K of a random map; ``None`` means min(1, k_max)."""
+    max_obstacles: Optional[int] = None
+    """Largest obstacle count K_max; ``None`` means ⌊N²/16⌋ − 1 (99 at N = 40, 24 at 20, 5 at 10)."""
+    moving: bool = False
+    """Obstacles move with a random constant velocity and reflect off the border."""
+    v_max: float = 1.0
+    """Largest obstacle speed (m/s); each obstacle's speed is uniform in [0, v_max]."""
+    dt: float = 0.1
+    """Time per step (s); obstacles move v·dt per step."""
+    min_start_target_distance: float = 1.0
+    """Start and target are sampled at least this far apart (metres)."""
+    reward_goal: float = 100.0
+    reward_collision: float = -100.0
+    reward_out_of_map: float = -100.0
+    contact_tolerance: float = 1e-6
+    """Squares are closed and inflated by this much (metres) so that float32 rounding of
+    positions cannot turn a touch into a miss; far below the "under a millimetre" clips
+    that must collide."""
+
+    def __post_init__(self) -> None:
+        _check_int("grid_size", self.grid_size, minimum=1)
+        _check_int("max_steps", self.max_steps, minimum=1)
+        for name in ("map_size", "step_size", "goal_radius", "dt"):
+            _check_real(name, getattr(self, name), positive=True)
+        for name in ("v_max", "min_start_target_distance", "contact_tolerance"):
+            _check_real(name, getattr(self, name), positive=False)
+        for name in ("reward_goal", "reward_collision", "reward_out_of_map"):
+            value = getattr(self, name)
+            if not isinstance(value, (int, float)) or not math.isfinite(value):
+                raise ValueError(f"{name} must be a finite number, got {value!r}")
+        cells = self.grid_size**2
+        if self.max_obstacles is not None:
+            _check_int("max_obstacles", self.max_obstacles, minimum=0)
+            if self.max_obstacles >= cells - 1:
+                raise ValueError(
+                    f"max_obstacles={self.max_obstacles} leaves fewer than 2 free cells on a "
+                    f"{self.grid_size}×{self.grid_size} grid (need max_obstacles ≤ {cells - 2})"
+                )
+        if self.min_obstacles is not None:
+            _check_int("min_obstacles", self.min_obstacles, minimum=0)
+            if self.min_obstacles > self.k_max:
+                raise ValueError(
+                    f"min_obstacles={self.min_obstacles} is larger than max_obstacles={self.k_max}"
+                )
+        diagonal = math.sqrt(2.0) * self.map_size
+        if self.min_start_target_distance >= diagonal:
+            raise ValueError(
+                f"min_start_target_distance={self.min_start_target_distance} cannot be met "
+                f"on a {self.map_size} m map (diagonal {diagonal:.3f} m)"
+            )
+
+    @property
+    def k_max(self) -> int:
+        """The largest obstacle count: ``max_obstacles`` or TASK.md's ⌊N²/16⌋ − 1."""
+        if self.max_obstacles is not None:
+            return self.max_obstacles
+        return max(self.grid_size**2 // 16 - 1, 0)
+
+    @property
+    def k_min(self) -> int:
+        """The smallest obstacle count: ``min_obstacles`` or min(1, k_max)."""
+        return self.min_obstacles if self.min_obstacles is not None else min(1, self.k_max)
+
+    @property
+    def cell_size(self) -> float:
+        return self.map_size / self.grid_size
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def _check_int(name: str, value: Any, *, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValueError(f"{name} must be an integer, got {value!r}")
+    if value < minimum:
+        raise ValueError(f"{name} must be ≥ {minimum}, got {value}")
+
+
+def _check_real(name: str, value: Any, *, positive: bool) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ValueError(f"{name} must be a finite number, got {value!r}")
+    if positive and value <= 0:
+        raise ValueError(f"{name} must be > 0, got {value}")
+    if not positive and value < 0:
+        raise ValueError(f"{name} must be ≥ 0, got {value}")

@@ -1,0 +1,287 @@
+"""The navigation task of TASK.md as batched torch code: reset and step.
+
+This is the one place where the rules live. ``NavEnv`` (TorchRL), ``NavGymEnv``
+(Gymnasium), evaluation and the planners all call :class:`NavTask`. The task is
+functional: :meth:`NavTask.reset` and :meth:`NavTask.step` return a new
+:class:`NavState` and never write into the old one, so a tensor handed out as an
+observation stays valid after later steps.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, fields, replace
+
+import torch
+
+from aenav.task.collision import segment_hits_grid, window_size
+from aenav.task.config import NavConfig
+from aenav.task.maps import as_grid_batch
+from aenav.task.obstacles import (
+    cell_centres,
+    move_obstacles,
+    rasterise,
+    sample_obstacle_cells,
+    sample_velocities,
+)
+
+_CELL_MARGIN = 1e-3
+"""Sampled start/target positions keep this fraction of a cell from its border, so
+that rounding never puts them on (or across) the edge of an occupied neighbour."""
+_PLACEMENT_CANDIDATES = 32
+_PLACEMENT_ROUNDS = 64
+
+
+@dataclass(frozen=True)
+class NavState:
+    """Everything that evolves in a batch of B episodes."""
+
+    grid: torch.Tensor  # [B, N, N] float 0/1, the current occupancy
+    position: torch.Tensor  # [B, 2] float32, metres
+    target: torch.Tensor  # [B, 2] float32, metres
+    steps: torch.Tensor  # [B] int64, steps taken in the episode
+    obstacles: torch.Tensor  # [B, K_max, 2] obstacle centres (moving maps; else empty)
+    velocities: torch.Tensor  # [B, K_max, 2] obstacle velocities (moving maps; else empty)
+    active: torch.Tensor  # [B, K_max] bool, which obstacle slots are real
+
+    @property
+    def batch_size(self) -> int:
+        return self.position.shape[0]
+
+    def index_update(self, rows: torch.Tensor, other: NavState) -> NavState:
+        """A new state whose ``rows`` come from ``other`` (``other`` has len(rows) rows)."""
+        return NavState(
+            **{
+                f.name: getattr(self, f.name).index_copy(0, rows, getattr(other, f.name))
+                for f in fields(self)
+            }
+        )
+
+
+@dataclass(frozen=True)
+class StepResult:
+    """What one step reports: exactly one of the four events, or none."""
+
+    reward: torch.Tensor  # [B] float32
+    terminated: torch.Tensor  # [B] bool: success | collision | out_of_map
+    truncated: torch.Tensor  # [B] bool: max_steps reached without a terminal event
+    success: torch.Tensor  # [B] bool
+    collision: torch.Tensor  # [B] bool
+    out_of_map: torch.Tensor  # [B] bool
+
+
+class NavTask:
+    """Samples episodes and applies TASK.md's step rules to a batch of robots.
+
+    Args:
+        config: the task's parameters.
+        maps: optional user grids (``[N, N]`` or ``[M, N, N]`` or a sequence of
+            ``[N, N]``), used as they are and static; episodes cycle through them.
+            Without maps every episode draws a random map.
+        device: where every tensor lives.
+        seed: seeds the task's own generator (see :meth:`seed`).
+    """
+
+    def __init__(
+        self,
+        config: NavConfig | None = None,
+        *,
+        maps: torch.Tensor | Sequence | None = None,
+        device: torch.device | str = "cpu",
+        seed: int | None = None,
+    ) -> None:
+        self.config = config if config is not None else NavConfig()
+        self.device = torch.device(device)
+        cfg = self.config
+        self.maps = None
+        if maps is not None:
+            if cfg.moving:
+                raise ValueError(
+                    "moving=True cannot be combined with user maps: TASK.md uses a given grid "
+                    "as it is, static"
+                )
+            self.maps = as_grid_batch(maps, cfg.grid_size, name="maps").to(self.device)
+        self._next_map = 0
+        self._window = window_size(cfg.step_size, cfg.cell_size)
+        self.generator = torch.Generator(device=self.device)
+        self.seed(seed)
+
+    # ----------------------------------------------------------------- seeding
+    def seed(self, seed: int | None) -> None:
+        """Reseed the task's generator; ``None`` draws a fresh seed. Also restarts map cycling."""
+        if seed is None:
+            seed = int(torch.randint(0, 2**62, ()).item())
+        self.generator.manual_seed(int(seed))
+        self._next_map = 0
+
+    # ------------------------------------------------------------------- reset
+    def reset(self, batch_size: int) -> NavState:
+        """Fresh episodes for a whole batch."""
+        if batch_size < 1:
+            raise ValueError(f"batch_size must be ≥ 1, got {batch_size}")
+        cfg = self.config
+        gen, dev = self.generator, self.device
+        if self.maps is not None:
+            index = torch.arange(self._next_map, self._next_map + batch_size, device=dev)
+            self._next_map += batch_size
+            grid = self.maps[index % self.maps.shape[0]]
+            obstacles = torch.zeros(batch_size, 0, 2, device=dev)
+            active = torch.zeros(batch_size, 0, dtype=torch.bool, device=dev)
+        else:
+            cells, active = sample_obstacle_cells(
+                batch_size,
+                cfg.grid_size,
+                cfg.k_min,
+                cfg.k_max,
+                generator=gen,
+                device=dev,
+            )
+            obstacles = cell_centres(cells, cfg.grid_size, cfg.cell_size)
+            grid = rasterise(obstacles, active, cfg.grid_size, cfg.cell_size)
+        if cfg.moving:
+            velocities = sample_velocities(active, cfg.v_max, generator=gen)
+            # No obstacle within one cell (8-neighbourhood) of the start cell.
+            start_blocked = torch.nn.functional.max_pool2d(grid[:, None], 3, 1, 1)[:, 0]
+        else:  # a static map needs only its grid
+            obstacles, active = obstacles[:, :0], active[:, :0]
+            velocities = obstacles
+            start_blocked = grid
+        start = self._sample_free_position(start_blocked, name="start")
+        target = self._sample_target(grid, start)
+        return NavState(
+            grid=grid,
+            position=start,
+            target=target,
+            steps=torch.zeros(batch_size, dtype=torch.long, device=dev),
+            obstacles=obstacles,
+            velocities=velocities,
+            active=active,
+        )
+
+    def reset_rows(self, state: NavState, rows: torch.Tensor) -> NavState:
+        """A new state in which the episodes of ``rows`` (bool mask ``[B]`` or indices) restart."""
+        if rows.dtype == torch.bool:
+            rows = rows.nonzero().squeeze(-1)
+        if rows.numel() == 0:
+            return state
+        return state.index_update(rows, self.reset(rows.numel()))
+
+    def _sample_free_position(self, blocked: torch.Tensor, *, name: str) -> torch.Tensor:
+        """One uniform position per row inside a cell that ``blocked`` marks free."""
+        free = (blocked < 0.5).flatten(1)
+        empty = ~free.any(1)
+        if empty.any():
+            raise ValueError(
+                f"no free cell to place the {name} on {int(empty.sum())} map(s) "
+                f"(first: row {int(empty.nonzero()[0])})"
+            )
+        cell = torch.multinomial(free.float(), 1, generator=self.generator).squeeze(1)
+        return self._position_in_cell(cell)
+
+    def _position_in_cell(self, cell: torch.Tensor) -> torch.Tensor:
+        cfg = self.config
+        n = cfg.grid_size
+        ij = torch.stack((cell % n, torch.div(cell, n, rounding_mode="floor")), dim=-1)
+        u = torch.rand(ij.shape, generator=self.generator, device=self.device)
+        u = u * (1 - 2 * _CELL_MARGIN) + _CELL_MARGIN
+        return ((ij.float() + u) * cfg.cell_size).float()
+
+    def _sample_target(self, grid: torch.Tensor, start: torch.Tensor) -> torch.Tensor:
+        """A uniform free position at least ``min_start_target_distance`` from ``start``.
+
+        Rejection sampling, vectorised over rows and candidates; the rounds loop only
+        over the (rare) rows whose every candidate was too close.
+        """
+        cfg = self.config
+        free = (grid < 0.5).flatten(1).float()
+        target = torch.empty_like(start)
+        pending = torch.arange(start.shape[0], device=self.device)
+        for _ in range(_PLACEMENT_ROUNDS):
+            cells = torch.multinomial(
+                free[pending], _PLACEMENT_CANDIDATES, replacement=True, generator=self.generator
+            )
+            candidates = self._position_in_cell(cells)  # [P, C, 2]
+            far = (candidates - start[pending, None]).norm(dim=-1) >= cfg.min_start_target_distance
+            first = far.float().argmax(1)
+            chosen = candidates[torch.arange(len(pending), device=self.device), first]
+            ok = far.any(1)
+            target[pending[ok]] = chosen[ok]
+            pending = pending[~ok]
+            if pending.numel() == 0:
+                return target
+        raise ValueError(
+            f"could not place a target at least min_start_target_distance="
+            f"{cfg.min_start_target_distance} m from the start on {pending.numel()} map(s): "
+            "the map has too little free space far from the start"
+        )
+
+    # -------------------------------------------------------------------- step
+    def step(self, state: NavState, heading: torch.Tensor) -> tuple[NavState, StepResult]:
+        """Apply TASK.md's step, in its order, to every robot of the batch."""
+        cfg = self.config
+        heading = self.check_heading(heading, state.batch_size)
+        # 1. Obstacles move and the grid is rebuilt.
+        if cfg.moving:
+            obstacles, velocities = move_obstacles(state.obstacles, state.velocities, cfg.dt, cfg.map_size)
+            grid = rasterise(obstacles, state.active, cfg.grid_size, cfg.cell_size)
+        else:
+            obstacles, velocities, grid = state.obstacles, state.velocities, state.grid
+        # 2. The robot moves.
+        heading = wrap_angle(heading.to(state.position.dtype))
+        move = torch.stack((heading.cos(), heading.sin()), dim=-1) * cfg.step_size
+        position = state.position + move
+        # 3. Out of map.
+        out = ((position < 0) | (position > cfg.map_size)).any(-1)
+        # 4. Collision with the current grid (only if still inside the map).
+        hits = segment_hits_grid(
+            state.position, position, grid, cfg.cell_size, self._window, cfg.contact_tolerance
+        )
+        collision = hits & ~out
+        # 5. Goal.
+        distance = (position - state.target).norm(dim=-1)
+        success = (distance <= cfg.goal_radius) & ~out & ~collision
+        # 6. Reward.
+        reward = torch.where(
+            out,
+            cfg.reward_out_of_map,
+            torch.where(collision, cfg.reward_collision, torch.where(success, cfg.reward_goal, -distance)),
+        )
+        terminated = out | collision | success
+        # 7. Truncation.
+        steps = state.steps + 1
+        truncated = (steps >= cfg.max_steps) & ~terminated
+        new_state = replace(
+            state, grid=grid, position=position, steps=steps, obstacles=obstacles, velocities=velocities
+        )
+        return new_state, StepResult(
+            reward=reward,
+            terminated=terminated,
+            truncated=truncated,
+            success=success,
+            collision=collision,
+            out_of_map=out,
+        )
+
+    @staticmethod
+    def check_heading(heading: torch.Tensor, batch_size: int) -> torch.Tensor:
+        """Headings ``[B]`` (or ``[B, 1]``); non-finite values raise instead of being clamped."""
+        heading = torch.as_tensor(heading)
+        if heading.dim() == 2 and heading.shape[-1] == 1:
+            heading = heading.squeeze(-1)
+        if heading.shape != (batch_size,):
+            raise ValueError(
+                f"action must hold one heading per robot, shape ({batch_size},) or "
+                f"({batch_size}, 1); got shape {tuple(heading.shape)}"
+            )
+        if not heading.is_floating_point():
+            heading = heading.float()
+        if not torch.isfinite(heading).all():
+            bad = heading[~torch.isfinite(heading)]
+            raise ValueError(f"action contains non-finite heading(s): {bad.tolist()[:8]}")
+        return heading
+
+
+def wrap_angle(angle: torch.Tensor) -> torch.Tensor:
+    """Wrap radians into [-π, π)."""
+    return torch.remainder(angle + math.pi, 2 * math.pi) - math.pi
