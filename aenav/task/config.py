@@ -71,6 +71,13 @@ class NavConfig:
                 raise ValueError(
                     f"min_obstacles={self.min_obstacles} is larger than max_obstacles={self.k_max}"
                 )
+        if self.v_max * self.dt >= self.map_size:
+            raise ValueError(
+                f"v_max={self.v_max} moves an obstacle v_max·dt={self.v_max * self.dt} m per step, "
+                f"not less than map_size={self.map_size}"
+            )
+        if self.step_size >= self.map_size:
+            raise ValueError(f"step_size={self.step_size} must be smaller than map_size={self.map_size}")
         diagonal = math.sqrt(2.0) * self.map_size
         if self.min_start_target_distance >= diagonal:
             raise ValueError(

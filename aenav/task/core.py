@@ -29,8 +29,8 @@ from aenav.task.obstacles import (
 _CELL_MARGIN = 1e-3
 """Sampled start/target positions keep this fraction of a cell from its border, so
 that rounding never puts them on (or across) the edge of an occupied neighbour."""
-_PLACEMENT_CANDIDATES = 32
-_PLACEMENT_ROUNDS = 64
+_PLACEMENT_CANDIDATES = 16
+_PLACEMENT_ROUNDS = 32
 
 
 @dataclass(frozen=True)
@@ -141,14 +141,13 @@ class NavTask:
             grid = rasterise(obstacles, active, cfg.grid_size, cfg.cell_size)
         if cfg.moving:
             velocities = sample_velocities(active, cfg.v_max, generator=gen)
-            # No obstacle within one cell (8-neighbourhood) of the start cell.
-            start_blocked = torch.nn.functional.max_pool2d(grid[:, None], 3, 1, 1)[:, 0]
         else:  # a static map needs only its grid
             obstacles, active = obstacles[:, :0], active[:, :0]
             velocities = obstacles
-            start_blocked = grid
-        start = self._sample_free_position(start_blocked, name="start")
-        target = self._sample_target(grid, start)
+        occupied = grid.flatten(1) > 0.5
+        # Moving maps: no obstacle within one cell (8-neighbourhood) of the start cell.
+        start = self._sample_positions(occupied, name="start", clearance=1 if cfg.moving else 0)
+        target = self._sample_positions(occupied, name="target", away_from=start)
         return NavState(
             grid=grid,
             position=start,
@@ -167,17 +166,62 @@ class NavTask:
             return state
         return state.index_update(rows, self.reset(rows.numel()))
 
-    def _sample_free_position(self, blocked: torch.Tensor, *, name: str) -> torch.Tensor:
-        """One uniform position per row inside a cell that ``blocked`` marks free."""
-        free = (blocked < 0.5).flatten(1)
-        empty = ~free.any(1)
-        if empty.any():
-            raise ValueError(
-                f"no free cell to place the {name} on {int(empty.sum())} map(s) "
-                f"(first: row {int(empty.nonzero()[0])})"
-            )
-        cell = torch.multinomial(free.float(), 1, generator=self.generator).squeeze(1)
-        return self._position_in_cell(cell)
+    def _sample_positions(
+        self,
+        occupied: torch.Tensor,
+        *,
+        name: str,
+        clearance: int = 0,
+        away_from: torch.Tensor | None = None,
+    ) -> torch.Tensor:
+        """One position per row, uniform over the free cells' area, by rejection.
+
+        A candidate is kept if its cell and every cell within ``clearance`` cells
+        (8-neighbourhood) is free, and, given ``away_from``, if it lies at least
+        ``min_start_target_distance`` from it. Candidates are drawn uniformly over the
+        map, then, for maps with little free space, uniformly over free cells; the
+        loop runs over rounds of candidates for the unfinished rows, never over rows.
+        """
+        cfg = self.config
+        n_cells = cfg.grid_size**2
+        out = torch.empty(occupied.shape[0], 2, device=self.device)
+        pending = torch.arange(occupied.shape[0], device=self.device)
+        for round_ in range(_PLACEMENT_ROUNDS):
+            blocked = occupied[pending]
+            if round_ < _PLACEMENT_ROUNDS // 2:
+                cells = torch.randint(
+                    0,
+                    n_cells,
+                    (len(pending), _PLACEMENT_CANDIDATES),
+                    generator=self.generator,
+                    device=self.device,
+                )
+            else:
+                free = ~blocked
+                if not free.any(1).all():
+                    break
+                cells = torch.multinomial(
+                    free.float(), _PLACEMENT_CANDIDATES, replacement=True, generator=self.generator
+                )
+            ok = ~_blocked_near(blocked, cells, cfg.grid_size, clearance)
+            candidates = self._position_in_cell(cells)  # [P, C, 2]
+            if away_from is not None:
+                distance = (candidates - away_from[pending, None]).norm(dim=-1)
+                ok &= distance >= cfg.min_start_target_distance
+            first = ok.float().argmax(1)
+            found = ok.any(1)
+            chosen = candidates[torch.arange(len(pending), device=self.device), first]
+            out[pending[found]] = chosen[found]
+            pending = pending[~found]
+            if pending.numel() == 0:
+                return out
+        rule = f" with {clearance} free cell(s) around it" if clearance else ""
+        if away_from is not None:
+            rule += f" at least min_start_target_distance={cfg.min_start_target_distance} m from the start"
+        raise ValueError(
+            f"could not place the {name}{rule} on {pending.numel()} map(s) (first: row "
+            f"{int(pending[0])}): the map has too little free space"
+        )
 
     def _position_in_cell(self, cell: torch.Tensor) -> torch.Tensor:
         cfg = self.config
@@ -185,36 +229,7 @@ class NavTask:
         ij = torch.stack((cell % n, torch.div(cell, n, rounding_mode="floor")), dim=-1)
         u = torch.rand(ij.shape, generator=self.generator, device=self.device)
         u = u * (1 - 2 * _CELL_MARGIN) + _CELL_MARGIN
-        return ((ij.float() + u) * cfg.cell_size).float()
-
-    def _sample_target(self, grid: torch.Tensor, start: torch.Tensor) -> torch.Tensor:
-        """A uniform free position at least ``min_start_target_distance`` from ``start``.
-
-        Rejection sampling, vectorised over rows and candidates; the rounds loop only
-        over the (rare) rows whose every candidate was too close.
-        """
-        cfg = self.config
-        free = (grid < 0.5).flatten(1).float()
-        target = torch.empty_like(start)
-        pending = torch.arange(start.shape[0], device=self.device)
-        for _ in range(_PLACEMENT_ROUNDS):
-            cells = torch.multinomial(
-                free[pending], _PLACEMENT_CANDIDATES, replacement=True, generator=self.generator
-            )
-            candidates = self._position_in_cell(cells)  # [P, C, 2]
-            far = (candidates - start[pending, None]).norm(dim=-1) >= cfg.min_start_target_distance
-            first = far.float().argmax(1)
-            chosen = candidates[torch.arange(len(pending), device=self.device), first]
-            ok = far.any(1)
-            target[pending[ok]] = chosen[ok]
-            pending = pending[~ok]
-            if pending.numel() == 0:
-                return target
-        raise ValueError(
-            f"could not place a target at least min_start_target_distance="
-            f"{cfg.min_start_target_distance} m from the start on {pending.numel()} map(s): "
-            "the map has too little free space far from the start"
-        )
+        return (ij.float() + u) * cfg.cell_size
 
     # -------------------------------------------------------------------- step
     def step(self, state: NavState, heading: torch.Tensor) -> tuple[NavState, StepResult]:
@@ -280,6 +295,22 @@ class NavTask:
             bad = heading[~torch.isfinite(heading)]
             raise ValueError(f"action contains non-finite heading(s): {bad.tolist()[:8]}")
         return heading
+
+
+def _blocked_near(occupied: torch.Tensor, cells: torch.Tensor, grid_size: int, radius: int) -> torch.Tensor:
+    """Whether any cell within ``radius`` (Chebyshev) of each of ``cells`` ``[P, C]`` is
+    occupied; ``occupied`` is ``[P, N²]`` bool. Cells beyond the border count as free."""
+    if radius == 0:
+        return occupied.gather(1, cells)
+    i = torch.div(cells, grid_size, rounding_mode="floor")
+    j = cells % grid_size
+    shifts = torch.arange(-radius, radius + 1, device=cells.device)
+    ni = (i[..., None, None] + shifts[:, None]).expand(*cells.shape, len(shifts), len(shifts))
+    nj = (j[..., None, None] + shifts[None, :]).expand_as(ni)
+    inside = (ni >= 0) & (ni < grid_size) & (nj >= 0) & (nj < grid_size)
+    flat = (ni.clamp(0, grid_size - 1) * grid_size + nj.clamp(0, grid_size - 1)).flatten(2)
+    hit = occupied.gather(1, flat.flatten(1)).view(flat.shape) & inside.flatten(2)
+    return hit.any(-1)
 
 
 def wrap_angle(angle: torch.Tensor) -> torch.Tensor:

@@ -1,0 +1,40 @@
+"""Hand-built states for rule tests."""
+
+from __future__ import annotations
+
+import math
+
+import torch
+
+from aenav.task import NavConfig, NavState, NavTask
+
+
+def empty_grid(n: int = 40) -> torch.Tensor:
+    return torch.zeros(n, n)
+
+
+def task_on(grid: torch.Tensor, **config) -> NavTask:
+    return NavTask(NavConfig(grid_size=grid.shape[-1], **config), maps=grid, seed=0)
+
+
+def state_at(task: NavTask, position, target, grid: torch.Tensor | None = None, steps: int = 0) -> NavState:
+    """A one-robot state at a chosen position and target on the task's first map."""
+    grid = task.maps[:1] if grid is None else grid[None].float()
+    return NavState(
+        grid=grid,
+        position=torch.tensor([position], dtype=torch.float32),
+        target=torch.tensor([target], dtype=torch.float32),
+        steps=torch.tensor([steps]),
+        obstacles=torch.zeros(1, 0, 2),
+        velocities=torch.zeros(1, 0, 2),
+        active=torch.zeros(1, 0, dtype=torch.bool),
+    )
+
+
+def step_once(task: NavTask, position, heading: float, target=(3.9, 3.9), steps: int = 0):
+    state = state_at(task, position, target, steps=steps)
+    return task.step(state, torch.tensor([heading]))
+
+
+def heading_towards(a, b) -> float:
+    return math.atan2(b[1] - a[1], b[0] - a[0])
