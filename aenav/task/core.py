@@ -235,7 +235,7 @@ class NavTask:
     def step(self, state: NavState, heading: torch.Tensor) -> tuple[NavState, StepResult]:
         """Apply TASK.md's step, in its order, to every robot of the batch."""
         cfg = self.config
-        heading = self.check_heading(heading, state.batch_size)
+        heading = self.check_heading(heading, state.batch_size).to(self.device)
         # 1. Obstacles move and the grid is rebuilt.
         if cfg.moving:
             obstacles, velocities = move_obstacles(state.obstacles, state.velocities, cfg.dt, cfg.map_size)

@@ -14,8 +14,8 @@ from aenav.envs import NavEnv
 
 @pytest.mark.parametrize("moving", [False, True])
 def test_gym_make_and_check_env(moving):
-    env = gym.make(aenav.GYM_ID, grid_size=40, moving=moving)
-    check_env(env.unwrapped, skip_render_check=True)
+    env = gym.make(aenav.GYM_ID, grid_size=40, moving=moving, render_mode="rgb_array")
+    check_env(env.unwrapped)
     obs, _ = env.reset(seed=0)
     assert obs["grid"].shape == (40, 40) and obs["grid"].dtype == np.float32
     assert env.action_space.shape == (1,)

@@ -77,7 +77,7 @@ def test_map_too_big_for_grid():
 def test_full_map_cannot_place_start():
     grid = torch.ones(10, 10)
     grid[0, 0] = 0
-    with pytest.raises(ValueError, match="start|target"):
+    with pytest.raises(ValueError, match=r"start|target"):
         NavTask(NavConfig(grid_size=10), maps=grid).reset(1)
 
 

@@ -1,0 +1,154 @@
+"""Robot-steps/s of the task core, of ``NavEnv`` and of the Gymnasium env in a Python loop.
+
+    python -m aenav.bench.env_throughput            # full table -> sota_runs/benchmarks/
+    python -m aenav.bench.env_throughput --quick    # a smoke run
+
+Rows: ``core`` is :meth:`NavTask.step` alone; ``NavEnv.step`` adds the TorchRL
+wrapper (TensorDicts in and out); ``NavEnv rollout`` is ``step_and_maybe_reset``
+with random headings, so it includes the partial resets of finished episodes
+(random headings end episodes after a few steps: a worst case for resets). The
+Gymnasium env is stepped one robot at a time in a plain loop, resetting on done.
+Each figure is the median of ``--repeats`` timings.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+
+import gymnasium as gym
+import numpy as np
+import torch
+
+import aenav
+from aenav.bench.common import machine, median_rate, write_results
+from aenav.envs import NavEnv
+from aenav.task import NavConfig, NavTask
+
+BATCHES = (1, 64, 1024, 4096)
+
+
+def bench_core(moving: bool, batch: int, calls: int, repeats: int) -> dict:
+    task = NavTask(NavConfig(moving=moving), seed=0)
+    holder = {"state": task.reset(batch)}
+    headings = (torch.rand(64, batch, generator=torch.Generator().manual_seed(0)) * 2 - 1) * math.pi
+    counter = [0]
+
+    def run() -> None:
+        counter[0] += 1
+        holder["state"], _ = task.step(holder["state"], headings[counter[0] % 64])
+
+    return median_rate(run, batch, calls, repeats)
+
+
+def bench_env_step(moving: bool, batch: int, calls: int, repeats: int) -> dict:
+    env = NavEnv(batch_size=batch, moving=moving, seed=0)
+    td = env.reset()
+    headings = (torch.rand(64, batch, 1, generator=torch.Generator().manual_seed(0)) * 2 - 1) * math.pi
+    counter = [0]
+
+    def run() -> None:
+        counter[0] += 1
+        td["action"] = headings[counter[0] % 64]
+        env.step(td)
+
+    return median_rate(run, batch, calls, repeats)
+
+
+def bench_env_rollout(moving: bool, batch: int, calls: int, repeats: int) -> dict:
+    env = NavEnv(batch_size=batch, moving=moving, seed=0)
+    holder = {"td": env.reset()}
+    headings = (torch.rand(64, batch, 1, generator=torch.Generator().manual_seed(0)) * 2 - 1) * math.pi
+    counter = [0]
+
+    def run() -> None:
+        counter[0] += 1
+        td = holder["td"]
+        td["action"] = headings[counter[0] % 64]
+        _, holder["td"] = env.step_and_maybe_reset(td)
+
+    return median_rate(run, batch, calls, repeats)
+
+
+def bench_gym(moving: bool, calls: int, repeats: int) -> dict:
+    env = gym.make(aenav.GYM_ID, moving=moving)
+    env.reset(seed=0)
+    rng = np.random.default_rng(0)
+    actions = rng.uniform(-np.pi, np.pi, size=(1024, 1)).astype(np.float32)
+    counter = [0]
+
+    def run() -> None:
+        counter[0] += 1
+        _, _, terminated, truncated, _ = env.step(actions[counter[0] % 1024])
+        if terminated or truncated:
+            env.reset()
+
+    return median_rate(run, 1, calls, repeats)
+
+
+def calls_for(batch: int, quick: bool) -> int:
+    base = 400 if batch <= 64 else (100 if batch <= 1024 else 40)
+    return max(base // 10, 3) if quick else base
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--threads", type=int, default=2, help="torch.set_num_threads (default 2)")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--quick", action="store_true", help="few calls per timing; for smoke runs")
+    parser.add_argument("--out", default=None, help="output folder (default sota_runs/benchmarks)")
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    torch.set_num_threads(args.threads)
+    repeats = 1 if args.quick else args.repeats
+    rows = []
+    for moving in (False, True):
+        kind = "moving" if moving else "static"
+        for batch in BATCHES:
+            calls = calls_for(batch, args.quick)
+            for name, fn in (("core", bench_core), ("NavEnv.step", bench_env_step), ("NavEnv rollout", bench_env_rollout)):
+                result = fn(moving, batch, calls, repeats)
+                rows.append({"maps": kind, "impl": name, "batch": batch, **result})
+                print(f"{kind:7s} {name:15s} B={batch:5d}: {result['median']:>13,.0f} robot-steps/s", flush=True)
+        result = bench_gym(moving, calls_for(1, args.quick) * 5, repeats)
+        rows.append({"maps": kind, "impl": "Gymnasium loop", "batch": 1, **result})
+        print(f"{kind:7s} {'Gymnasium loop':15s} B=    1: {result['median']:>13,.0f} robot-steps/s", flush=True)
+
+    def rate(maps: str, impl: str, batch: int) -> float:
+        return next(r["median"] for r in rows if r["maps"] == maps and r["impl"] == impl and r["batch"] == batch)
+
+    ratios = {
+        maps: rate(maps, "NavEnv.step", 4096) / rate(maps, "Gymnasium loop", 1) for maps in ("static", "moving")
+    }
+    command = "python -m aenav.bench.env_throughput " + " ".join(sys.argv[1:] if argv is None else argv)
+    facts = machine()
+    lines = [
+        "# Env throughput (robot-steps/s)",
+        "",
+        f"Command: `{command.strip()}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
+        f"{facts['torch_threads']} torch threads · {facts['date']}",
+        "",
+        f"Median of {repeats} timings; min–max in brackets. `core` = `NavTask.step`; `NavEnv.step` = the TorchRL "
+        "env without resets; `NavEnv rollout` = `step_and_maybe_reset` with random headings (episodes end after a "
+        "few steps, so partial resets are frequent); Gymnasium = one robot in a Python loop with resets.",
+        "",
+        "| maps | implementation | B | robot-steps/s | range |",
+        "| --- | --- | ---: | ---: | --- |",
+    ]
+    for r in rows:
+        lines.append(
+            f"| {r['maps']} | {r['impl']} | {r['batch']} | {r['median']:,.0f} | {r['min']:,.0f}–{r['max']:,.0f} |"
+        )
+    lines += [
+        "",
+        f"`NavEnv.step` at B = 4096 vs the Gymnasium loop: {ratios['static']:,.0f}× (static), "
+        f"{ratios['moving']:,.0f}× (moving).",
+        "",
+    ]
+    payload = {"command": command.strip(), "machine": facts, "rows": rows, "ratio_navenv4096_vs_gym": ratios}
+    json_path, md_path = write_results("env_throughput", payload, "\n".join(lines), args.out)
+    print(f"wrote {md_path} and {json_path}")
+
+
+if __name__ == "__main__":
+    main()
