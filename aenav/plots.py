@@ -21,9 +21,7 @@ OUTCOME_COLOURS = {
 }
 
 
-def plot_episodes(
-    episodes: Episodes, config: NavConfig, path: str | Path, *, panels: int = 9, title: str = ""
-) -> Path:
+def plot_episodes(episodes: Episodes, config: NavConfig, path: str | Path, *, panels: int = 9, title: str = "") -> Path:
     """A grid of panels, one episode each: obstacles (y up), start, target and the path
     coloured by its outcome; on moving maps, the grid at the episode's last step and
     the obstacles' tracks up to it in grey."""
@@ -54,9 +52,7 @@ def plot_episodes(
         line = episodes.path[: steps + 1, k].cpu().numpy()
         ax.plot(line[:, 0], line[:, 1], color=OUTCOME_COLOURS[outcome], lw=1.5)
         ax.plot(*line[0], "o", color="tab:blue", ms=5)
-        ax.add_patch(
-            plt.Circle(episodes.target[k].cpu().numpy(), config.goal_radius, color="tab:green", alpha=0.8)
-        )
+        ax.add_patch(plt.Circle(episodes.target[k].cpu().numpy(), config.goal_radius, color="tab:green", alpha=0.8))
         ax.set_xlim(0, size)
         ax.set_ylim(0, size)
         ax.set_title(f"{outcome} · {steps} steps", fontsize=9)

@@ -106,7 +106,11 @@ def main(argv: list[str] | None = None) -> None:
         kind = "moving" if moving else "static"
         for batch in BATCHES:
             calls = calls_for(batch, args.quick)
-            for name, fn in (("core", bench_core), ("NavEnv.step", bench_env_step), ("NavEnv rollout", bench_env_rollout)):
+            for name, fn in (
+                ("core", bench_core),
+                ("NavEnv.step", bench_env_step),
+                ("NavEnv rollout", bench_env_rollout),
+            ):
                 result = fn(moving, batch, calls, repeats)
                 rows.append({"maps": kind, "impl": name, "batch": batch, **result})
                 print(f"{kind:7s} {name:15s} B={batch:5d}: {result['median']:>13,.0f} robot-steps/s", flush=True)
@@ -117,9 +121,7 @@ def main(argv: list[str] | None = None) -> None:
     def rate(maps: str, impl: str, batch: int) -> float:
         return next(r["median"] for r in rows if r["maps"] == maps and r["impl"] == impl and r["batch"] == batch)
 
-    ratios = {
-        maps: rate(maps, "NavEnv.step", 4096) / rate(maps, "Gymnasium loop", 1) for maps in ("static", "moving")
-    }
+    ratios = {maps: rate(maps, "NavEnv.step", 4096) / rate(maps, "Gymnasium loop", 1) for maps in ("static", "moving")}
     command = "python -m aenav.bench.env_throughput " + " ".join(sys.argv[1:] if argv is None else argv)
     facts = machine()
     lines = [

@@ -68,9 +68,7 @@ class NavConfig:
         if self.min_obstacles is not None:
             _check_int("min_obstacles", self.min_obstacles, minimum=0)
             if self.min_obstacles > self.k_max:
-                raise ValueError(
-                    f"min_obstacles={self.min_obstacles} is larger than max_obstacles={self.k_max}"
-                )
+                raise ValueError(f"min_obstacles={self.min_obstacles} is larger than max_obstacles={self.k_max}")
         if self.v_max * self.dt >= self.map_size:
             raise ValueError(
                 f"v_max={self.v_max} moves an obstacle v_max·dt={self.v_max * self.dt} m per step, "

@@ -52,10 +52,7 @@ class NavState:
     def index_update(self, rows: torch.Tensor, other: NavState) -> NavState:
         """A new state whose ``rows`` come from ``other`` (``other`` has len(rows) rows)."""
         return NavState(
-            **{
-                f.name: getattr(self, f.name).index_copy(0, rows, getattr(other, f.name))
-                for f in fields(self)
-            }
+            **{f.name: getattr(self, f.name).index_copy(0, rows, getattr(other, f.name)) for f in fields(self)}
         )
 
 
@@ -98,8 +95,7 @@ class NavTask:
         if maps is not None:
             if cfg.moving:
                 raise ValueError(
-                    "moving=True cannot be combined with user maps: TASK.md uses a given grid "
-                    "as it is, static"
+                    "moving=True cannot be combined with user maps: TASK.md uses a given grid as it is, static"
                 )
             self.maps = as_grid_batch(maps, cfg.grid_size, name="maps").to(self.device)
         self._next_map = 0
@@ -249,9 +245,7 @@ class NavTask:
         # 3. Out of map.
         out = ((position < 0) | (position > cfg.map_size)).any(-1)
         # 4. Collision with the current grid (only if still inside the map).
-        hits = segment_hits_grid(
-            state.position, position, grid, cfg.cell_size, self._window, cfg.contact_tolerance
-        )
+        hits = segment_hits_grid(state.position, position, grid, cfg.cell_size, self._window, cfg.contact_tolerance)
         collision = hits & ~out
         # 5. Goal.
         distance = (position - state.target).norm(dim=-1)

@@ -88,9 +88,7 @@ def validate_grid(grid, *, name: str = "grid", size: int | None = None) -> torch
     if array.dim() != 2:
         raise ValueError(f"{name} must be a 2-D grid, got shape {tuple(array.shape)}")
     if size is not None and tuple(array.shape) != (size, size):
-        raise ValueError(
-            f"{name} has shape {tuple(array.shape)}, expected ({size}, {size}) for grid_size={size}"
-        )
+        raise ValueError(f"{name} has shape {tuple(array.shape)}, expected ({size}, {size}) for grid_size={size}")
     if array.dtype.is_complex:
         raise ValueError(f"{name} has unsupported dtype {array.dtype}")
     array = array.float()
@@ -110,9 +108,7 @@ def as_grid_batch(maps, size: int, *, name: str = "maps") -> torch.Tensor:
         if tensor.dim() == 2:
             return validate_grid(tensor, name=name, size=size)[None]
         if tensor.dim() == 3:
-            return torch.stack(
-                [validate_grid(g, name=f"{name}[{k}]", size=size) for k, g in enumerate(tensor)]
-            )
+            return torch.stack([validate_grid(g, name=f"{name}[{k}]", size=size) for k, g in enumerate(tensor)])
         raise ValueError(f"{name} must be [N, N] or [M, N, N], got shape {tuple(tensor.shape)}")
     if isinstance(maps, Sequence) and not isinstance(maps, (str, bytes)):
         if len(maps) == 0:

@@ -71,9 +71,7 @@ def cell_centres(cells: torch.Tensor, grid_size: int, cell_size: float) -> torch
     return torch.stack((j, i), dim=-1).to(torch.float32).add_(0.5).mul_(cell_size)
 
 
-def sample_velocities(
-    active: torch.Tensor, v_max: float, *, generator: torch.Generator | None = None
-) -> torch.Tensor:
+def sample_velocities(active: torch.Tensor, v_max: float, *, generator: torch.Generator | None = None) -> torch.Tensor:
     """Velocities ``[B, K, 2]``: direction uniform, speed uniform in [0, v_max]."""
     shape = active.shape
     angle = torch.rand(shape, generator=generator, device=active.device) * (2 * math.pi)

@@ -31,9 +31,7 @@ def test_step_invariants(seed, moving, grid_size, actions):
         assert (events.sum(-1) <= 1).all()
         assert torch.equal(result.terminated, events[:, :3].any(-1))
         # Every step moves exactly d0.
-        assert torch.allclose(
-            (state.position - previous).norm(dim=-1), torch.full((8,), cfg.step_size), atol=1e-5
-        )
+        assert torch.allclose((state.position - previous).norm(dim=-1), torch.full((8,), cfg.step_size), atol=1e-5)
         # Inside the map unless the step reported leaving it.
         inside = ((state.position >= 0) & (state.position <= cfg.map_size)).all(-1)
         assert torch.equal(~inside, result.out_of_map)

@@ -31,9 +31,7 @@ def test_out_of_map_wins_over_collision():
     # From (0.05, 0.12) heading -2.2 rad the segment crosses occupied cell (0, 0) and ends at x < 0.
     task = task_on(grid_with((0, 0)))
     _, result = step_once(task, (0.05, 0.12), -2.2)
-    assert events(result) == dict(
-        success=False, collision=False, out_of_map=True, truncated=False, terminated=True
-    )
+    assert events(result) == dict(success=False, collision=False, out_of_map=True, truncated=False, terminated=True)
     assert float(result.reward[0]) == -100.0
 
 
@@ -54,9 +52,7 @@ def test_out_of_map_wins_over_goal():
 def test_goal_reached_within_radius():
     task = task_on(empty_grid())
     _, result = step_once(task, (1.0, 1.0), 0.0, target=(1.15, 1.0))  # ends 0.05 m away
-    assert events(result) == dict(
-        success=True, collision=False, out_of_map=False, truncated=False, terminated=True
-    )
+    assert events(result) == dict(success=True, collision=False, out_of_map=False, truncated=False, terminated=True)
     assert float(result.reward[0]) == 100.0
 
 
