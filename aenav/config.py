@@ -12,6 +12,8 @@ from pathlib import Path
 
 from hydra.core.config_store import ConfigStore
 
+from aenav.encoders.config import AEConfig
+from aenav.logger import LoggerConfig
 from aenav.task import NavConfig
 
 CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
@@ -29,6 +31,17 @@ class DemoConfig:
     panels: int = 9
 
 
+@dataclass
+class TrainAEConfig:
+    """``python -m aenav.encoders.train``: train an autoencoder alone."""
+
+    ae: AEConfig = field(default_factory=AEConfig)
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+    device: str = "cpu"
+    progress: bool = True
+
+
 def register_configs() -> None:
     cs = ConfigStore.instance()
     cs.store(name="demo_schema", node=DemoConfig)
+    cs.store(name="train_ae_schema", node=TrainAEConfig)

@@ -1,0 +1,110 @@
+"""Autoencoder checkpoints: weights + the config that made them + their test metrics.
+
+Writes are atomic (a temporary file in the same folder, then ``os.replace``), so a
+crash never leaves half a checkpoint under the real name. Loading checks the format
+and, against an env or a config, says exactly which field does not match.
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import torch
+
+from aenav.encoders.autoencoder import StackedAutoencoder
+from aenav.encoders.config import AEConfig
+
+FORMAT = "aenav-autoencoder"
+VERSION = 1
+
+
+@dataclass
+class AECheckpoint:
+    model: StackedAutoencoder
+    config: dict[str, Any]  # AEConfig.identity() of the run that made it
+    metrics: dict[str, Any] = field(default_factory=dict)
+    path: Path | None = None
+
+    @property
+    def kind(self) -> str:
+        return self.config["kind"]
+
+    def check_matches(self, *, grid_size: int | None = None, ae: AEConfig | None = None) -> None:
+        """Raise ``ValueError`` listing every field that differs from the env or config."""
+        problems = []
+        if grid_size is not None and self.config["grid_size"] != grid_size:
+            problems.append(f"grid_size: checkpoint {self.config['grid_size']}, env {grid_size}")
+        if ae is not None:
+            wanted = ae.identity()
+            for key in sorted(set(wanted) | set(self.config)):
+                if wanted.get(key) != self.config.get(key):
+                    problems.append(f"{key}: checkpoint {self.config.get(key)!r}, config {wanted.get(key)!r}")
+        if problems:
+            where = f" {self.path}" if self.path else ""
+            raise ValueError(f"autoencoder checkpoint{where} does not match: " + "; ".join(problems))
+
+    def check_compatible(self, grid_size: int, ae: AEConfig) -> None:
+        """Raise unless this checkpoint can serve ``ae`` on a ``grid_size`` env: same kind,
+        grid size and (for ``ego``) patch size. Training settings may differ."""
+        problems = []
+        if self.config["grid_size"] != grid_size:
+            problems.append(f"grid_size: checkpoint {self.config['grid_size']}, env {grid_size}")
+        if self.kind != ae.kind:
+            problems.append(f"kind: checkpoint {self.kind!r}, config {ae.kind!r}")
+        elif ae.kind == "ego" and self.config.get("patch_size") != ae.patch_size:
+            problems.append(f"patch_size: checkpoint {self.config.get('patch_size')}, config {ae.patch_size}")
+        if problems:
+            raise ValueError(f"autoencoder checkpoint {self.path} does not fit: " + "; ".join(problems))
+
+
+def save_checkpoint(path: str | Path, model: StackedAutoencoder, cfg: AEConfig, metrics: dict[str, Any]) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    payload = {
+        "format": FORMAT,
+        "version": VERSION,
+        "config": cfg.identity(),
+        "model": {"input_dim": model.input_dim, "hidden": model.hidden, "code_size": model.code_size},
+        "state_dict": {k: v.detach().cpu() for k, v in model.state_dict().items()},
+        "metrics": metrics,
+    }
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            torch.save(payload, handle)
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def load_checkpoint(path: str | Path, map_location: str | torch.device = "cpu") -> AECheckpoint:
+    path = Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"autoencoder checkpoint not found: {path}")
+    try:
+        payload = torch.load(path, map_location=map_location, weights_only=True)
+    except Exception as err:
+        raise ValueError(f"{path} is not a readable autoencoder checkpoint (truncated or corrupt?): {err}") from err
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise ValueError(
+            f"{path} is not an aenav autoencoder checkpoint (format {payload.get('format')!r})"
+            if isinstance(payload, dict)
+            else f"{path} is not an aenav autoencoder checkpoint"
+        )
+    if payload.get("version") != VERSION:
+        raise ValueError(f"{path}: checkpoint version {payload.get('version')} is not supported (expected {VERSION})")
+    try:
+        spec = payload["model"]
+        model = StackedAutoencoder(spec["input_dim"], spec["hidden"], spec["code_size"])
+        model.load_state_dict(payload["state_dict"])
+    except (KeyError, RuntimeError, TypeError) as err:
+        raise ValueError(f"{path}: checkpoint weights do not fit its own model description: {err}") from err
+    return AECheckpoint(model=model.eval(), config=payload["config"], metrics=payload.get("metrics", {}), path=path)

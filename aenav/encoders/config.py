@@ -1,0 +1,80 @@
+"""The ``ae`` config group's schema: which grid features the agent sees, and how the
+autoencoder behind them is built, fed and trained."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+from dataclasses import asdict, dataclass, field
+from typing import Any, List, Optional  # noqa: UP035 - OmegaConf needs typing generics
+
+KINDS = ("paper", "none", "ego")
+TRAINING_FIELDS = (
+    "kind", "grid_size", "patch_size", "hidden", "code_size", "n_maps", "test_fraction",
+    "data_seed", "epochs", "lr", "batch_size", "train_seed",
+)  # fmt: skip
+"""The fields that decide what a trained autoencoder is: a checkpoint matches a config
+when these agree (output paths, threads and the logger do not change the model)."""
+
+
+@dataclass
+class AEConfig:
+    """Grid features for the agent (``kind``) and the autoencoder that makes them.
+
+    ``paper``: the paper's stacked AE on the whole N×N grid (Tables 2–3).
+    ``none``: the raw flattened grid (the paper's Table 1 baseline); nothing to train.
+    ``ego``: a ``patch_size``² egocentric patch around the robot's cell (cells beyond
+    the border count as occupied), compressed by its own stacked AE.
+    """
+
+    kind: str = "paper"
+    grid_size: int = 40
+    patch_size: int = 15
+    hidden: List[int] = field(default_factory=lambda: [100])  # noqa: UP006
+    code_size: int = 10
+    n_maps: int = 100_000
+    test_fraction: float = 0.2
+    data_seed: int = 0
+    epochs: int = 100
+    lr: float = 1e-4
+    batch_size: int = 32
+    """The paper gives none; 32 is the default of Keras' ``fit`` (the paper's optimiser
+    is spelt the Keras way, "Nadam"), which makes 250k updates in 100 epochs of 80k maps."""
+    train_seed: int = 0
+    checkpoint: Optional[str] = None
+    """A checkpoint to use; ``None`` looks in ``cache_dir`` for one made by this config."""
+    cache_dir: str = "checkpoints/ae"
+    threads: int = 2
+
+    def __post_init__(self) -> None:
+        if self.kind not in KINDS:
+            raise ValueError(f"ae.kind must be one of {KINDS}, got {self.kind!r}")
+        for name in ("grid_size", "code_size", "n_maps", "epochs", "batch_size", "threads"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+                raise ValueError(f"ae.{name} must be a positive integer, got {value!r}")
+        if self.kind == "ego" and (self.patch_size < 1 or self.patch_size % 2 == 0):
+            raise ValueError(f"ae.patch_size must be a positive odd integer (centred patch), got {self.patch_size}")
+        if any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in self.hidden):
+            raise ValueError(f"ae.hidden must list positive layer widths, got {list(self.hidden)}")
+        if not 0.0 < self.test_fraction < 1.0:
+            raise ValueError(f"ae.test_fraction must be in (0, 1), got {self.test_fraction}")
+        if not self.lr > 0:
+            raise ValueError(f"ae.lr must be > 0, got {self.lr}")
+        if int(self.n_maps * (1 - self.test_fraction)) < 1 or int(self.n_maps * self.test_fraction) < 1:
+            raise ValueError(f"ae.n_maps={self.n_maps} is too small to split with test_fraction={self.test_fraction}")
+
+    @property
+    def input_shape(self) -> tuple[int, int]:
+        """The grid the autoencoder reads: the whole map or the egocentric patch."""
+        side = self.patch_size if self.kind == "ego" else self.grid_size
+        return side, side
+
+    def identity(self) -> dict[str, Any]:
+        """What makes the trained model: the fields a checkpoint must match."""
+        values = asdict(self)
+        return {name: values[name] for name in TRAINING_FIELDS if self.kind == "ego" or name != "patch_size"}
+
+    def fingerprint(self) -> str:
+        blob = json.dumps(self.identity(), sort_keys=True).encode()
+        return hashlib.sha256(blob).hexdigest()[:12]

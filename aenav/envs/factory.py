@@ -1,0 +1,42 @@
+"""Build the agent's env: ``NavEnv`` + the observation transforms of an ``ae`` config."""
+
+from __future__ import annotations
+
+import torch
+from torchrl.envs import TransformedEnv
+
+from aenav.encoders.checkpoint import AECheckpoint
+from aenav.encoders.config import AEConfig
+from aenav.encoders.transforms import observation_transforms
+from aenav.envs.nav_env import NavEnv
+from aenav.task import NavConfig
+
+
+def make_env(
+    nav: NavConfig,
+    ae: AEConfig,
+    checkpoint: AECheckpoint | None,
+    *,
+    batch_size: int,
+    device: str | torch.device = "cpu",
+    seed: int | None = None,
+    maps=None,
+) -> TransformedEnv:
+    """``observation`` = [x, y, x_t, y_t, features] with features from ``ae.kind``.
+
+    ``checkpoint`` is the trained autoencoder (``None`` only for ``ae=none``); it is
+    checked against the env's grid size and patch size before use.
+    """
+    if ae.kind == "none":
+        encoder, code_size = None, nav.grid_size**2
+    else:
+        if checkpoint is None:
+            raise ValueError(f"ae={ae.kind} needs a trained autoencoder checkpoint")
+        checkpoint.check_compatible(nav.grid_size, ae)
+        encoder, code_size = checkpoint.model.encoder, checkpoint.model.code_size
+    base = NavEnv(nav, batch_size=batch_size, device=device, seed=seed, maps=maps)
+    transforms = observation_transforms(
+        ae.kind, map_size=nav.map_size, cell_size=nav.cell_size, encoder=encoder, code_size=code_size,
+        patch_size=ae.patch_size,
+    )  # fmt: skip
+    return TransformedEnv(base, transforms).to(device)

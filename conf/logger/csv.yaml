@@ -1,0 +1,2 @@
+# Metrics as CSV files under <run dir>/csv/.
+kind: csv

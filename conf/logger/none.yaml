@@ -1,0 +1,2 @@
+# No metric logging.
+kind: none
