@@ -6,7 +6,7 @@ VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
 
-.PHONY: demo test lint bench-env clean
+.PHONY: demo test lint bench-env bench-ae clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -27,6 +27,9 @@ lint: $(VENV)/.installed
 
 bench-env: $(VENV)/.installed
 	$(PY) -m aenav.bench.env_throughput
+
+bench-ae: $(VENV)/.installed
+	$(PY) -m aenav.bench.ae_throughput
 
 clean:
 	rm -rf $(VENV) outputs multirun

@@ -78,6 +78,7 @@ def save_checkpoint(path: str | Path, model: StackedAutoencoder, cfg: AEConfig, 
             torch.save(payload, handle)
             handle.flush()
             os.fsync(handle.fileno())
+        os.chmod(tmp, 0o644)  # mkstemp makes 0600; a checkpoint is meant to be shared
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -25,6 +25,19 @@ class TrainResult:
     samples_per_s: float
 
 
+def make_update(model: nn.Module, optimiser: torch.optim.Optimizer):
+    """One NAdam step on the MSE of a minibatch: the whole algorithm, shared with the benchmark."""
+
+    def update(x: torch.Tensor) -> torch.Tensor:
+        loss = nn.functional.mse_loss(model(x), x)
+        optimiser.zero_grad(set_to_none=True)
+        loss.backward()
+        optimiser.step()
+        return loss.detach()
+
+    return update
+
+
 def build_model(cfg: AEConfig) -> StackedAutoencoder:
     height, width = cfg.input_shape
     return StackedAutoencoder(height * width, cfg.hidden, cfg.code_size)
@@ -47,7 +60,7 @@ def train_autoencoder(
     device = torch.device(device)
     torch.manual_seed(cfg.train_seed)
     model = build_model(cfg).to(device)
-    optimiser = torch.optim.NAdam(model.parameters(), lr=cfg.lr)
+    update = make_update(model, torch.optim.NAdam(model.parameters(), lr=cfg.lr))
     generator = torch.Generator().manual_seed(cfg.train_seed)
     train = data.train.to(device)
     n, batch = len(train), cfg.batch_size
@@ -60,11 +73,7 @@ def train_autoencoder(
         running = torch.zeros((), device=device)
         for first in range(0, n, batch):
             x = train[order[first : first + batch]].float()
-            loss = nn.functional.mse_loss(model(x), x)
-            optimiser.zero_grad(set_to_none=True)
-            loss.backward()
-            optimiser.step()
-            running += loss.detach() * len(x)
+            running += update(x) * len(x)
         model.eval()
         train_curve.append(float(running) / n)
         test_curve.append(mse(model, data.test, device))

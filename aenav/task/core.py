@@ -20,6 +20,7 @@ from aenav.task.config import NavConfig
 from aenav.task.maps import as_grid_batch
 from aenav.task.obstacles import (
     cell_centres,
+    cells_to_grid,
     move_obstacles,
     rasterise,
     sample_obstacle_cells,
@@ -118,28 +119,20 @@ class NavTask:
             raise ValueError(f"batch_size must be ≥ 1, got {batch_size}")
         cfg = self.config
         gen, dev = self.generator, self.device
+        obstacles = torch.zeros(batch_size, 0, 2, device=dev)  # static maps need only their grid
+        velocities, active = obstacles, torch.zeros(batch_size, 0, dtype=torch.bool, device=dev)
         if self.maps is not None:
             index = torch.arange(self._next_map, self._next_map + batch_size, device=dev)
             self._next_map += batch_size
             grid = self.maps[index % self.maps.shape[0]]
-            obstacles = torch.zeros(batch_size, 0, 2, device=dev)
-            active = torch.zeros(batch_size, 0, dtype=torch.bool, device=dev)
         else:
-            cells, active = sample_obstacle_cells(
-                batch_size,
-                cfg.grid_size,
-                cfg.k_min,
-                cfg.k_max,
-                generator=gen,
-                device=dev,
+            cells, slots = sample_obstacle_cells(
+                batch_size, cfg.grid_size, cfg.k_min, cfg.k_max, generator=gen, device=dev
             )
-            obstacles = cell_centres(cells, cfg.grid_size, cfg.cell_size)
-            grid = rasterise(obstacles, active, cfg.grid_size, cfg.cell_size)
-        if cfg.moving:
-            velocities = sample_velocities(active, cfg.v_max, generator=gen)
-        else:  # a static map needs only its grid
-            obstacles, active = obstacles[:, :0], active[:, :0]
-            velocities = obstacles
+            grid = cells_to_grid(cells, slots, cfg.grid_size)
+            if cfg.moving:  # obstacles start at their cells' centres
+                obstacles, active = cell_centres(cells, cfg.grid_size, cfg.cell_size), slots
+                velocities = sample_velocities(active, cfg.v_max, generator=gen)
         occupied = grid.flatten(1) > 0.5
         # Moving maps: no obstacle within one cell (8-neighbourhood) of the start cell.
         start = self._sample_positions(occupied, name="start", clearance=1 if cfg.moving else 0)

@@ -66,3 +66,18 @@ def test_demo_writes_picture_and_summary(tmp_path):
 def test_demo_rejects_impossible_value(tmp_path):
     done = run_demo(tmp_path, "env.goal_radius=-1")
     assert done.returncode != 0 and "goal_radius" in done.stderr
+
+
+@pytest.mark.parametrize("ae, kind, code", [("paper", "paper", 10), ("ego", "ego", 32), ("none", "none", None)])
+def test_ae_configs_compose(ae, kind, code):
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        cfg = compose(config_name="train_ae", overrides=[f"ae={ae}"])
+    run = OmegaConf.to_object(cfg)
+    assert run.ae.kind == kind and run.ae.grid_size == 40
+    if code is not None:
+        assert run.ae.code_size == code
+
+
+def test_ae_bad_override_names_the_key():
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"), pytest.raises(Exception, match="code_sise"):
+        compose(config_name="train_ae", overrides=["ae.code_sise=3"])
