@@ -12,9 +12,11 @@ from pathlib import Path
 
 from hydra.core.config_store import ConfigStore
 
+from aenav.agents.config import AgentConfig
 from aenav.encoders.config import AEConfig
 from aenav.logger import LoggerConfig
 from aenav.task import NavConfig
+from aenav.training.config import ConvergenceConfig, LoopConfig
 
 CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
 
@@ -41,7 +43,23 @@ class TrainAEConfig:
     progress: bool = True
 
 
+@dataclass
+class TrainConfig:
+    """``python train.py``: train an agent (groups ``env``, ``ae``, ``agent``, ``logger``)."""
+
+    env: NavConfig = field(default_factory=NavConfig)
+    ae: AEConfig = field(default_factory=AEConfig)
+    agent: AgentConfig = field(default_factory=AgentConfig)
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+    train: LoopConfig = field(default_factory=LoopConfig)
+    convergence: ConvergenceConfig = field(default_factory=ConvergenceConfig)
+    seed: int = 0
+    device: str = "cpu"
+    progress: bool = True
+
+
 def register_configs() -> None:
     cs = ConfigStore.instance()
     cs.store(name="demo_schema", node=DemoConfig)
     cs.store(name="train_ae_schema", node=TrainAEConfig)
+    cs.store(name="train_schema", node=TrainConfig)

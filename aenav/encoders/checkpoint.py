@@ -1,14 +1,11 @@
 """Autoencoder checkpoints: weights + the config that made them + their test metrics.
 
-Writes are atomic (a temporary file in the same folder, then ``os.replace``), so a
-crash never leaves half a checkpoint under the real name. Loading checks the format
+Writes are atomic (:func:`aenav.io.atomic_torch_save`). Loading checks the format
 and, against an env or a config, says exactly which field does not match.
 """
 
 from __future__ import annotations
 
-import os
-import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -17,6 +14,7 @@ import torch
 
 from aenav.encoders.autoencoder import StackedAutoencoder
 from aenav.encoders.config import AEConfig
+from aenav.io import atomic_torch_save
 
 FORMAT = "aenav-autoencoder"
 VERSION = 1
@@ -49,7 +47,7 @@ class AECheckpoint:
 
     def check_compatible(self, grid_size: int, ae: AEConfig) -> None:
         """Raise unless this checkpoint can serve ``ae`` on a ``grid_size`` env: same kind,
-        grid size and (for ``ego``) patch size. Training settings may differ."""
+        grid size, layer sizes and (for ``ego``) patch size. Training settings may differ."""
         problems = []
         if self.config["grid_size"] != grid_size:
             problems.append(f"grid_size: checkpoint {self.config['grid_size']}, env {grid_size}")
@@ -57,13 +55,14 @@ class AECheckpoint:
             problems.append(f"kind: checkpoint {self.kind!r}, config {ae.kind!r}")
         elif ae.kind == "ego" and self.config.get("patch_size") != ae.patch_size:
             problems.append(f"patch_size: checkpoint {self.config.get('patch_size')}, config {ae.patch_size}")
+        for key in ("hidden", "code_size"):  # the architecture, which fixes the observation's width
+            if self.config.get(key) != getattr(ae, key):
+                problems.append(f"{key}: checkpoint {self.config.get(key)}, config {getattr(ae, key)}")
         if problems:
             raise ValueError(f"autoencoder checkpoint {self.path} does not fit: " + "; ".join(problems))
 
 
 def save_checkpoint(path: str | Path, model: StackedAutoencoder, cfg: AEConfig, metrics: dict[str, Any]) -> Path:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
     payload = {
         "format": FORMAT,
         "version": VERSION,
@@ -72,18 +71,7 @@ def save_checkpoint(path: str | Path, model: StackedAutoencoder, cfg: AEConfig, 
         "state_dict": {k: v.detach().cpu() for k, v in model.state_dict().items()},
         "metrics": metrics,
     }
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "wb") as handle:
-            torch.save(payload, handle)
-            handle.flush()
-            os.fsync(handle.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp makes 0600; a checkpoint is meant to be shared
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return atomic_torch_save(payload, path)
 
 
 def load_checkpoint(path: str | Path, map_location: str | torch.device = "cpu") -> AECheckpoint:

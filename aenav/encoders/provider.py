@@ -13,6 +13,9 @@ from aenav.encoders.quality import quality_report, write_report
 from aenav.encoders.training import train_autoencoder
 from aenav.task import NavConfig
 
+COMMITTED = Path(__file__).resolve().parents[2] / "sota_runs" / "autoencoder"
+"""Checkpoints committed with the repository (``sota_runs/autoencoder/<kind>/ae.pt``)."""
+
 
 def cache_path(cfg: AEConfig) -> Path:
     """Where a checkpoint made by ``cfg`` is kept: one file per training identity."""
@@ -56,6 +59,12 @@ def resolve_autoencoder(
         checkpoint.check_matches(grid_size=nav.grid_size, ae=cfg)
         say(f"autoencoder: using {cached} (made by this ae config)")
         return checkpoint
+    committed = COMMITTED / cfg.kind / "ae.pt"
+    if committed.is_file():
+        checkpoint = load_checkpoint(committed)
+        if checkpoint.config == cfg.identity():
+            say(f"autoencoder: using the committed {committed} (made by this ae config)")
+            return checkpoint
     say(f"autoencoder: no checkpoint made by this ae config ({cached} is missing); training one now")
     checkpoint, report = train_and_save(cfg, nav, run_dir, logger=logger, device=device)
     say(report)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import torch
-from torchrl.envs import TransformedEnv
+from torchrl.envs import ExcludeTransform, RewardSum, StepCounter, TransformedEnv
 
 from aenav.encoders.checkpoint import AECheckpoint
 from aenav.encoders.config import AEConfig
@@ -21,11 +21,15 @@ def make_env(
     device: str | torch.device = "cpu",
     seed: int | None = None,
     maps=None,
+    for_agent: bool = False,
 ) -> TransformedEnv:
     """``observation`` = [x, y, x_t, y_t, features] with features from ``ae.kind``.
 
     ``checkpoint`` is the trained autoencoder (``None`` only for ``ae=none``); it is
-    checked against the env's grid size and patch size before use.
+    checked against the env's grid size and patch size before use. ``for_agent`` adds
+    episode counters (``step_count``, ``episode_reward``) and drops the grid, the patch
+    and the code once they are in ``observation``, so collectors and replay buffers do
+    not carry 1600 floats per frame twice.
     """
     if ae.kind == "none":
         encoder, code_size = None, nav.grid_size**2
@@ -39,4 +43,10 @@ def make_env(
         ae.kind, map_size=nav.map_size, cell_size=nav.cell_size, encoder=encoder, code_size=code_size,
         patch_size=ae.patch_size,
     )  # fmt: skip
+    if for_agent:
+        transforms.append(StepCounter())
+        transforms.append(RewardSum())
+        transforms.append(
+            ExcludeTransform(*(["grid", "ego_patch", "grid_code"] if ae.kind == "ego" else ["grid", "grid_code"]))
+        )
     return TransformedEnv(base, transforms).to(device)

@@ -1,0 +1,67 @@
+"""DDPG from TorchRL parts: ``DDPGLoss`` (TD(0)), ``SoftUpdate``, two Adam groups."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from tensordict import TensorDictBase
+from tensordict.nn import TensorDictSequential
+from torchrl.envs import EnvBase
+from torchrl.objectives import DDPGLoss, SoftUpdate, ValueEstimators
+
+from aenav.agents.config import AgentConfig
+from aenav.agents.exploration import EpisodeDecayGaussian
+from aenav.agents.networks import make_actor, make_critic
+
+
+@dataclass
+class DDPGAgent:
+    actor: TensorDictSequential  # deterministic policy: observation -> action
+    exploration: EpisodeDecayGaussian
+    policy: TensorDictSequential  # actor + exploration noise, for the collector
+    loss: DDPGLoss
+    target_updater: SoftUpdate
+    optimiser: torch.optim.Optimizer
+    target_update_every: int
+    updates: int = 0
+
+    def update(self, batch: TensorDictBase) -> TensorDictBase:
+        """One gradient step on critic and actor, then (every C steps) the soft target update."""
+        losses = self.loss(batch)
+        (losses["loss_actor"] + losses["loss_value"]).backward()
+        self.optimiser.step()
+        self.optimiser.zero_grad(set_to_none=True)
+        self.updates += 1
+        if self.updates % self.target_update_every == 0:
+            self.target_updater.step()
+        return losses.detach()
+
+
+def build_ddpg(cfg: AgentConfig, env: EnvBase) -> DDPGAgent:
+    obs_dim = env.observation_spec["observation"].shape[-1]
+    action_spec = env.full_action_spec_unbatched["action"]
+    actor = make_actor(obs_dim, action_spec, cfg.actor_hidden, cfg.actor_activation)
+    critic = make_critic(obs_dim, action_spec.shape[-1], cfg.critic_hidden, cfg.critic_activation)
+    loss = DDPGLoss(actor, critic, delay_actor=True, delay_value=True, loss_function="l2")
+    loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
+
+    def trainable(params):  # TanhModule's bounds are buffers, not parameters
+        return [p for p in params.flatten_keys().values() if p.requires_grad]
+
+    optimiser = torch.optim.Adam(
+        [
+            {"params": trainable(loss.actor_network_params), "lr": cfg.actor_lr},
+            {"params": trainable(loss.value_network_params), "lr": cfg.critic_lr},
+        ]
+    )
+    exploration = EpisodeDecayGaussian(action_spec, cfg.noise_std, cfg.noise_decay)
+    return DDPGAgent(
+        actor=actor,
+        exploration=exploration,
+        policy=TensorDictSequential(actor, exploration),
+        loss=loss,
+        target_updater=SoftUpdate(loss, tau=cfg.tau),
+        optimiser=optimiser,
+        target_update_every=cfg.target_update_every,
+    )

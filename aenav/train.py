@@ -1,0 +1,211 @@
+"""Train an agent: ``python train.py env=grid40 agent=ddpg_ae`` (Hydra; see ``conf/train.yaml``).
+
+A flat loop over small factories, as in TorchRL's sota-implementations: the env with its
+observation transforms, the agent (TorchRL's ``DDPGLoss`` + ``SoftUpdate``), a
+``Collector`` over the batched env, a ``TensorDictReplayBuffer``, a periodic
+deterministic evaluation on held-out episodes, and the convergence rule.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import hydra
+import torch
+from hydra.core.hydra_config import HydraConfig
+from omegaconf import DictConfig, OmegaConf
+from torchrl.collectors import Collector
+from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
+from tqdm.auto import tqdm
+
+from aenav.agents import DDPGAgent, build_ddpg
+from aenav.config import CONF_DIR, TrainConfig, register_configs
+from aenav.encoders.provider import resolve_autoencoder
+from aenav.envs.factory import make_env
+from aenav.io import atomic_torch_save
+from aenav.logger import make_logger
+from aenav.training.convergence import ConvergenceTracker
+from aenav.training.evaluator import Evaluator
+
+register_configs()
+
+BUFFER_KEYS = ("observation", "action", ("next", "observation"), ("next", "reward"), ("next", "done"),
+               ("next", "terminated"))  # fmt: skip
+
+
+def make_collector(env, agent: DDPGAgent, run: TrainConfig) -> Collector:
+    return Collector(
+        env,
+        agent.policy,
+        frames_per_batch=run.train.frames_per_batch,
+        total_frames=run.train.total_frames,
+        init_random_frames=run.agent.init_random_frames,
+        device=run.device,
+    )
+
+
+def make_buffer(run: TrainConfig) -> TensorDictReplayBuffer:
+    return TensorDictReplayBuffer(
+        storage=LazyTensorStorage(run.agent.buffer_size, device=run.device), batch_size=run.agent.batch_size
+    )
+
+
+def log_all(logger, metrics: dict[str, float], frames: int) -> None:
+    for name, value in metrics.items():
+        logger.log_scalar(name, value, step=frames)
+
+
+def episode_stats(data) -> dict[str, float]:
+    """Lengths and returns of the training episodes that ended in this batch."""
+    ended = data["next", "done"][..., 0]
+    if not ended.any():
+        return {}
+    return {
+        "train/episode_length": data["next", "step_count"][ended].float().mean().item(),
+        "train/return": data["next", "episode_reward"][ended].mean().item(),
+        "train/success": data["next", "success"][ended].float().mean().item(),
+    }
+
+
+@dataclass
+class Progress:
+    """Counters and clocks of a run (what a checkpoint must restore to resume it)."""
+
+    frames: int = 0
+    episodes: int = 0
+    collect_s: float = 0.0
+    update_s: float = 0.0
+    started: float = field(default_factory=time.perf_counter)
+    evaluations: list[dict] = field(default_factory=list)
+
+    @property
+    def seconds(self) -> float:
+        return time.perf_counter() - self.started
+
+
+def update_agent(agent: DDPGAgent, buffer: TensorDictReplayBuffer, run: TrainConfig, progress: Progress) -> dict:
+    """``updates_per_batch`` gradient steps once the random warm-up frames are in."""
+    if progress.frames < run.agent.init_random_frames or len(buffer) < run.agent.batch_size:
+        return {}
+    tick = time.perf_counter()
+    for _ in range(run.train.updates_per_batch):
+        losses = agent.update(buffer.sample())
+    progress.update_s += time.perf_counter() - tick
+    if run.train.updates_per_batch == 0:
+        return {}
+    return {
+        "train/loss_actor": losses["loss_actor"].item(),
+        "train/loss_value": losses["loss_value"].item(),
+        "train/q": losses["pred_value"].mean().item(),
+    }
+
+
+def evaluate_now(evaluate: Evaluator, agent: DDPGAgent, tracker: ConvergenceTracker, progress: Progress) -> dict:
+    result = evaluate(agent.actor)
+    at = {"frames": progress.frames, "episodes": progress.episodes, "seconds": progress.seconds}
+    tracker.update(result["success"], **at)
+    progress.evaluations.append({**at, **result})
+    return {f"eval/{k}": v for k, v in result.items()}
+
+
+def summarise(agent: DDPGAgent, tracker: ConvergenceTracker, progress: Progress) -> dict:
+    return {
+        "final_eval": progress.evaluations[-1] if progress.evaluations else None,
+        "convergence": tracker.summary(),
+        "frames": progress.frames,
+        "episodes": progress.episodes,
+        "updates": agent.updates,
+        "seconds": progress.seconds,
+        "fps": progress.frames / max(progress.collect_s, 1e-9),
+        "updates_per_s": agent.updates / max(progress.update_s, 1e-9),
+        "evaluations": progress.evaluations,
+    }
+
+
+def train(run: TrainConfig, run_dir: Path) -> dict:
+    torch.set_num_threads(run.train.threads)
+    torch.manual_seed(run.seed)
+    logger = make_logger(run.logger, run_dir, exp_name=f"{run.agent.name}_{run.ae.kind}_{run.env.grid_size}")
+    checkpoint = resolve_autoencoder(run.ae, run.env, run_dir, logger=logger, device=run.device)
+
+    def env_for(batch: int, seed: int):
+        return make_env(run.env, run.ae, checkpoint, batch_size=batch, device=run.device, seed=seed, for_agent=True)
+
+    env, eval_env = env_for(run.train.num_envs, run.seed), env_for(run.train.eval_episodes, run.train.eval_seed)
+    agent = build_ddpg(run.agent, env)
+    collector, buffer = make_collector(env, agent, run), make_buffer(run)
+    evaluate = Evaluator(eval_env, run.train.eval_seed, run.env.max_steps)
+    tracker, progress = ConvergenceTracker(run.convergence), Progress()
+    next_eval = run.train.eval_every
+    bar = tqdm(total=run.train.total_frames, unit="frame", disable=not run.progress)
+    tick = time.perf_counter()
+    for data in collector:
+        progress.collect_s += time.perf_counter() - tick
+        progress.frames += data.numel()
+        metrics = episode_stats(data)
+        progress.episodes += int(data["next", "done"].sum())
+        agent.exploration.set_episodes(progress.episodes)
+        buffer.extend(data.select(*BUFFER_KEYS).reshape(-1))
+        metrics.update(update_agent(agent, buffer, run, progress))
+        if progress.frames >= next_eval or progress.frames >= run.train.total_frames:
+            next_eval += run.train.eval_every
+            metrics.update(evaluate_now(evaluate, agent, tracker, progress))
+            bar.set_postfix(
+                success=f"{metrics['eval/success']:.2f}", eval_steps=f"{metrics['eval/episode_length']:.0f}"
+            )
+        metrics.update(
+            {
+                "train/episodes": progress.episodes,
+                "train/explore_std": agent.exploration.std,
+                "time/fps": progress.frames / max(progress.collect_s, 1e-9),
+                "time/updates_per_s": agent.updates / max(progress.update_s, 1e-9),
+            }
+        )
+        log_all(logger, metrics, progress.frames)
+        bar.update(data.numel())
+        tick = time.perf_counter()
+    bar.close()
+    collector.shutdown()
+    summary = summarise(agent, tracker, progress)
+    payload = {
+        "actor": agent.actor.state_dict(),
+        "loss": agent.loss.state_dict(),
+        "config": OmegaConf.to_container(OmegaConf.structured(run)),
+        "summary": summary,
+    }
+    atomic_torch_save(payload, run_dir / "agent.pt")
+    (run_dir / "metrics.json").write_text(json.dumps(summary, indent=2) + "\n")
+    return summary
+
+
+def report(summary: dict, run_dir: Path) -> str:
+    final = summary["final_eval"]
+    conv = summary["convergence"]
+    lines = [
+        f"final evaluation ({summary['frames']} frames, {summary['episodes']} episodes, {summary['seconds']:.0f} s): "
+        f"success {final['success']:.1%} | collision {final['collision']:.1%} | out-of-map {final['out_of_map']:.1%} "
+        f"| timeout {final['truncated']:.1%} | return {final['return']:.1f} | steps {final['episode_length']:.1f}",
+        "converged: "
+        + (
+            f"at {conv['frames']} frames, {conv['episodes']} episodes, {conv['seconds']:.0f} s"
+            if conv["converged"]
+            else f"no ({conv['rule']}, within budget)"
+        ),
+        f"throughput: {summary['fps']:.0f} frames/s collecting, {summary['updates_per_s']:.0f} updates/s",
+        f"run dir: {run_dir}",
+    ]
+    return "\n".join(lines)
+
+
+@hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="train")
+def main(cfg: DictConfig) -> None:
+    run: TrainConfig = OmegaConf.to_object(cfg)
+    run_dir = Path(HydraConfig.get().runtime.output_dir)
+    print(report(train(run, run_dir), run_dir))
+
+
+if __name__ == "__main__":
+    main()
