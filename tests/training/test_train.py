@@ -1,0 +1,129 @@
+"""The training pipeline: config composition, the paper's agent, tiny end-to-end runs."""
+
+from __future__ import annotations
+
+import json
+import math
+import subprocess
+import sys
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+from tensordict import TensorDict
+from torchrl.envs.utils import ExplorationType, set_exploration_type
+
+from aenav.agents import AgentConfig, build_ddpg
+from aenav.config import CONF_DIR, register_configs
+from aenav.encoders.config import AEConfig
+from aenav.envs.factory import make_env
+from aenav.task import NavConfig
+from aenav.training.config import ConvergenceConfig
+from aenav.training.convergence import ConvergenceTracker
+
+register_configs()
+ENVS = ["grid10", "grid20", "grid40", "grid40_moving"]
+
+
+def composed(*overrides):
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        return OmegaConf.to_object(compose(config_name="train", overrides=list(overrides)))
+
+
+@pytest.mark.parametrize("env", ENVS)
+@pytest.mark.parametrize("agent, kind", [("ddpg_ae", "paper"), ("ddpg_raw", "none")])
+@pytest.mark.parametrize("logger", ["wandb", "csv", "none"])
+def test_every_group_combination_composes(env, agent, kind, logger):
+    run = composed(f"env={env}", f"agent={agent}", f"logger={logger}")
+    assert run.ae.kind == kind and run.ae.grid_size == run.env.grid_size and run.logger.kind == logger
+
+
+def test_ae_override_beats_the_agents_default_and_experiment_composes():
+    assert composed("agent=ddpg_raw", "ae=ego").ae.kind == "ego"
+    quick = composed("experiment=quick")
+    assert quick.train.total_frames < 20_000 and quick.logger.kind == "csv"
+
+
+@pytest.mark.parametrize("override, key", [("agent.gama=0.5", "gama"), ("train.total_frame=9", "total_frame"),
+                                           ("agent.batch_size=big", "batch_size")])  # fmt: skip
+def test_bad_override_names_the_key(override, key):
+    with pytest.raises(Exception, match=key):
+        composed(override)
+
+
+def test_impossible_value_names_the_key():
+    with pytest.raises(ValueError, match=r"agent\.tau"):
+        composed("agent.tau=0")
+
+
+def test_paper_agent_defaults():
+    cfg = AgentConfig()
+    ae = AEConfig()
+    from aenav.encoders.checkpoint import AECheckpoint
+    from aenav.encoders.training import build_model
+
+    env = make_env(NavConfig(), ae, AECheckpoint(build_model(ae), ae.identity()), batch_size=4, for_agent=True)
+    agent = build_ddpg(cfg, env)
+    linears = [m for m in agent.actor.modules() if isinstance(m, torch.nn.Linear)]
+    assert [(m.in_features, m.out_features) for m in linears] == [(14, 1024), (1024, 256), (256, 1)]
+    critic = [m for m in agent.loss.value_network.modules() if isinstance(m, torch.nn.Linear)]
+    assert [(m.in_features, m.out_features) for m in critic] == [(15, 256), (256, 1)]
+    assert agent.loss.delay_actor and agent.loss.delay_value
+    assert agent.loss.value_estimator.gamma == pytest.approx(0.9)
+    assert [g["lr"] for g in agent.optimiser.param_groups] == [1e-4, 1e-3]
+    # The output layer is π·tanh (TanhModule given the action spec), not ±1.
+    squash = agent.actor[-1]
+    params = torch.tensor([[20.0], [-20.0], [0.5]])
+    out = squash(TensorDict({"param": params}, [3]))["action"]
+    assert torch.allclose(out, math.pi * torch.tanh(params), atol=1e-5)
+    with set_exploration_type(ExplorationType.DETERMINISTIC):
+        assert agent.actor(env.reset())["action"].abs().max() <= math.pi
+    # Exploration std = 0.5 · 0.995^episodes.
+    agent.exploration.set_episodes(100)
+    assert agent.exploration.std == pytest.approx(0.5 * 0.995**100)
+
+
+def test_soft_update_moves_targets_by_tau():
+    ae = AEConfig(kind="none", grid_size=10)
+    env = make_env(NavConfig(grid_size=10), ae, None, batch_size=4, for_agent=True)
+    agent = build_ddpg(AgentConfig(), env)
+    data = env.rollout(20, break_when_any_done=False).reshape(-1)
+    target = agent.loss.target_value_network_params.clone()
+    online_before = agent.loss.value_network_params.clone()
+    agent.update(data)
+    online_after = agent.loss.value_network_params
+    key = next(iter(target.flatten_keys().keys()))
+    new_target = agent.loss.target_value_network_params.flatten_keys()[key]
+    expected = (1 - 0.001) * target.flatten_keys()[key] + 0.001 * online_after.flatten_keys()[key]
+    assert torch.allclose(new_target, expected, atol=1e-6)
+    assert not torch.equal(online_before.flatten_keys()[key], online_after.flatten_keys()[key])
+
+
+def test_convergence_rule():
+    tracker = ConvergenceTracker(ConvergenceConfig(success=0.8, hold=2))
+    for k, success in enumerate([0.5, 0.85, 0.7, 0.9, 0.95, 0.1]):
+        tracker.update(success, frames=k)
+    assert tracker.summary()["converged"] and tracker.summary()["frames"] == 3
+
+
+def run_train(tmp_path, *overrides):
+    return subprocess.run(
+        [sys.executable, "train.py", "experiment=quick", "train.total_frames=768", "train.eval_every=384",
+         "train.eval_episodes=16", "train.updates_per_batch=4", "progress=false", f"hydra.run.dir={tmp_path}",
+         *overrides],
+        capture_output=True, text=True, timeout=600,
+    )  # fmt: skip
+
+
+@pytest.mark.parametrize("agent, env", [("ddpg_ae", "grid40"), ("ddpg_raw", "grid10")])
+def test_tiny_run_writes_metrics_and_checkpoint(tmp_path, agent, env):
+    done = run_train(tmp_path, f"agent={agent}", f"env={env}")
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "final evaluation" in done.stdout and str(tmp_path) in done.stdout
+    summary = json.loads((tmp_path / "metrics.json").read_text())
+    assert summary["frames"] >= 768 and len(summary["evaluations"]) == 2
+    final = summary["final_eval"]
+    assert sum(final[k] for k in ("success", "collision", "out_of_map", "truncated")) == pytest.approx(1.0)
+    assert (tmp_path / "agent.pt").is_file() and (tmp_path / ".hydra" / "config.yaml").is_file()
+    assert list(tmp_path.glob("csv/**/eval/success.csv"))
