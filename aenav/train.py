@@ -136,6 +136,8 @@ def train(run: TrainConfig, run_dir: Path) -> dict:
 
     env, eval_env = env_for(run.train.num_envs, run.seed), env_for(run.train.eval_episodes, run.train.eval_seed)
     agent = build_ddpg(run.agent, env)
+    if run.train.compile:
+        agent.compile()
     collector, buffer = make_collector(env, agent, run), make_buffer(run)
     evaluate = Evaluator(eval_env, run.train.eval_seed, run.env.max_steps)
     tracker, progress = ConvergenceTracker(run.convergence), Progress()

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import torch
@@ -25,10 +26,16 @@ class DDPGAgent:
     optimiser: torch.optim.Optimizer
     target_update_every: int
     updates: int = 0
+    loss_fn: Callable[[TensorDictBase], TensorDictBase] | None = None
+
+    def compile(self) -> DDPGAgent:
+        """``torch.compile`` the loss (the Python-heavy part of an update); costs ~20 s once."""
+        self.loss_fn = torch.compile(self.loss)
+        return self
 
     def update(self, batch: TensorDictBase) -> TensorDictBase:
         """One gradient step on critic and actor, then (every C steps) the soft target update."""
-        losses = self.loss(batch)
+        losses = (self.loss_fn or self.loss)(batch)
         (losses["loss_actor"] + losses["loss_value"]).backward()
         self.optimiser.step()
         self.optimiser.zero_grad(set_to_none=True)

@@ -20,6 +20,8 @@ class LoopConfig:
     eval_seed: int = 1_000_000_007
     """Evaluation maps are the episodes of this seed: disjoint from training seeds (small ints)."""
     threads: int = 2
+    compile: bool = False
+    """``torch.compile`` the DDPG loss: faster updates after a one-off ~20 s compile."""
 
     def __post_init__(self) -> None:
         for key in ("num_envs", "frames_per_batch", "total_frames", "eval_every", "eval_episodes", "threads"):
