@@ -1,12 +1,12 @@
 # Two commands do all the set-up on a fresh machine:
-#   make demo   - create .venv, install aenav, run the main job
+#   make demo   - create .venv, install aenav, run the main job (a quick training run)
 #   make test   - create .venv, install aenav with dev extras, run lint + the test suite
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
 
-.PHONY: demo test lint bench-env bench-ae clean
+.PHONY: demo baseline test lint bench-env bench-ae bench-ddpg clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -15,6 +15,9 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	touch $@
 
 demo: $(VENV)/.installed
+	$(PY) train.py experiment=quick
+
+baseline: $(VENV)/.installed
 	$(PY) -m aenav.demo
 
 test: $(VENV)/.installed
@@ -30,6 +33,9 @@ bench-env: $(VENV)/.installed
 
 bench-ae: $(VENV)/.installed
 	$(PY) -m aenav.bench.ae_throughput
+
+bench-ddpg: $(VENV)/.installed
+	$(PY) -m aenav.bench.ddpg_updates
 
 clean:
 	rm -rf $(VENV) outputs multirun

@@ -10,6 +10,7 @@ import sys
 
 COMMANDS = {
     "demo": ("aenav.demo", "roll the straight-line baseline out on random maps and draw it"),
+    "train": ("aenav.train", "train an agent (python train.py ...): env=, ae=, agent=, logger=, experiment="),
     "train-ae": ("aenav.encoders.train", "train an autoencoder (ae=paper|ego), report its quality, save it"),
     "bench-env": ("aenav.bench.env_throughput", "robot-steps/s of the core, NavEnv and the Gymnasium env"),
     "bench-ae": ("aenav.bench.ae_throughput", "autoencoder training vs matmul roofline; encoder throughput"),

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Optional
 
 from hydra.core.config_store import ConfigStore
 
@@ -56,6 +57,8 @@ class TrainConfig:
     seed: int = 0
     device: str = "cpu"
     progress: bool = True
+    resume: Optional[str] = None
+    """A training checkpoint (``<run dir>/checkpoint.pt``, or the run dir) to go on from."""
 
 
 def register_configs() -> None:

@@ -27,6 +27,12 @@ from aenav.encoders.provider import resolve_autoencoder
 from aenav.envs.factory import make_env
 from aenav.io import atomic_torch_save
 from aenav.logger import make_logger
+from aenav.training.checkpoint import (
+    load_training_state,
+    parameter_checksum,
+    restore_training_state,
+    save_training_state,
+)
 from aenav.training.convergence import ConvergenceTracker
 from aenav.training.evaluator import Evaluator
 
@@ -36,13 +42,14 @@ BUFFER_KEYS = ("observation", "action", ("next", "observation"), ("next", "rewar
                ("next", "terminated"))  # fmt: skip
 
 
-def make_collector(env, agent: DDPGAgent, run: TrainConfig) -> Collector:
+def make_collector(env, agent: DDPGAgent, run: TrainConfig, frames_done: int = 0) -> Collector:
+    """Collects the frames still to do (all of them, unless the run resumes)."""
     return Collector(
         env,
         agent.policy,
         frames_per_batch=run.train.frames_per_batch,
-        total_frames=run.train.total_frames,
-        init_random_frames=run.agent.init_random_frames,
+        total_frames=max(run.train.total_frames - frames_done, run.train.frames_per_batch),
+        init_random_frames=max(run.agent.init_random_frames - frames_done, 0),
         device=run.device,
     )
 
@@ -78,12 +85,24 @@ class Progress:
     episodes: int = 0
     collect_s: float = 0.0
     update_s: float = 0.0
+    next_eval: int = 0
+    next_checkpoint: int = 0
+    seconds_before: float = 0.0  # wall time of earlier sessions of a resumed run
     started: float = field(default_factory=time.perf_counter)
     evaluations: list[dict] = field(default_factory=list)
 
     @property
     def seconds(self) -> float:
-        return time.perf_counter() - self.started
+        return self.seconds_before + time.perf_counter() - self.started
+
+    def state(self) -> dict:
+        keys = ("frames", "episodes", "collect_s", "update_s", "next_eval", "next_checkpoint", "evaluations")
+        return {**{k: getattr(self, k) for k in keys}, "seconds_before": self.seconds}
+
+    def load(self, state: dict) -> None:
+        for key, value in state.items():
+            setattr(self, key, value)
+        self.started = time.perf_counter()
 
 
 def update_agent(agent: DDPGAgent, buffer: TensorDictReplayBuffer, run: TrainConfig, progress: Progress) -> dict:
@@ -125,7 +144,8 @@ def summarise(agent: DDPGAgent, tracker: ConvergenceTracker, progress: Progress)
     }
 
 
-def train(run: TrainConfig, run_dir: Path) -> dict:
+def train(run: TrainConfig, run_dir: Path, resume: dict | None = None) -> dict:
+    """Train from scratch, or go on from ``resume`` (a loaded training checkpoint)."""
     torch.set_num_threads(run.train.threads)
     torch.manual_seed(run.seed)
     logger = make_logger(run.logger, run_dir, exp_name=f"{run.agent.name}_{run.ae.kind}_{run.env.grid_size}")
@@ -138,11 +158,27 @@ def train(run: TrainConfig, run_dir: Path) -> dict:
     agent = build_ddpg(run.agent, env)
     if run.train.compile:
         agent.compile()
-    collector, buffer = make_collector(env, agent, run), make_buffer(run)
+    buffer = make_buffer(run)
+    tracker = ConvergenceTracker(run.convergence)
+    progress = Progress(next_eval=run.train.eval_every, next_checkpoint=run.train.checkpoint_every)
+    generator = env.base_env.task.generator
+    if resume is not None:
+        restore_training_state(resume, agent=agent, buffer=buffer, progress=progress, tracker=tracker,
+                               env_generator=generator)  # fmt: skip
+        print(f"resuming {resume['path']}: {progress.frames} frames, {progress.episodes} episodes, "
+              f"{agent.updates} updates, parameter checksum {parameter_checksum(agent):.6f}")  # fmt: skip
     evaluate = Evaluator(eval_env, run.train.eval_seed, run.env.max_steps)
-    tracker, progress = ConvergenceTracker(run.convergence), Progress()
-    next_eval = run.train.eval_every
-    bar = tqdm(total=run.train.total_frames, unit="frame", disable=not run.progress)
+    if progress.frames >= run.train.total_frames:
+        print(f"the run is complete ({progress.frames} of {run.train.total_frames} frames): nothing to resume")
+        return summarise(agent, tracker, progress)
+    collector = make_collector(env, agent, run, progress.frames)
+    config = OmegaConf.to_container(OmegaConf.structured(run))
+
+    def save_state() -> None:
+        save_training_state(run_dir / "checkpoint.pt", agent=agent, buffer=buffer, progress=progress,
+                            tracker=tracker, env_generator=generator, config=config)  # fmt: skip
+
+    bar = tqdm(total=run.train.total_frames, initial=progress.frames, unit="frame", disable=not run.progress)
     tick = time.perf_counter()
     for data in collector:
         progress.collect_s += time.perf_counter() - tick
@@ -152,8 +188,9 @@ def train(run: TrainConfig, run_dir: Path) -> dict:
         agent.exploration.set_episodes(progress.episodes)
         buffer.extend(data.select(*BUFFER_KEYS).reshape(-1))
         metrics.update(update_agent(agent, buffer, run, progress))
-        if progress.frames >= next_eval or progress.frames >= run.train.total_frames:
-            next_eval += run.train.eval_every
+        last = progress.frames >= run.train.total_frames
+        if progress.frames >= progress.next_eval or last:
+            progress.next_eval += run.train.eval_every
             metrics.update(evaluate_now(evaluate, agent, tracker, progress))
             bar.set_postfix(
                 success=f"{metrics['eval/success']:.2f}", eval_steps=f"{metrics['eval/episode_length']:.0f}"
@@ -167,17 +204,17 @@ def train(run: TrainConfig, run_dir: Path) -> dict:
             }
         )
         log_all(logger, metrics, progress.frames)
+        if progress.frames >= progress.next_checkpoint or last:
+            progress.next_checkpoint += run.train.checkpoint_every
+            save_state()
         bar.update(data.numel())
         tick = time.perf_counter()
+        if last:
+            break
     bar.close()
     collector.shutdown()
     summary = summarise(agent, tracker, progress)
-    payload = {
-        "actor": agent.actor.state_dict(),
-        "loss": agent.loss.state_dict(),
-        "config": OmegaConf.to_container(OmegaConf.structured(run)),
-        "summary": summary,
-    }
+    payload = {"actor": agent.actor.state_dict(), "loss": agent.loss.state_dict(), "config": config, "summary": summary}
     atomic_torch_save(payload, run_dir / "agent.pt")
     (run_dir / "metrics.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
@@ -206,7 +243,13 @@ def report(summary: dict, run_dir: Path) -> str:
 def main(cfg: DictConfig) -> None:
     run: TrainConfig = OmegaConf.to_object(cfg)
     run_dir = Path(HydraConfig.get().runtime.output_dir)
-    print(report(train(run, run_dir), run_dir))
+    resume = None
+    if run.resume:
+        # Go on with the saved run exactly as it was configured, in its own run dir.
+        resume = load_training_state(run.resume)
+        run = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(TrainConfig), resume["config"]))
+        run_dir = resume["path"].parent
+    print(report(train(run, run_dir, resume), run_dir))
 
 
 if __name__ == "__main__":

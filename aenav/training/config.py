@@ -19,12 +19,15 @@ class LoopConfig:
     eval_episodes: int = 200
     eval_seed: int = 1_000_000_007
     """Evaluation maps are the episodes of this seed: disjoint from training seeds (small ints)."""
+    checkpoint_every: int = 50_000
+    """Write ``<run dir>/checkpoint.pt`` (atomically) every this many frames, and at the end."""
     threads: int = 2
     compile: bool = False
     """``torch.compile`` the DDPG loss: faster updates after a one-off ~20 s compile."""
 
     def __post_init__(self) -> None:
-        for key in ("num_envs", "frames_per_batch", "total_frames", "eval_every", "eval_episodes", "threads"):
+        for key in ("num_envs", "frames_per_batch", "total_frames", "eval_every", "eval_episodes", "threads",
+                    "checkpoint_every"):  # fmt: skip
             value = getattr(self, key)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"train.{key} must be a positive integer, got {value!r}")
