@@ -29,6 +29,27 @@ def median_rate(run: Callable[[], None], items_per_call: int, calls: int, repeat
     return {"median": statistics.median(rates), "min": min(rates), "max": max(rates), "repeats": repeats}
 
 
+def interleaved_rates(
+    runs: dict[str, Callable[[], None]], items_per_call: int, calls: int, repeats: int, warmup: int = 3
+) -> dict[str, dict]:
+    """Like :func:`median_rate` for several implementations, timed in turns (A, B, A, B …)
+    so that a shared, noisy machine slows them alike."""
+    for run in runs.values():
+        for _ in range(warmup):
+            run()
+    rates: dict[str, list[float]] = {name: [] for name in runs}
+    for _ in range(repeats):
+        for name, run in runs.items():
+            start = time.perf_counter()
+            for _ in range(calls):
+                run()
+            rates[name].append(items_per_call * calls / (time.perf_counter() - start))
+    return {
+        name: {"median": statistics.median(r), "min": min(r), "max": max(r), "repeats": repeats}
+        for name, r in rates.items()
+    }
+
+
 def machine() -> dict:
     cpu = platform.processor() or platform.machine()
     try:

@@ -6,8 +6,9 @@ networks, in one run; and collection frames/s.
 
 Pipeline = ``TensorDictReplayBuffer.sample()`` + ``DDPGAgent.update`` (TorchRL's
 ``DDPGLoss`` with delayed actor and critic, TD(0), two Adam groups, ``SoftUpdate``).
-Bare torch = the same layer sizes as ``nn.Sequential``, the same loss arithmetic,
-Adam and a ``torch._foreach_lerp_`` soft update, sampling by index from plain tensors.
+Bare torch = the same layer sizes as ``nn.Sequential``, the same loss arithmetic, the
+same (fused) Adam and a ``torch._foreach_lerp_`` soft update, sampling by index from
+plain tensors.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from torch import nn
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 
 from aenav.agents import AgentConfig, build_ddpg
-from aenav.bench.common import machine, median_rate, write_results
+from aenav.bench.common import interleaved_rates, machine, median_rate, write_results
 from aenav.encoders.checkpoint import AECheckpoint
 from aenav.encoders.config import AEConfig
 from aenav.encoders.training import build_model
@@ -35,23 +36,24 @@ def paper_env(batch: int):
     return make_env(NavConfig(), ae, AECheckpoint(build_model(ae), ae.identity()), batch_size=batch, for_agent=True)
 
 
-def pipeline(cfg: AgentConfig, calls: int, repeats: int, compile: bool = False) -> dict:
+def pipeline(cfg: AgentConfig, compile: bool = False):
     env = paper_env(8)
     agent = build_ddpg(cfg, env)
     if compile:
         agent.compile()
     buffer = TensorDictReplayBuffer(storage=LazyTensorStorage(cfg.buffer_size), batch_size=cfg.batch_size)
     buffer.extend(env.rollout(1250, break_when_any_done=False).reshape(-1).select(*BUFFER_KEYS))
-    return median_rate(lambda: agent.update(buffer.sample()), 1, calls, repeats)
+    return lambda: agent.update(buffer.sample())
 
 
-def bare_torch(cfg: AgentConfig, calls: int, repeats: int) -> dict:
+def bare_torch(cfg: AgentConfig):
     obs, n = 14, cfg.buffer_size
     actor = nn.Sequential(nn.Linear(obs, 1024), nn.Tanh(), nn.Linear(1024, 256), nn.Tanh(), nn.Linear(256, 1))
     critic = nn.Sequential(nn.Linear(obs + 1, 256), nn.ReLU(), nn.Linear(256, 1))
     actor_t, critic_t = copy.deepcopy(actor), copy.deepcopy(critic)
     optimiser = torch.optim.Adam(
-        [{"params": actor.parameters(), "lr": cfg.actor_lr}, {"params": critic.parameters(), "lr": cfg.critic_lr}]
+        [{"params": actor.parameters(), "lr": cfg.actor_lr}, {"params": critic.parameters(), "lr": cfg.critic_lr}],
+        fused=True,  # as the pipeline's
     )
     data = {"s": torch.randn(n, obs), "a": torch.rand(n, 1), "r": torch.randn(n, 1), "s2": torch.randn(n, obs),
             "d": torch.zeros(n, 1, dtype=torch.bool)}  # fmt: skip
@@ -74,7 +76,7 @@ def bare_torch(cfg: AgentConfig, calls: int, repeats: int) -> dict:
         with torch.no_grad():
             torch._foreach_lerp_(target, online, cfg.tau)
 
-    return median_rate(update, 1, calls, repeats)
+    return update
 
 
 def collection(calls: int, repeats: int) -> dict:
@@ -99,15 +101,14 @@ def main(argv: list[str] | None = None) -> None:
     torch.set_num_threads(args.threads)
     repeats, calls = (1, 10) if args.quick else (args.repeats, 200)
     cfg = AgentConfig()
-    rows = {}
-    runs = (
-        ("pipeline", pipeline),
-        ("bare torch", bare_torch),
-        ("pipeline, train.compile=true", lambda *a: pipeline(*a, compile=True)),
-    )
-    for name, fn in runs:
-        rows[name] = fn(cfg, calls, repeats)
-        print(f"{name:10s}: {rows[name]['median']:.1f} updates/s at batch {cfg.batch_size}", flush=True)
+    runs = {
+        "pipeline": pipeline(cfg),
+        "bare torch": bare_torch(cfg),
+        "pipeline, train.compile=true": pipeline(cfg, compile=True),
+    }
+    rows = interleaved_rates(runs, 1, calls, repeats)
+    for name, row in rows.items():
+        print(f"{name:10s}: {row['median']:.1f} updates/s at batch {cfg.batch_size}", flush=True)
     frames = collection(calls, repeats)
     ratio = rows["pipeline"]["median"] / rows["bare torch"]["median"]
     ratio_compiled = rows["pipeline, train.compile=true"]["median"] / rows["bare torch"]["median"]
@@ -122,7 +123,7 @@ def main(argv: list[str] | None = None) -> None:
         f"{facts['torch_threads']} torch threads · {facts['date']}",
         "",
         f"The paper's networks (actor 14 → 1024 → 256 → 1, critic 15 → 256 → 1), batch {cfg.batch_size}, "
-        f"median of {repeats} timings of {calls} updates.",
+        f"median of {repeats} timings of {calls} updates, the implementations timed in turns.",
         "",
         "| implementation | updates/s | range |",
         "| --- | ---: | --- |",
