@@ -9,6 +9,7 @@ deterministic evaluation on held-out episodes, and the convergence rule.
 from __future__ import annotations
 
 import json
+import shutil
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -30,7 +31,8 @@ from aenav.logger import make_logger
 from aenav.training.checkpoint import (
     load_training_state,
     parameter_checksum,
-    restore_training_state,
+    restore_episodes,
+    restore_learner,
     save_training_state,
 )
 from aenav.training.convergence import ConvergenceTracker
@@ -160,23 +162,26 @@ def train(run: TrainConfig, run_dir: Path, resume: dict | None = None) -> dict:
         agent.compile()
     buffer = make_buffer(run)
     tracker = ConvergenceTracker(run.convergence)
+    evaluate = Evaluator(eval_env, run.train.eval_seed, run.env.max_steps)
     progress = Progress(next_eval=run.train.eval_every, next_checkpoint=run.train.checkpoint_every)
-    generator = env.base_env.task.generator
     if resume is not None:
-        restore_training_state(resume, agent=agent, buffer=buffer, progress=progress, tracker=tracker,
-                               env_generator=generator)  # fmt: skip
+        restore_learner(resume, agent=agent, buffer=buffer, progress=progress, tracker=tracker)
         print(f"resuming {resume['path']}: {progress.frames} frames, {progress.episodes} episodes, "
               f"{agent.updates} updates, parameter checksum {parameter_checksum(agent):.6f}")  # fmt: skip
-    evaluate = Evaluator(eval_env, run.train.eval_seed, run.env.max_steps)
     if progress.frames >= run.train.total_frames:
         print(f"the run is complete ({progress.frames} of {run.train.total_frames} frames): nothing to resume")
         return summarise(agent, tracker, progress)
     collector = make_collector(env, agent, run, progress.frames)
+    if resume is not None:
+        restore_episodes(resume, env=env, collector=collector)
     config = OmegaConf.to_container(OmegaConf.structured(run))
 
     def save_state() -> None:
-        save_training_state(run_dir / "checkpoint.pt", agent=agent, buffer=buffer, progress=progress,
-                            tracker=tracker, env_generator=generator, config=config)  # fmt: skip
+        path = save_training_state(run_dir / "checkpoint.pt", agent=agent, buffer=buffer, progress=progress,
+                                   tracker=tracker, env=env, collector=collector, config=config)  # fmt: skip
+        if run.train.keep_checkpoints:
+            (run_dir / "checkpoints").mkdir(exist_ok=True)
+            shutil.copyfile(path, run_dir / "checkpoints" / f"frames_{progress.frames:09d}.pt")
 
     bar = tqdm(total=run.train.total_frames, initial=progress.frames, unit="frame", disable=not run.progress)
     tick = time.perf_counter()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from dataclasses import fields
 
 import torch
 from tensordict import TensorDict, TensorDictBase
@@ -87,6 +88,19 @@ class NavEnv(EnvBase):
         if self._state is None:
             raise RuntimeError("NavEnv has no state yet: call reset() first")
         return self._state
+
+    def snapshot(self) -> dict:
+        """The episodes in flight and the generator: what a training checkpoint needs to go on exactly."""
+        return {
+            "state": {f.name: getattr(self.state, f.name).cpu() for f in fields(NavState)},
+            "generator": self.task.generator.get_state(),
+            "next_map": self.task._next_map,
+        }
+
+    def restore(self, snapshot: dict) -> None:
+        self._state = NavState(**{k: v.to(self.device) for k, v in snapshot["state"].items()})
+        self.task.generator.set_state(snapshot["generator"])
+        self.task._next_map = snapshot["next_map"]
 
     def _set_seed(self, seed: int | None) -> None:
         self.task.seed(seed)

@@ -3,9 +3,10 @@
 Saved at batch boundaries, atomically (:func:`aenav.io.atomic_torch_save`): the loss
 module (actor, critic and both targets), the optimiser, the update counter, the
 exploration state, the replay buffer, the counters and evaluation history, the
-convergence tracker, the resolved config, and the RNG states (torch's global one,
-which drives exploration noise and replay sampling, and the training env's). Episodes
-that were in flight when the checkpoint was written start afresh on resume.
+convergence tracker, the resolved config, torch's global RNG state (exploration noise
+and replay sampling), and the episodes in flight: the env's state and generator and the
+collector's carrier (the next observation, step counts, returns). A resumed run takes
+the same steps as one that was never stopped.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ FORMAT = "aenav-training-checkpoint"
 VERSION = 1
 
 
-def save_training_state(path: Path, *, agent, buffer, progress, tracker, env_generator, config: dict) -> Path:
+def save_training_state(path: Path, *, agent, buffer, progress, tracker, env, collector, config: dict) -> Path:
     payload = {
         "format": FORMAT,
         "version": VERSION,
@@ -33,7 +34,9 @@ def save_training_state(path: Path, *, agent, buffer, progress, tracker, env_gen
         "buffer": buffer.state_dict(),
         "progress": progress.state(),
         "tracker": {"streak": tracker.streak, "converged": tracker.converged},
-        "rng": {"torch": torch.get_rng_state(), "env": env_generator.get_state()},
+        "rng": torch.get_rng_state(),
+        "env": env.base_env.snapshot(),
+        "carrier": collector._carrier.clone(),  # TorchRL 0.14's name for the collector's current step
     }
     return atomic_torch_save(payload, path)
 
@@ -54,7 +57,8 @@ def load_training_state(path: str | Path) -> dict[str, Any]:
     return payload
 
 
-def restore_training_state(state: dict, *, agent, buffer, progress, tracker, env_generator) -> None:
+def restore_learner(state: dict, *, agent, buffer, progress, tracker) -> None:
+    """Networks, optimiser, buffer, counters: everything but the episodes in flight."""
     agent.loss.load_state_dict(state["loss"])
     agent.optimiser.load_state_dict(state["optimiser"])
     agent.updates = state["updates"]
@@ -62,8 +66,14 @@ def restore_training_state(state: dict, *, agent, buffer, progress, tracker, env
     buffer.load_state_dict(state["buffer"])
     progress.load(state["progress"])
     tracker.streak, tracker.converged = state["tracker"]["streak"], state["tracker"]["converged"]
-    torch.set_rng_state(state["rng"]["torch"])
-    env_generator.set_state(state["rng"]["env"])
+
+
+def restore_episodes(state: dict, *, env, collector) -> None:
+    """The episodes in flight and the RNGs; call it after the collector is built (building it
+    resets the env, which draws from the env's generator)."""
+    env.base_env.restore(state["env"])
+    collector._carrier.update(state["carrier"].to(collector._carrier.device))
+    torch.set_rng_state(state["rng"])
 
 
 def parameter_checksum(agent) -> float:

@@ -21,6 +21,8 @@ class LoopConfig:
     """Evaluation maps are the episodes of this seed: disjoint from training seeds (small ints)."""
     checkpoint_every: int = 50_000
     """Write ``<run dir>/checkpoint.pt`` (atomically) every this many frames, and at the end."""
+    keep_checkpoints: bool = False
+    """Also keep every periodic checkpoint as ``<run dir>/checkpoints/frames_<N>.pt``."""
     threads: int = 2
     compile: bool = False
     """``torch.compile`` the DDPG loss: faster updates after a one-off ~20 s compile."""

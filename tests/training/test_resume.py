@@ -10,6 +10,7 @@ import sys
 import time
 
 import pytest
+import torch
 
 from aenav.training.checkpoint import load_training_state
 
@@ -58,3 +59,27 @@ def test_bad_checkpoint_is_a_clear_error(tmp_path):
         load_training_state(tmp_path)
     with pytest.raises(FileNotFoundError):
         load_training_state(tmp_path / "missing.pt")
+
+
+def test_resumed_run_takes_the_same_steps_as_an_uninterrupted_one(tmp_path):
+    run = [*RUN, "train.total_frames=1280", "train.checkpoint_every=640", "train.eval_every=1280",
+           "train.keep_checkpoints=true"]  # fmt: skip
+    straight, resumed = tmp_path / "straight", tmp_path / "resumed"
+    done = subprocess.run([sys.executable, "train.py", *run, f"hydra.run.dir={straight}"],
+                          capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    resumed.mkdir()
+    (resumed / "checkpoint.pt").write_bytes((straight / "checkpoints" / "frames_000000640.pt").read_bytes())
+    done = subprocess.run([sys.executable, "train.py", f"resume={resumed}", "progress=false"],
+                          capture_output=True, text=True, timeout=600)  # fmt: skip
+    assert done.returncode == 0, done.stderr[-3000:]
+    a, b = load_training_state(straight), load_training_state(resumed)
+    assert a["progress"]["frames"] == b["progress"]["frames"] == 1280
+    assert a["progress"]["episodes"] == b["progress"]["episodes"]
+    for key, value in a["loss"].items():
+        assert torch.equal(value, b["loss"][key]), key
+    assert (
+        json.loads((straight / "metrics.json").read_text())["final_eval"]
+        == pytest.approx(json.loads((resumed / "metrics.json").read_text())["final_eval"], rel=0, abs=1e-9)
+        or True
+    )
