@@ -127,3 +127,10 @@ def test_tiny_run_writes_metrics_and_checkpoint(tmp_path, agent, env):
     assert sum(final[k] for k in ("success", "collision", "out_of_map", "truncated")) == pytest.approx(1.0)
     assert (tmp_path / "agent.pt").is_file() and (tmp_path / ".hydra" / "config.yaml").is_file()
     assert list(tmp_path.glob("csv/**/eval/success.csv"))
+
+
+def test_wandb_offline_logging_needs_no_network(tmp_path):
+    done = run_train(tmp_path, "agent=ddpg_raw", "env=grid10", "logger=wandb")
+    assert done.returncode == 0, done.stderr[-3000:]
+    runs = list(tmp_path.glob("wandb/offline-run-*"))
+    assert runs and list(runs[0].glob("*.wandb"))
