@@ -12,15 +12,13 @@ plain torch, timed in the same run.
 
 from __future__ import annotations
 
-import argparse
 import json
-import sys
 from pathlib import Path
 
 import torch
 from tensordict import TensorDict
 
-from aenav.bench.common import machine, median_rate, write_results
+from aenav.bench.common import bench_args, machine, median_rate, write_results
 from aenav.encoders.config import AEConfig
 from aenav.encoders.training import build_model, make_update
 from aenav.encoders.transforms import GridEncoder
@@ -83,13 +81,7 @@ def bench_encoder(batch: int, calls: int, repeats: int) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--quick", action="store_true")
-    parser.add_argument("--out", default=None)
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    torch.set_num_threads(args.threads)
+    args, command = bench_args("aenav.bench.ae_throughput", __doc__, argv)
     repeats = 1 if args.quick else args.repeats
     cfg = AEConfig()
     model = build_model(cfg)
@@ -109,7 +101,6 @@ def main(argv: list[str] | None = None) -> None:
     print(f"GridEncoder at B = 4096: {encoder['median']:,.0f} grids/s")
     full = json.loads(FULL_RUN_REPORT.read_text()) if FULL_RUN_REPORT.is_file() else None
 
-    command = ("python -m aenav.bench.ae_throughput " + " ".join(sys.argv[1:] if argv is None else argv)).strip()
     facts = machine()
     lines = [
         "# Autoencoder throughput",

@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import argparse
 import json
 import os
 import platform
 import statistics
+import sys
 import time
 from collections.abc import Callable
 from datetime import datetime, timezone
@@ -14,6 +16,20 @@ from pathlib import Path
 import torch
 
 RESULTS_DIR = Path(__file__).resolve().parents[2] / "sota_runs" / "benchmarks"
+
+
+def bench_args(module: str, doc: str | None, argv: list[str] | None) -> tuple[argparse.Namespace, str]:
+    """The benchmarks' shared flags, with torch's thread count set from them, and the
+    command line that reproduces the run (written next to its table)."""
+    argv = sys.argv[1:] if argv is None else argv
+    parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--threads", type=int, default=2, help="torch.set_num_threads (default 2)")
+    parser.add_argument("--repeats", type=int, default=5, help="timings per figure; the median is reported")
+    parser.add_argument("--quick", action="store_true", help="few calls per timing; for smoke runs")
+    parser.add_argument("--out", default=None, help="output folder (default sota_runs/benchmarks)")
+    args = parser.parse_args(argv)
+    torch.set_num_threads(args.threads)
+    return args, " ".join(["python -m", module, *argv])
 
 
 def median_rate(run: Callable[[], None], items_per_call: int, calls: int, repeats: int, warmup: int = 3) -> dict:

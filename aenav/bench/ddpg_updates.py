@@ -13,16 +13,14 @@ plain tensors.
 
 from __future__ import annotations
 
-import argparse
 import copy
-import sys
 
 import torch
 from torch import nn
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 
 from aenav.agents import AgentConfig, build_ddpg
-from aenav.bench.common import interleaved_rates, machine, median_rate, write_results
+from aenav.bench.common import bench_args, interleaved_rates, machine, median_rate, write_results
 from aenav.encoders.checkpoint import AECheckpoint
 from aenav.encoders.config import AEConfig
 from aenav.encoders.training import build_model
@@ -92,13 +90,7 @@ def collection(calls: int, repeats: int) -> dict:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--threads", type=int, default=2)
-    parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--quick", action="store_true")
-    parser.add_argument("--out", default=None)
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    torch.set_num_threads(args.threads)
+    args, command = bench_args("aenav.bench.ddpg_updates", __doc__, argv)
     repeats, calls = (1, 10) if args.quick else (args.repeats, 200)
     cfg = AgentConfig()
     runs = {
@@ -114,7 +106,6 @@ def main(argv: list[str] | None = None) -> None:
     ratio_compiled = rows["pipeline, train.compile=true"]["median"] / rows["bare torch"]["median"]
     print(f"pipeline / bare torch = {ratio:.2f} (compiled {ratio_compiled:.2f})")
     print(f"collection: {frames['median']:.0f} frames/s (8 envs, actor + noise)")
-    command = ("python -m aenav.bench.ddpg_updates " + " ".join(sys.argv[1:] if argv is None else argv)).strip()
     facts = machine()
     lines = [
         "# DDPG updates/s: this pipeline vs bare torch",

@@ -13,16 +13,14 @@ Each figure is the median of ``--repeats`` timings.
 
 from __future__ import annotations
 
-import argparse
 import math
-import sys
 
 import gymnasium as gym
 import numpy as np
 import torch
 
 import aenav
-from aenav.bench.common import machine, median_rate, write_results
+from aenav.bench.common import bench_args, machine, median_rate, write_results
 from aenav.envs import NavEnv
 from aenav.task import NavConfig, NavTask
 
@@ -93,13 +91,7 @@ def calls_for(batch: int, quick: bool) -> int:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--threads", type=int, default=2, help="torch.set_num_threads (default 2)")
-    parser.add_argument("--repeats", type=int, default=5)
-    parser.add_argument("--quick", action="store_true", help="few calls per timing; for smoke runs")
-    parser.add_argument("--out", default=None, help="output folder (default sota_runs/benchmarks)")
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    torch.set_num_threads(args.threads)
+    args, command = bench_args("aenav.bench.env_throughput", __doc__, argv)
     repeats = 1 if args.quick else args.repeats
     rows = []
     for moving in (False, True):
@@ -122,12 +114,11 @@ def main(argv: list[str] | None = None) -> None:
         return next(r["median"] for r in rows if r["maps"] == maps and r["impl"] == impl and r["batch"] == batch)
 
     ratios = {maps: rate(maps, "NavEnv.step", 4096) / rate(maps, "Gymnasium loop", 1) for maps in ("static", "moving")}
-    command = "python -m aenav.bench.env_throughput " + " ".join(sys.argv[1:] if argv is None else argv)
     facts = machine()
     lines = [
         "# Env throughput (robot-steps/s)",
         "",
-        f"Command: `{command.strip()}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
+        f"Command: `{command}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
         f"{facts['torch_threads']} torch threads · {facts['date']}",
         "",
         f"Median of {repeats} timings; min–max in brackets. `core` = `NavTask.step`; `NavEnv.step` = the TorchRL "
@@ -147,7 +138,7 @@ def main(argv: list[str] | None = None) -> None:
         f"{ratios['moving']:,.0f}× (moving).",
         "",
     ]
-    payload = {"command": command.strip(), "machine": facts, "rows": rows, "ratio_navenv4096_vs_gym": ratios}
+    payload = {"command": command, "machine": facts, "rows": rows, "ratio_navenv4096_vs_gym": ratios}
     json_path, md_path = write_results("env_throughput", payload, "\n".join(lines), args.out)
     print(f"wrote {md_path} and {json_path}")
 
