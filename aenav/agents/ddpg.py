@@ -46,10 +46,11 @@ class DDPGAgent:
 
 
 def build_ddpg(cfg: AgentConfig, env: EnvBase) -> DDPGAgent:
+    """The agent on the env's device, shaped by the env's observation and action specs."""
     obs_dim = env.observation_spec["observation"].shape[-1]
     action_spec = env.full_action_spec_unbatched["action"]
-    actor = make_actor(obs_dim, action_spec, cfg.actor_hidden, cfg.actor_activation)
-    critic = make_critic(obs_dim, action_spec.shape[-1], cfg.critic_hidden, cfg.critic_activation)
+    actor = make_actor(obs_dim, action_spec, cfg.actor_hidden, cfg.actor_activation).to(env.device)
+    critic = make_critic(obs_dim, action_spec.shape[-1], cfg.critic_hidden, cfg.critic_activation).to(env.device)
     loss = DDPGLoss(actor, critic, delay_actor=True, delay_value=True, loss_function="l2")
     loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
 

@@ -4,6 +4,6 @@ defaults:
   - override /logger: csv
 
 train:
-  total_frames: 6000
+  total_frames: 6400
   eval_every: 2000
   eval_episodes: 100
