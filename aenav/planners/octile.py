@@ -1,0 +1,81 @@
+"""The reference shortest paths of TASK.md's metrics, batched over maps.
+
+8-connected moves between cell centres, octile costs (1 straight, √2 diagonal), no
+corner cutting (a diagonal move needs both side cells free). The distance field from a
+goal cell is relaxed Bellman–Ford style with whole-grid tensor shifts, so a batch of
+maps is solved at once, with no loop over maps, cells or a priority queue; it converges
+to exactly what A* finds for every start at once.
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+
+STRAIGHT = ((0, 1), (0, -1), (1, 0), (-1, 0))
+DIAGONAL = ((1, 1), (1, -1), (-1, 1), (-1, -1))
+CHECK_EVERY = 8  # relaxation sweeps between convergence checks (each check syncs on a GPU)
+
+
+def _shift(x: torch.Tensor, di: int, dj: int, fill: float) -> torch.Tensor:
+    """``out[i, j] = x[i + di, j + dj]`` (``fill`` beyond the border)."""
+    n = x.shape[-1]
+    out = torch.full_like(x, fill)
+    rows_out = slice(max(-di, 0), n - max(di, 0))
+    rows_in = slice(max(di, 0), n - max(-di, 0))
+    cols_out = slice(max(-dj, 0), n - max(dj, 0))
+    cols_in = slice(max(dj, 0), n - max(-dj, 0))
+    out[..., rows_out, cols_out] = x[..., rows_in, cols_in]
+    return out
+
+
+def distance_field(grid: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
+    """Octile path length (in cells) from every cell to ``goal`` ``[B]`` (flat cell index i·N + j);
+    ``inf`` where the goal cannot be reached or the cell is occupied. ``grid`` is ``[B, N, N]``."""
+    batch, n = grid.shape[0], grid.shape[-1]
+    free = grid < 0.5
+    dist = torch.full(grid.shape, math.inf, device=grid.device)
+    dist.view(batch, -1)[torch.arange(batch, device=grid.device), goal] = 0.0
+    dist = torch.where(free, dist, math.inf)
+    # A diagonal move from cell c to c + (di, dj) needs both side cells free.
+    diagonal_ok = {
+        (di, dj): _shift(free, di, 0, False) & _shift(free, 0, dj, False) & _shift(free, di, dj, False) & free
+        for di, dj in DIAGONAL
+    }
+    for sweep in range(n * n):
+        best = dist
+        for di, dj in STRAIGHT:
+            best = torch.minimum(best, _shift(dist, di, dj, math.inf) + 1.0)
+        for di, dj in DIAGONAL:
+            step = torch.where(diagonal_ok[(di, dj)], _shift(dist, di, dj, math.inf) + math.sqrt(2.0), math.inf)
+            best = torch.minimum(best, step)
+        best = torch.where(free, best, math.inf)
+        if sweep % CHECK_EVERY == 0 and torch.equal(best, dist):
+            return best
+        dist = best
+    return dist
+
+
+def cell_of(point: torch.Tensor, cell_size: float, grid_size: int) -> torch.Tensor:
+    """Flat cell index i·N + j of points ``[B, 2]`` (x, y) inside the map."""
+    ij = torch.floor(point / cell_size).long().clamp(0, grid_size - 1)
+    return ij[:, 1] * grid_size + ij[:, 0]
+
+
+def cell_centre(cell: torch.Tensor, cell_size: float, grid_size: int) -> torch.Tensor:
+    i = torch.div(cell, grid_size, rounding_mode="floor")
+    return torch.stack((cell % grid_size, i), dim=-1).float().add(0.5).mul(cell_size)
+
+
+def reference_length(grid: torch.Tensor, start: torch.Tensor, target: torch.Tensor, cell_size: float) -> torch.Tensor:
+    """TASK.md's reference shortest path (metres) from ``start`` to ``target`` ``[B, 2]``: the
+    straight piece to the start cell's centre, the octile path between cell centres, and
+    the straight piece from the target cell's centre. ``inf`` when unreachable."""
+    n = grid.shape[-1]
+    start_cell, target_cell = cell_of(start, cell_size, n), cell_of(target, cell_size, n)
+    field = distance_field(grid, target_cell).flatten(1)
+    between = field.gather(1, start_cell[:, None])[:, 0] * cell_size
+    ends = (start - cell_centre(start_cell, cell_size, n)).norm(dim=-1)
+    ends = ends + (target - cell_centre(target_cell, cell_size, n)).norm(dim=-1)
+    return between + ends

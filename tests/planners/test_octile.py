@@ -1,0 +1,66 @@
+"""The batched octile reference planner against a plain Dijkstra."""
+
+from __future__ import annotations
+
+import heapq
+import math
+
+import torch
+
+from aenav.planners.octile import distance_field, reference_length
+
+
+def dijkstra(grid: list[list[float]], goal: tuple[int, int]) -> list[list[float]]:
+    """Textbook Dijkstra over 8-connected cell centres, octile costs, no corner cutting."""
+    n = len(grid)
+    dist = [[math.inf] * n for _ in range(n)]
+    dist[goal[0]][goal[1]] = 0.0
+    queue = [(0.0, goal)]
+    while queue:
+        d, (i, j) = heapq.heappop(queue)
+        if d > dist[i][j]:
+            continue
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                a, b = i + di, j + dj
+                if (di, dj) == (0, 0) or not (0 <= a < n and 0 <= b < n) or grid[a][b]:
+                    continue
+                if di and dj and (grid[i + di][j] or grid[i][j + dj]):
+                    continue
+                step = math.sqrt(2.0) if di and dj else 1.0
+                if d + step < dist[a][b]:
+                    dist[a][b] = d + step
+                    heapq.heappush(queue, (d + step, (a, b)))
+    return dist
+
+
+def test_matches_dijkstra_on_random_maps():
+    gen = torch.Generator().manual_seed(0)
+    grids = (torch.rand(12, 16, 16, generator=gen) < 0.3).float()
+    goals = torch.randint(0, 256, (12,), generator=gen)
+    grids.view(12, -1)[torch.arange(12), goals] = 0.0
+    field = distance_field(grids, goals)
+    for b in range(12):
+        expected = torch.tensor(dijkstra(grids[b].tolist(), (int(goals[b]) // 16, int(goals[b]) % 16))).float()
+        unreachable = torch.isinf(expected)
+        assert torch.equal(torch.isinf(field[b]), unreachable)
+        assert torch.allclose(field[b][~unreachable], expected[~unreachable], atol=1e-4)
+        assert (~unreachable).sum() > 1  # the comparison covered real paths
+
+
+def test_no_corner_cutting():
+    grid = torch.zeros(1, 3, 3)
+    grid[0, 0, 1] = 1.0  # blocks the diagonal (0, 0) -> (1, 1) on one side
+    field = distance_field(grid, torch.tensor([0]))
+    assert field[0, 1, 1].item() == 2.0  # around the corner, not √2
+    assert field[0, 1, 0].item() == 1.0
+
+
+def test_unreachable_and_reference_length():
+    grid = torch.zeros(2, 10, 10)
+    grid[1, :, 5] = 1.0  # a full wall
+    start = torch.tensor([[0.05, 0.05], [0.05, 0.05]])
+    target = torch.tensor([[0.95, 0.05], [0.95, 0.05]])
+    length = reference_length(grid, start, target, 0.1)
+    assert math.isclose(length[0].item(), 0.9, abs_tol=1e-5)
+    assert math.isinf(length[1].item())
