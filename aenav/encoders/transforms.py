@@ -79,6 +79,10 @@ class EgoPatch(Transform):
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
         return self._call(tensordict_reset)
 
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        """Outside an env (a replay buffer, ``aenav.Policy``) the patch is made the same way."""
+        return self._call(tensordict)
+
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
         grid = observation_spec["grid"]
         observation_spec[self.out_keys[0]] = Bounded(

@@ -14,6 +14,7 @@ from omegaconf import OmegaConf
 from tensordict import TensorDict
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
+import aenav
 from aenav.agents import AgentConfig, build_ddpg
 from aenav.config import CONF_DIR, register_configs
 from aenav.encoders.config import AEConfig
@@ -127,6 +128,10 @@ def test_tiny_run_writes_metrics_and_checkpoint(tmp_path, agent, env):
     assert sum(final[k] for k in ("success", "collision", "out_of_map", "truncated")) == pytest.approx(1.0)
     assert (tmp_path / "agent.pt").is_file() and (tmp_path / ".hydra" / "config.yaml").is_file()
     assert list(tmp_path.glob("csv/**/eval/success.csv"))
+    policy = aenav.Policy.load(tmp_path / "agent.pt")
+    n = policy.grid_size
+    heading = policy.act(torch.zeros(3, n, n), torch.full((3, 2), 0.5), torch.full((3, 2), 1.5))
+    assert heading.shape == (3,) and (heading.abs() <= math.pi).all()
 
 
 def test_wandb_offline_logging_needs_no_network(tmp_path):

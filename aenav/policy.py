@@ -1,0 +1,109 @@
+"""``aenav.Policy``: a trained planner that a robot's own code calls, in real time.
+
+    policy = aenav.Policy.load("outputs/train/.../agent.pt")
+    policy.reset(batch_size=1)
+    heading = policy.act(grid, position, target)   # [B, N, N] 0/1, [B, 2] m, [B, 2] m -> [B] rad
+
+Conventions are the task's (docs/task.md): ``grid[b, i, j]`` is row i ↔ y (row 0 at the
+bottom), column j ↔ x; positions in metres in [0, L]²; the heading in [-π, π]. The file
+(``agent.pt``, written by ``train.py``) is self-contained: the actor, the encoder's
+weights and the configs that shape the observation. No Hydra, no wandb, CPU by default.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import torch
+from tensordict import TensorDict
+from torchrl.data import Bounded
+
+from aenav.agents.networks import make_actor
+from aenav.encoders.autoencoder import StackedAutoencoder
+from aenav.encoders.transforms import observation_transforms
+
+FORMAT = "aenav-policy"
+VERSION = 1
+
+
+class Policy:
+    """A deterministic trained actor behind the observation transforms it was trained with."""
+
+    def __init__(self, payload: dict, device: str | torch.device = "cpu", path: Path | None = None) -> None:
+        env, ae, agent = payload["env"], payload["ae"], payload["agent"]
+        self.path = path
+        self.device = torch.device(device)
+        self.grid_size, self.map_size, self.step_size = env["grid_size"], env["map_size"], env["step_size"]
+        encoder, code_size = None, self.grid_size**2
+        if payload["encoder"] is not None:
+            spec = payload["encoder"]["model"]
+            model = StackedAutoencoder(spec["input_dim"], spec["hidden"], spec["code_size"])
+            model.load_state_dict(payload["encoder"]["state_dict"])
+            encoder, code_size = model.encoder, model.code_size
+        self.transforms = observation_transforms(
+            ae["kind"], map_size=self.map_size, cell_size=self.map_size / self.grid_size, encoder=encoder,
+            code_size=code_size, patch_size=ae["patch_size"],
+        ).to(self.device)  # fmt: skip
+        action_spec = Bounded(-math.pi, math.pi, shape=(1,), device=self.device)
+        obs_dim = 4 + code_size
+        self.actor = make_actor(obs_dim, action_spec, agent["actor_hidden"], agent["actor_activation"])
+        self.actor.load_state_dict(payload["actor"])
+        self.actor.to(self.device).eval()
+
+    @classmethod
+    def load(cls, path: str | Path, device: str | torch.device = "cpu") -> Policy:
+        path = Path(path)
+        if path.is_dir():
+            path = path / "agent.pt"
+        if not path.is_file():
+            raise FileNotFoundError(f"policy file not found: {path}")
+        try:
+            payload = torch.load(path, map_location="cpu", weights_only=True)
+        except Exception as err:
+            raise ValueError(f"{path} is not a readable policy file (truncated or corrupt?): {err}") from err
+        if not isinstance(payload, dict) or payload.get("format") != FORMAT or payload.get("version") != VERSION:
+            raise ValueError(f"{path} is not an aenav policy file ({FORMAT} v{VERSION}, as train.py writes)")
+        return cls(payload, device, path)
+
+    def reset(self, batch_size: int | None = None) -> None:
+        """Start new episodes. This policy keeps no history, so there is nothing to forget."""
+
+    @torch.no_grad()
+    def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        """Headings ``[B]`` (radians) for grids ``[B, N, N]`` and positions/targets ``[B, 2]`` (metres)."""
+        grid, position, target = self._checked(grid, position, target)
+        td = TensorDict({"grid": grid, "position": position, "target": target}, batch_size=[grid.shape[0]])
+        return self.actor(self.transforms(td))["action"][:, 0]
+
+    def _checked(self, grid, position, target) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        for name, value in (("grid", grid), ("position", position), ("target", target)):
+            if not torch.is_tensor(value):
+                raise ValueError(f"{name} must be a torch tensor, got {type(value).__name__}")
+        n = self.grid_size
+        if grid.dim() != 3 or tuple(grid.shape[1:]) != (n, n):
+            raise ValueError(f"grid must be [B, {n}, {n}] for this policy, got shape {tuple(grid.shape)}")
+        batch = grid.shape[0]
+        for name, value in (("position", position), ("target", target)):
+            if tuple(value.shape) != (batch, 2):
+                raise ValueError(f"{name} must be [{batch}, 2] (x, y in metres), got shape {tuple(value.shape)}")
+            if not value.is_floating_point():
+                raise ValueError(f"{name} must be a floating-point tensor, got {value.dtype}")
+            if not torch.isfinite(value).all():
+                raise ValueError(f"{name} contains NaN or inf")
+        if grid.dtype != torch.bool and not grid.is_floating_point() and grid.dtype != torch.uint8:
+            raise ValueError(f"grid must be float, bool or uint8 (0/1), got {grid.dtype}")
+        grid = grid.to(self.device, torch.float32)
+        if torch.isnan(grid).any():
+            raise ValueError("grid contains NaN")
+        if ((grid != 0) & (grid != 1)).any():
+            raise ValueError("grid must hold only 0 (free) and 1 (occupied)")
+        return grid, position.to(self.device, torch.float32), target.to(self.device, torch.float32)
+
+
+def policy_payload(actor_state: dict, *, env: dict, ae: dict, agent: dict, encoder: dict | None, summary: dict) -> dict:
+    """What ``train.py`` writes as ``agent.pt``: everything :class:`Policy` needs, nothing more."""
+    return {
+        "format": FORMAT, "version": VERSION, "actor": actor_state, "env": env, "ae": ae, "agent": agent,
+        "encoder": encoder, "summary": summary,
+    }  # fmt: skip

@@ -1,0 +1,111 @@
+"""``aenav.Policy``: a trained actor called from outside, in the task's conventions."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import pytest
+import torch
+from omegaconf import OmegaConf
+
+import aenav
+from aenav.agents import AgentConfig, build_ddpg
+from aenav.encoders.checkpoint import AECheckpoint
+from aenav.encoders.config import AEConfig
+from aenav.encoders.training import build_model
+from aenav.envs.factory import make_env
+from aenav.io import atomic_torch_save
+from aenav.policy import policy_payload
+from aenav.task import NavConfig
+
+
+def saved_policy(tmp_path, ae: AEConfig, nav: NavConfig):
+    torch.manual_seed(0)
+    checkpoint = None if ae.kind == "none" else AECheckpoint(build_model(ae), ae.identity())
+    env = make_env(nav, ae, checkpoint, batch_size=6, seed=3)
+    agent = build_ddpg(AgentConfig(actor_hidden=[32, 16]), env)
+    encoder = None
+    if checkpoint is not None:
+        model = checkpoint.model
+        encoder = {"model": {"input_dim": model.input_dim, "hidden": model.hidden, "code_size": model.code_size},
+                   "state_dict": model.state_dict(), "config": checkpoint.config}  # fmt: skip
+    payload = policy_payload(
+        agent.actor.state_dict(), env=OmegaConf.to_container(OmegaConf.structured(nav)),
+        ae=OmegaConf.to_container(OmegaConf.structured(ae)),
+        agent=OmegaConf.to_container(OmegaConf.structured(AgentConfig(actor_hidden=[32, 16]))), encoder=encoder,
+        summary={},
+    )  # fmt: skip
+    path = atomic_torch_save(payload, tmp_path / "agent.pt")
+    return path, env, agent
+
+
+@pytest.mark.parametrize(
+    "ae, nav",
+    [(AEConfig(), NavConfig()), (AEConfig(kind="none", grid_size=10), NavConfig(grid_size=10)),
+     (AEConfig(kind="ego", patch_size=7, hidden=[16], code_size=8), NavConfig())],
+    ids=["paper", "none", "ego"],
+)  # fmt: skip
+def test_policy_matches_the_training_pipeline(tmp_path, ae, nav):
+    path, env, agent = saved_policy(tmp_path, ae, nav)
+    policy = aenav.Policy.load(path)
+    assert (policy.grid_size, policy.map_size, policy.step_size) == (nav.grid_size, 4.0, 0.1)
+    state = env.base_env.task.reset(6)
+    policy.reset(6)
+    heading = policy.act(state.grid, state.position, state.target)
+    td = env.transform(env.base_env._output(state, {}).clone())
+    with torch.no_grad():
+        expected = agent.actor(td)["action"][:, 0]
+    assert heading.shape == (6,) and torch.allclose(heading, expected, atol=1e-6)
+    assert not heading.requires_grad
+
+
+def test_bool_and_uint8_grids_are_accepted(tmp_path):
+    path, env, _ = saved_policy(tmp_path, AEConfig(), NavConfig())
+    policy = aenav.Policy.load(path)
+    state = env.base_env.task.reset(2)
+    a = policy.act(state.grid, state.position, state.target)
+    b = policy.act(state.grid.bool(), state.position, state.target)
+    c = policy.act(state.grid.to(torch.uint8), state.position, state.target)
+    assert torch.equal(a, b) and torch.equal(a, c)
+
+
+def test_bad_inputs_raise_clear_errors(tmp_path):
+    path, env, _ = saved_policy(tmp_path, AEConfig(), NavConfig())
+    policy = aenav.Policy.load(path)
+    s = env.base_env.task.reset(2)
+    cases = [
+        ((torch.zeros(2, 20, 20), s.position, s.target), "grid must be \\[B, 40, 40\\]"),
+        ((s.grid, s.position[:, :1], s.target), "position must be \\[2, 2\\]"),
+        ((s.grid, s.position, torch.full((2, 2), float("nan"))), "target contains NaN"),
+        ((torch.full_like(s.grid, 0.5), s.position, s.target), "only 0"),
+        ((s.grid.long(), s.position, s.target), "grid must be float, bool or uint8"),
+        ((s.grid.numpy(), s.position, s.target), "torch tensor"),
+    ]
+    for args, message in cases:
+        with pytest.raises(ValueError, match=message):
+            policy.act(*args)
+
+
+def test_bad_files(tmp_path):
+    with pytest.raises(FileNotFoundError):
+        aenav.Policy.load(tmp_path / "none.pt")
+    (tmp_path / "junk.pt").write_bytes(b"junk")
+    with pytest.raises(ValueError, match="truncated or corrupt"):
+        aenav.Policy.load(tmp_path / "junk.pt")
+    torch.save({"weights": torch.zeros(2)}, tmp_path / "other.pt")
+    with pytest.raises(ValueError, match="not an aenav policy"):
+        aenav.Policy.load(tmp_path / "other.pt")
+
+
+def test_loading_imports_neither_hydra_nor_wandb(tmp_path):
+    path, _, _ = saved_policy(tmp_path, AEConfig(), NavConfig())
+    code = (
+        "import sys, torch, aenav\n"
+        f"p = aenav.Policy.load({str(path)!r})\n"
+        "p.act(torch.zeros(1, 40, 40), torch.tensor([[1.0, 1.0]]), torch.tensor([[3.0, 3.0]]))\n"
+        "print('hydra' in sys.modules, 'wandb' in sys.modules)\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "False False"
