@@ -38,13 +38,14 @@ class Episodes:
 
 
 @torch.no_grad()
-def rollout(task: NavTask, policy: HeadingPolicy, batch_size: int) -> Episodes:
-    """Run ``batch_size`` fresh episodes to their end, all robots stepped together."""
+def rollout(task: NavTask, policy: HeadingPolicy, batch_size: int, *, record_obstacles: bool = True) -> Episodes:
+    """Run ``batch_size`` fresh episodes to their end, all robots stepped together
+    (``record_obstacles`` keeps the obstacles' tracks on moving maps, for pictures)."""
     state = task.reset(batch_size)
     policy.reset(batch_size)
     start_grid = end_grid = state.grid
     path = [state.position]
-    tracks = [state.obstacles] if task.config.moving else None
+    tracks = [state.obstacles] if task.config.moving and record_obstacles else None
     alive = torch.ones(batch_size, dtype=torch.bool, device=task.device)
     outcome = torch.full((batch_size,), -1, dtype=torch.long, device=task.device)
     returns = torch.zeros(batch_size, device=task.device)

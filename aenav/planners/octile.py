@@ -79,3 +79,33 @@ def reference_length(grid: torch.Tensor, start: torch.Tensor, target: torch.Tens
     ends = (start - cell_centre(start_cell, cell_size, n)).norm(dim=-1)
     ends = ends + (target - cell_centre(target_cell, cell_size, n)).norm(dim=-1)
     return between + ends
+
+
+def descend(field: torch.Tensor, grid: torch.Tensor, start_cell: torch.Tensor, steps: int) -> torch.Tensor:
+    """The next ``steps`` cells ``[B, steps]`` (flat indices) of a shortest path from
+    ``start_cell`` down ``field`` (moves as in :func:`distance_field`); the path stays
+    at the goal once there, and at the start where no path exists."""
+    batch, n = field.shape[0], field.shape[-1]
+    flat_field = field.flatten(1)
+    free = (grid < 0.5).flatten(1)
+    rows = torch.arange(batch, device=field.device)
+    moves = [(di, dj, 1.0) for di, dj in STRAIGHT] + [(di, dj, math.sqrt(2.0)) for di, dj in DIAGONAL]
+    cell, path = start_cell, []
+    for _ in range(steps):
+        i, j = torch.div(cell, n, rounding_mode="floor"), cell % n
+        best_value = flat_field[rows, cell]
+        best_cell = cell
+        for di, dj, cost in moves:
+            a, b = i + di, j + dj
+            inside = (a >= 0) & (a < n) & (b >= 0) & (b < n)
+            target = a.clamp(0, n - 1) * n + b.clamp(0, n - 1)
+            ok = inside & free[rows, target]
+            if di and dj:  # no corner cutting
+                ok &= free[rows, a.clamp(0, n - 1) * n + j] & free[rows, i * n + b.clamp(0, n - 1)]
+            value = torch.where(ok, flat_field[rows, target] + cost, math.inf)
+            # Follow the move that realises the distance (ties: the first found).
+            better = ok & (value <= best_value + 1e-4) & (flat_field[rows, target] < flat_field[rows, best_cell])
+            best_cell = torch.where(better, target, best_cell)
+        cell = best_cell
+        path.append(cell)
+    return torch.stack(path, 1)

@@ -1,0 +1,106 @@
+"""Evaluate policies on named suites: ``python -m aenav.evaluate --policy astar,PATH``.
+
+    python -m aenav.evaluate --policy straight,astar,apf --episodes 1000
+    python -m aenav.evaluate --policy outputs/train/<run>/agent.pt --suites static,moving --out eval/
+
+``--policy`` takes baseline names (straight, astar, apf) and ``agent.pt`` files (or run
+dirs) of trained policies, comma-separated. Suites: ``static`` (the paper's maps),
+``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``movingai`` (the MovingAI maps, padded). Every
+policy meets the same episodes. Writes ``eval.json`` and ``eval.md`` to ``--out``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import torch
+from tqdm.auto import tqdm
+
+from aenav.evaluation.metrics import episode_metrics, latency
+from aenav.evaluation.rollout import rollout
+from aenav.evaluation.suites import make_suites
+from aenav.planners import BASELINES
+from aenav.task import NavConfig
+
+COLUMNS = ("success", "collision", "out_of_map", "truncated", "unreachable", "path_ratio_median", "steps_mean")
+
+
+def load_policy(spec: str, map_size: float = 4.0):
+    if spec in BASELINES:
+        return spec, BASELINES[spec](map_size=map_size) if spec != "straight" else BASELINES[spec]()
+    from aenav.policy import Policy
+
+    return spec, Policy.load(spec)
+
+
+def evaluate(policies: list[str], suites: list[str], episodes: int, *, maps_dir=None, device="cpu",
+             progress: bool = True) -> dict:  # fmt: skip
+    results: dict = {"episodes": episodes, "suites": {}, "latency": {}}
+    loaded = [load_policy(spec) for spec in policies]
+    grid_size = next((p.grid_size for _, p in loaded if hasattr(p, "grid_size")), 40)
+    bar = tqdm(total=len(loaded) * len(make_suites(suites, grid_size=grid_size, maps_dir=maps_dir)),
+               desc="evaluate", disable=not progress)  # fmt: skip
+    for name, policy in loaded:
+        # The suites are rebuilt for every policy, so that each meets exactly the same episodes.
+        for suite in make_suites(suites, grid_size=grid_size, maps_dir=maps_dir, device=device):
+            done = rollout(suite.task, policy, episodes, record_obstacles=False)
+            results["suites"].setdefault(suite.name, {})[name] = episode_metrics(done, suite.task.config)
+            bar.update()
+        results["latency"][name] = latency(policy, NavConfig(grid_size=grid_size), device=device)
+    bar.close()
+    return results
+
+
+def markdown(results: dict, command: str) -> str:
+    def cell(value) -> str:
+        if value is None:
+            return "–"
+        return f"{value:.1%}" if isinstance(value, float) and value <= 1.0 else (
+            f"{value:.2f}" if isinstance(value, float) else str(value))  # fmt: skip
+
+    lines = [f"# Evaluation ({results['episodes']} episodes per suite)", "", f"Command: `{command}`", ""]
+    lines += ["| suite | policy | " + " | ".join(COLUMNS) + " |", "| --- | --- |" + " ---: |" * len(COLUMNS)]
+    for suite, by_policy in results["suites"].items():
+        for policy, m in by_policy.items():
+            ratio = "–" if m["path_ratio_median"] is None else f"{m['path_ratio_median']:.3f}"
+            values = [cell(m[c]) for c in COLUMNS[:4]] + [str(m["unreachable"]), ratio, f"{m['steps_mean']:.1f}"]
+            lines.append(f"| {suite} | {Path(policy).name if '/' in policy else policy} | " + " | ".join(values) + " |")
+    lines += ["", "| policy | one robot p50 (ms) | one robot p99 (ms) | per robot at B = 1024 (µs) |",
+              "| --- | ---: | ---: | ---: |"]  # fmt: skip
+    for policy, lat in results["latency"].items():
+        lines.append(f"| {policy} | {lat['one_robot_p50_ms']:.3f} | {lat['one_robot_p99_ms']:.3f} | "
+                     f"{lat['per_robot_at_1024_us']:.2f} |")  # fmt: skip
+    return "\n".join([*lines, ""])
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--policy", default="straight,astar,apf", help="comma-separated baselines and/or agent.pt")
+    parser.add_argument("--suites", default="static,moving,movingai")
+    parser.add_argument("--episodes", type=int, default=1000)
+    parser.add_argument("--out", default="outputs/eval")
+    parser.add_argument("--maps-dir", default=None, help="folder of MovingAI .map files (default ../shared/maps)")
+    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--device", default="cpu")
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    if args.episodes < 1:
+        raise SystemExit(f"--episodes must be ≥ 1, got {args.episodes}")
+    torch.set_num_threads(args.threads)
+    command = " ".join(["python -m aenav.evaluate", *(sys.argv[1:] if argv is None else argv)])
+    results = evaluate(args.policy.split(","), args.suites.split(","), args.episodes, maps_dir=args.maps_dir,
+                       device=args.device)  # fmt: skip
+    results["command"] = command
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / "eval.json").write_text(json.dumps(results, indent=2) + "\n")
+    text = markdown(results, command)
+    (out / "eval.md").write_text(text)
+    print(text)
+    print(f"wrote {out / 'eval.json'} and {out / 'eval.md'}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,59 @@
+"""TASK.md's metrics, counted from the step's own events."""
+
+from __future__ import annotations
+
+import time
+
+import torch
+
+from aenav.evaluation.rollout import OUTCOMES, Episodes
+from aenav.planners.octile import reference_length
+from aenav.task import NavConfig, NavTask
+
+
+def episode_metrics(episodes: Episodes, config: NavConfig) -> dict:
+    """Outcome rates over reachable episodes (unreachable ones, where A* finds no path on the
+    start grid, are counted and left out), path-length ratio of successes against the
+    octile reference, and steps."""
+    reference = reference_length(episodes.grid, episodes.start, episodes.target, config.cell_size)
+    reachable = torch.isfinite(reference)
+    outcome = episodes.outcome[reachable]
+    counted = max(int(reachable.sum()), 1)
+    rates = {name: float((outcome == k).sum()) / counted for k, name in enumerate(OUTCOMES)}
+    success = (episodes.outcome == 0) & reachable
+    ratio = episodes.steps[success].float() * config.step_size / reference[success]
+    return {
+        "episodes": len(episodes.outcome),
+        "unreachable": int((~reachable).sum()),
+        **rates,
+        "path_ratio_median": float(ratio.median()) if len(ratio) else None,
+        "path_ratio_mean": float(ratio.mean()) if len(ratio) else None,
+        "steps_mean": float(episodes.steps[reachable].float().mean()),
+    }
+
+
+@torch.no_grad()
+def latency(policy, config: NavConfig, *, calls: int = 200, batch: int = 1024, device="cpu") -> dict:
+    """Wall time from observation tensors to heading: one robot (p50, p99 in ms) and per
+    robot in a batch of ``batch`` (µs, median)."""
+    task = NavTask(config, device=device, seed=0)
+
+    def timings(state, repeats):
+        policy.reset(state.batch_size)
+        for _ in range(5):
+            policy.act(state.grid, state.position, state.target)
+        out = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            policy.act(state.grid, state.position, state.target)
+            out.append(time.perf_counter() - start)
+        return torch.tensor(out)
+
+    one = timings(task.reset(1), calls)
+    many = timings(task.reset(batch), max(calls // 10, 5))
+    return {
+        "one_robot_p50_ms": float(one.quantile(0.5) * 1e3),
+        "one_robot_p99_ms": float(one.quantile(0.99) * 1e3),
+        f"per_robot_at_{batch}_us": float(many.median() / batch * 1e6),
+        f"decisions_per_s_at_{batch}": float(batch / many.median()),
+    }

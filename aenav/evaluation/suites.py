@@ -1,0 +1,48 @@
+"""Named evaluation suites: fixed episodes on maps no training run draws.
+
+Training envs are seeded with small integers; every suite here uses seeds from
+``SUITE_SEED`` up, so evaluation episodes never coincide with training ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from aenav.task import NavConfig, NavTask, load_map, place_centered
+
+SUITE_SEED = 2_000_000_000
+MOVINGAI_DIR = Path(__file__).resolve().parents[3] / "shared" / "maps"
+"""The MovingAI maps beside the repository (``../shared/maps``); ``--maps-dir`` overrides."""
+
+
+@dataclass
+class Suite:
+    name: str
+    task: NavTask
+
+
+def make_suites(names: list[str], *, grid_size: int = 40, maps_dir: Path | None = None, device="cpu") -> list[Suite]:
+    """``static`` (the paper's maps), ``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``movingai``
+    (each MovingAI map of ``maps_dir`` padded to the grid, random start/target pairs)."""
+    suites: list[Suite] = []
+    for k, name in enumerate(names):
+        seed = SUITE_SEED + 1000 * k
+        if name == "static":
+            suites.append(Suite("static", NavTask(NavConfig(grid_size=grid_size), device=device, seed=seed)))
+        elif name == "moving":
+            for j, speed in enumerate((0.25, 0.5, 1.0)):
+                cfg = NavConfig(grid_size=grid_size, moving=True, v_max=speed)
+                suites.append(Suite(f"moving_{speed:g}", NavTask(cfg, device=device, seed=seed + j)))
+        elif name == "movingai":
+            folder = Path(maps_dir) if maps_dir is not None else MOVINGAI_DIR
+            files = sorted(folder.glob("*.map"))
+            if not files:
+                raise ValueError(f"no MovingAI .map files in {folder} (give --maps-dir)")
+            for j, path in enumerate(files):
+                grid = place_centered(load_map(path), grid_size, name=path.name)
+                task = NavTask(NavConfig(grid_size=grid_size), maps=grid, device=device, seed=seed + j)
+                suites.append(Suite(f"movingai/{path.stem}", task))
+        else:
+            raise ValueError(f"unknown suite {name!r}: choose from static, moving, movingai")
+    return suites

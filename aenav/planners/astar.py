@@ -1,0 +1,64 @@
+"""Replanning A* with line-of-sight waypoints: the classical baseline that sees the map.
+
+Every call replans on the current grid (on moving maps it sees only the current
+snapshot): a shortest octile path from the robot's cell to the target's cell
+(:mod:`aenav.planners.octile`), then the robot heads for the farthest of the next
+``lookahead`` path cells that it can see, by the env's own exact segment test. Static
+maps reuse the distance field while the grid and the target stay the same.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from aenav.planners.octile import cell_centre, cell_of, descend, distance_field
+from aenav.task.collision import segment_hits_grid, window_size
+
+
+class AStarPlanner:
+    """Policy-API baseline: ``act(grid, position, target) -> heading``."""
+
+    name = "astar"
+
+    def __init__(self, map_size: float = 4.0, lookahead: int = 12) -> None:
+        self.map_size, self.lookahead = map_size, lookahead
+        self._cache: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None
+
+    def reset(self, batch_size: int | None = None) -> None:
+        self._cache = None
+
+    def _field(self, grid: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
+        if self._cache is not None:
+            cached_grid, cached_goal, field = self._cache
+            if cached_grid.shape == grid.shape and torch.equal(cached_grid, grid) and torch.equal(cached_goal, goal):
+                return field
+        field = distance_field(grid, goal)
+        self._cache = (grid.clone(), goal.clone(), field)
+        return field
+
+    @torch.no_grad()
+    def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        batch, n = grid.shape[0], grid.shape[-1]
+        cell = self.map_size / n
+        goal = cell_of(target, cell, n)
+        here = cell_of(position, cell, n)
+        field = self._field(grid, goal)
+        path = descend(field, grid, here, self.lookahead)  # [B, K]
+        points = cell_centre(path.flatten(), cell, n).view(batch, self.lookahead, 2)
+        at_goal_cell = path == goal[:, None]
+        points = torch.where(at_goal_cell[..., None], target[:, None], points)
+        # Farthest visible path point; the exact test of the env, on every candidate at once.
+        starts = position[:, None].expand_as(points).reshape(-1, 2)
+        reach = self.lookahead * 1.5 * cell
+        blocked = segment_hits_grid(
+            starts, points.reshape(-1, 2), grid.repeat_interleave(self.lookahead, 0), cell, window_size(reach, cell)
+        ).view(batch, self.lookahead)
+        visible = ~blocked
+        last = torch.arange(self.lookahead, device=grid.device).expand(batch, -1)
+        choice = torch.where(visible, last, -1).amax(1)
+        choice = torch.where(choice < 0, 0, choice)  # nothing visible: take the next path cell
+        waypoint = points[torch.arange(batch, device=grid.device), choice]
+        reachable = torch.isfinite(field.flatten(1).gather(1, here[:, None])[:, 0])
+        waypoint = torch.where(reachable[:, None], waypoint, target)  # no path: head straight at the target
+        offset = waypoint - position
+        return torch.atan2(offset[:, 1], offset[:, 0])
