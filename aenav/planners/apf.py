@@ -26,7 +26,7 @@ class PotentialField:
 
     @torch.no_grad()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-        batch, n = grid.shape[0], grid.shape[-1]
+        n = grid.shape[-1]
         cell = self.map_size / n
         radius = math.ceil(self.influence / cell) + 1
         offsets = torch.arange(-radius, radius + 1, device=grid.device)
