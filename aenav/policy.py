@@ -94,9 +94,9 @@ class Policy:
         if grid.dtype != torch.bool and not grid.is_floating_point() and grid.dtype != torch.uint8:
             raise ValueError(f"grid must be float, bool or uint8 (0/1), got {grid.dtype}")
         grid = grid.to(self.device, torch.float32)
-        if torch.isnan(grid).any():
-            raise ValueError("grid contains NaN")
-        if ((grid != 0) & (grid != 1)).any():
+        if torch.count_nonzero(grid * (grid - 1)):  # one pass: exactly 0 and 1 give 0, NaN does not
+            if torch.isnan(grid).any():
+                raise ValueError("grid contains NaN")
             raise ValueError("grid must hold only 0 (free) and 1 (occupied)")
         return grid, position.to(self.device, torch.float32), target.to(self.device, torch.float32)
 

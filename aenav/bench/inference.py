@@ -1,0 +1,86 @@
+"""Planner inference latency: ``aenav.Policy`` (the paper's networks) and the baselines.
+
+    python -m aenav.bench.inference          # -> sota_runs/benchmarks/inference.{md,json}
+
+Wall time from observation tensors (grid, position, target) to headings, through the
+Policy API: one robot (p50, p99 over 500 calls) and a batch of 1024 robots (per-robot
+time and decisions/s). The Policy is built from the paper's configuration with freshly
+initialised weights: latency does not depend on the weights' values.
+"""
+
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+
+from omegaconf import OmegaConf
+
+from aenav.agents import AgentConfig, build_ddpg
+from aenav.bench.common import bench_args, machine, write_results
+from aenav.encoders.checkpoint import AECheckpoint
+from aenav.encoders.config import AEConfig
+from aenav.encoders.training import build_model
+from aenav.envs.factory import make_env
+from aenav.evaluation.metrics import latency
+from aenav.io import atomic_torch_save
+from aenav.planners import AStarPlanner, PotentialField, StraightLine
+from aenav.policy import Policy, policy_payload
+from aenav.task import NavConfig
+
+
+def paper_policy(folder: Path) -> Policy:
+    """The paper's agent (Tables 2–6) written and loaded as ``train.py`` and users do."""
+    nav, ae, agent_cfg = NavConfig(), AEConfig(), AgentConfig()
+    model = build_model(ae)
+    env = make_env(nav, ae, AECheckpoint(model, ae.identity()), batch_size=1)
+    agent = build_ddpg(agent_cfg, env)
+    encoder = {"model": {"input_dim": model.input_dim, "hidden": model.hidden, "code_size": model.code_size},
+               "state_dict": model.state_dict(), "config": ae.identity()}  # fmt: skip
+    as_dict = lambda cfg: OmegaConf.to_container(OmegaConf.structured(cfg))  # noqa: E731
+    payload = policy_payload(agent.actor.state_dict(), env=as_dict(nav), ae=as_dict(ae), agent=as_dict(agent_cfg),
+                             encoder=encoder, summary={})  # fmt: skip
+    return Policy.load(atomic_torch_save(payload, folder / "agent.pt"))
+
+
+def main(argv: list[str] | None = None) -> None:
+    args, command = bench_args("aenav.bench.inference", __doc__, argv)
+    calls = 50 if args.quick else 500
+    with tempfile.TemporaryDirectory() as folder:
+        policies = {
+            "aenav.Policy (ddpg_ae)": paper_policy(Path(folder)),
+            "straight": StraightLine(),
+            "astar (replanning)": AStarPlanner(),
+            "apf": PotentialField(),
+        }
+        rows = {}
+        for name, policy in policies.items():
+            rows[name] = latency(policy, NavConfig(), calls=calls)
+            print(f"{name:24s} one robot p50 {rows[name]['one_robot_p50_ms']:.3f} ms, "
+                  f"p99 {rows[name]['one_robot_p99_ms']:.3f} ms; "
+                  f"{rows[name]['decisions_per_s_at_1024']:,.0f} decisions/s at B = 1024", flush=True)  # fmt: skip
+    facts = machine()
+    lines = [
+        "# Inference latency (observation tensors → heading)",
+        "",
+        f"Command: `{command}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
+        f"{facts['torch_threads']} torch threads · {facts['date']}",
+        "",
+        f"One robot: {calls} calls (p50, p99). B = 1024: median of {max(calls // 10, 5)} calls. The paper claims "
+        "under 0.07 s per inference.",
+        "",
+        "| policy | one robot p50 (ms) | one robot p99 (ms) | per robot at B = 1024 (µs) | decisions/s at B = 1024 |",
+        "| --- | ---: | ---: | ---: | ---: |",
+        *(
+            f"| {k} | {v['one_robot_p50_ms']:.3f} | {v['one_robot_p99_ms']:.3f} | {v['per_robot_at_1024_us']:.2f} | "
+            f"{v['decisions_per_s_at_1024']:,.0f} |"
+            for k, v in rows.items()
+        ),
+        "",
+    ]
+    json_path, md_path = write_results("inference", {"command": command, "machine": facts, "rows": rows},
+                                       "\n".join(lines), args.out)  # fmt: skip
+    print(f"wrote {md_path} and {json_path}")
+
+
+if __name__ == "__main__":
+    main()
