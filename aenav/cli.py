@@ -11,6 +11,8 @@ import sys
 COMMANDS = {
     "demo": ("aenav.demo", "roll the straight-line baseline out on random maps and draw it"),
     "train": ("aenav.train", "train an agent (python train.py ...): env=, ae=, agent=, logger=, experiment="),
+    "plan": ("aenav.plan", "run a policy on a user's map: --checkpoint --map --start x,y --goal x,y"),
+    "evaluate": ("aenav.evaluate", "evaluate policies on the named suites (--policy, --suites, --episodes)"),
     "train-ae": ("aenav.encoders.train", "train an autoencoder (ae=paper|ego), report its quality, save it"),
     "bench-env": ("aenav.bench.env_throughput", "robot-steps/s of the core, NavEnv and the Gymnasium env"),
     "bench-ae": ("aenav.bench.ae_throughput", "autoencoder training vs matmul roofline; encoder throughput"),
@@ -32,3 +34,7 @@ def main(argv: list[str] | None = None) -> None:
     module = importlib.import_module(COMMANDS[name][0])
     sys.argv = [f"aenav {name}", *rest]
     module.main()
+
+
+if __name__ == "__main__":
+    main()

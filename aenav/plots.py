@@ -67,3 +67,28 @@ def plot_episodes(episodes: Episodes, config: NavConfig, path: str | Path, *, pa
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_plan(grid, result: dict, path: str | Path, map_size: float = 4.0) -> Path:
+    """One map: obstacles (y up), start, goal, the policy's path and the A* reference path."""
+    fig, ax = plt.subplots(figsize=(5, 5))
+    ax.imshow(grid.cpu().numpy(), origin="lower", extent=(0, map_size, 0, map_size), cmap="Greys", vmin=0, vmax=1,
+              interpolation="nearest")  # fmt: skip
+    if result.get("astar_path"):
+        xs, ys = zip(*result["astar_path"], strict=True)
+        ax.plot(xs, ys, "--", color="tab:gray", lw=1.2, label="A* (octile reference)")
+    xs, ys = zip(*result["path"], strict=True)
+    ax.plot(xs, ys, color=OUTCOME_COLOURS[result["outcome"]], lw=1.8, label=f"policy: {result['outcome']}")
+    ax.plot(*result["start"], "o", color="tab:blue", ms=6, label="start")
+    ax.plot(*result["goal"], "*", color="tab:green", ms=12, label="goal")
+    ax.set_xlim(0, map_size)
+    ax.set_ylim(0, map_size)
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.legend(loc="upper left", fontsize=7)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -147,6 +147,21 @@ class NavTask:
             active=active,
         )
 
+    def start_at(self, start: torch.Tensor, target: torch.Tensor, grid: torch.Tensor) -> NavState:
+        """Episodes on given static grids ``[B, N, N]`` from chosen starts to chosen targets
+        ``[B, 2]`` (a user's map with their own start and goal), not sampled."""
+        batch = start.shape[0]
+        empty = torch.zeros(batch, 0, 2, device=self.device)
+        return NavState(
+            grid=grid.to(self.device, torch.float32),
+            position=start.to(self.device, torch.float32),
+            target=target.to(self.device, torch.float32),
+            steps=torch.zeros(batch, dtype=torch.long, device=self.device),
+            obstacles=empty,
+            velocities=empty,
+            active=torch.zeros(batch, 0, dtype=torch.bool, device=self.device),
+        )
+
     def reset_rows(self, state: NavState, rows: torch.Tensor) -> NavState:
         """A new state in which the episodes of ``rows`` (bool mask ``[B]`` or indices) restart."""
         if rows.dtype == torch.bool:
