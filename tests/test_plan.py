@@ -55,8 +55,9 @@ def test_bad_files(tmp_path):
 
 
 def test_console_script():
-    done = subprocess.run([sys.executable, "-m", "aenav.cli", "plan", "--checkpoint", "astar", "--map", str(ROOM),
-                           "--start", "0.55,0.65", "--goal", "3.35,3.35"], capture_output=True, text=True, timeout=120)  # fmt: skip
+    command = [sys.executable, "-m", "aenav.cli", "plan", "--checkpoint", "astar", "--map", str(ROOM),
+               "--start", "0.55,0.65", "--goal", "3.35,3.35"]  # fmt: skip
+    done = subprocess.run(command, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert "reached the goal" in done.stdout
 
