@@ -1,17 +1,26 @@
-"""Pictures of episodes (matplotlib, headless)."""
+"""Pictures (matplotlib, headless): episodes, plans, convergence curves, path figures, GIFs.
+
+python -m aenav.plots curves outputs/train/<run> [more runs…] --out curves.png   # Fig. 3/4
+python -m aenav.plots paths --policy astar,outputs/train/<run>/agent.pt --out paths.png  # Fig. 7
+python -m aenav.plots gif --policy astar --v-max 1.0 --out episode.gif
+"""
 
 from __future__ import annotations
 
+import argparse
+import json
 import math
+import sys
 from pathlib import Path
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
+import torch
 
-from aenav.evaluation.rollout import OUTCOMES, Episodes
-from aenav.task import NavConfig
+from aenav.evaluation.rollout import OUTCOMES, Episodes, rollout
+from aenav.task import NavConfig, NavTask
 
 OUTCOME_COLOURS = {
     "success": "tab:green",
@@ -92,3 +101,145 @@ def plot_plan(grid, result: dict, path: str | Path, map_size: float = 4.0) -> Pa
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def plot_curves(run_dirs: list[str | Path], path: str | Path) -> Path:
+    """Evaluation success rate and steps per episode against training episodes (the paper's
+    Fig. 3/4); several runs (seeds) as their mean and min–max band, evaluations aligned by index."""
+    import numpy as np
+
+    runs = [json.loads((Path(d) / "metrics.json").read_text())["evaluations"] for d in run_dirs]
+    length = min(len(r) for r in runs)
+    if length == 0:
+        raise ValueError("no evaluations in the given run dirs")
+    episodes = np.mean([[e["episodes"] for e in r[:length]] for r in runs], 0)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    for ax, key, label in ((axes[0], "success", "success rate"), (axes[1], "episode_length", "steps per episode")):
+        values = np.array([[e[key] for e in r[:length]] for r in runs])
+        ax.plot(episodes, values.mean(0), color="tab:blue", label=f"mean of {len(runs)} run(s)")
+        ax.fill_between(episodes, values.min(0), values.max(0), color="tab:blue", alpha=0.2, label="min–max")
+        ax.set_xlabel("training episodes")
+        ax.set_ylabel(label)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylim(0, 1)
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_paths(policies: dict, path: str | Path, *, episodes: int = 6, seed: int = 7, grid_size: int = 40) -> Path:
+    """Six random static maps (the paper's Fig. 7): each policy's path and the A* reference."""
+    from aenav.plan import astar_path
+
+    config = NavConfig(grid_size=grid_size)
+    # A fresh task with the same seed for every policy: they all meet the same episodes.
+    runs = {name: rollout(NavTask(config, seed=seed), policy, episodes) for name, policy in policies.items()}
+    task = NavTask(config)
+    first = next(iter(runs.values()))
+    cols = 3
+    fig, axes = plt.subplots(math.ceil(episodes / cols), cols, figsize=(3.3 * cols, 3.3 * math.ceil(episodes / cols)))
+    colours = ["tab:blue", "tab:orange", "tab:purple", "tab:brown"]
+    size = task.config.map_size
+    for k, ax in enumerate(axes.flat):
+        ax.set_axis_off()
+        if k >= episodes:
+            continue
+        ax.set_axis_on()
+        ax.imshow(first.grid[k].numpy(), origin="lower", extent=(0, size, 0, size), cmap="Greys", vmin=0, vmax=1,
+                  interpolation="nearest")  # fmt: skip
+        reference = astar_path(first.grid[k], first.start[k : k + 1], first.target[k : k + 1], task.config.cell_size)
+        ax.plot(reference[:, 0], reference[:, 1], "--", color="tab:gray", lw=1, label="A* reference")
+        for colour, (name, run) in zip(colours, runs.items(), strict=False):
+            line = run.path[: int(run.steps[k]) + 1, k].numpy()
+            outcome = OUTCOMES[int(run.outcome[k])]
+            ax.plot(line[:, 0], line[:, 1], color=colour, lw=1.5, label=f"{name}: {outcome}")
+        ax.plot(*first.start[k].numpy(), "o", color="tab:blue", ms=5)
+        ax.plot(*first.target[k].numpy(), "*", color="tab:green", ms=10)
+        ax.set_xlim(0, size)
+        ax.set_ylim(0, size)
+        ax.set_xticks([])
+        ax.set_yticks([])
+        ax.legend(fontsize=6, loc="upper left")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def episode_gif(policy, path: str | Path, *, v_max: float = 1.0, seed: int = 11, fps: int = 10) -> Path:
+    """One episode with moving obstacles as an animated GIF (obstacles, robot trail, target)."""
+    from matplotlib.animation import FuncAnimation, PillowWriter
+
+    task = NavTask(NavConfig(moving=True, v_max=v_max), seed=seed)
+    state = task.reset(1)
+    policy.reset(1)
+    frames = [(state.grid[0].clone(), state.position[0].clone())]
+    outcome = "truncated"
+    with torch.no_grad():
+        for _ in range(task.config.max_steps):
+            state, result = task.step(state, policy.act(state.grid, state.position, state.target))
+            frames.append((state.grid[0].clone(), state.position[0].clone()))
+            ended = [name for name in OUTCOMES if bool(getattr(result, name)[0])]
+            if ended:
+                outcome = ended[0]
+                break
+    size = task.config.map_size
+    fig, ax = plt.subplots(figsize=(4, 4))
+    image = ax.imshow(frames[0][0].numpy(), origin="lower", extent=(0, size, 0, size), cmap="Greys", vmin=0, vmax=1,
+                      interpolation="nearest")  # fmt: skip
+    ax.plot(*state.target[0].numpy(), "*", color="tab:green", ms=12)
+    (line,) = ax.plot([], [], color=OUTCOME_COLOURS[outcome], lw=1.5)
+    (robot,) = ax.plot([], [], "o", color="tab:blue", ms=6)
+    ax.set_title(f"v_max = {v_max:g} m/s · {outcome} after {len(frames) - 1} steps", fontsize=9)
+
+    def draw(k):
+        image.set_data(frames[k][0].numpy())
+        xs = [p[1].tolist() for p in frames[: k + 1]]
+        line.set_data([x for x, _ in xs], [y for _, y in xs])
+        robot.set_data([xs[-1][0]], [xs[-1][1]])
+        return image, line, robot
+
+    animation = FuncAnimation(fig, draw, frames=len(frames), blit=False)
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    animation.save(path, writer=PillowWriter(fps=fps))
+    plt.close(fig)
+    return path
+
+
+def _save(fig, path: str | Path) -> Path:
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def main(argv: list[str] | None = None) -> None:
+    from aenav.evaluate import load_policy
+
+    parser = argparse.ArgumentParser(prog="python -m aenav.plots", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
+    sub = parser.add_subparsers(dest="what", required=True)
+    curves = sub.add_parser("curves", help="convergence curves from run dirs (metrics.json)")
+    curves.add_argument("runs", nargs="+")
+    paths = sub.add_parser("paths", help="paths on six random maps, with the A* reference")
+    paths.add_argument("--policy", default="astar", help="comma-separated baselines and/or agent.pt")
+    paths.add_argument("--seed", type=int, default=7)
+    gif = sub.add_parser("gif", help="an animated episode with moving obstacles")
+    gif.add_argument("--policy", default="astar")
+    gif.add_argument("--v-max", type=float, default=1.0)
+    gif.add_argument("--seed", type=int, default=11)
+    for p in (curves, paths, gif):
+        p.add_argument("--out", required=True)
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    if args.what == "curves":
+        out = plot_curves(args.runs, args.out)
+    elif args.what == "paths":
+        policies = dict(load_policy(spec) for spec in args.policy.split(","))
+        out = plot_paths(policies, args.out, seed=args.seed)
+    else:
+        out = episode_gif(load_policy(args.policy)[1], args.out, v_max=args.v_max, seed=args.seed)
+    print(f"wrote {out}")
+
+
+if __name__ == "__main__":
+    main()
