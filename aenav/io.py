@@ -26,3 +26,22 @@ def atomic_torch_save(payload: Any, path: str | Path) -> Path:
         Path(tmp).unlink(missing_ok=True)
         raise
     return path
+
+
+def load_versioned(path: str | Path, *, file_name: str, fmt: str, version: int, what: str,
+                   weights_only: bool = True) -> tuple[dict, Path]:  # fmt: skip
+    """Load a ``{"format": fmt, "version": version, ...}`` file (or ``file_name`` inside a
+    folder), or raise an error that says what is wrong with it: missing, unreadable
+    (truncated, corrupt) or another kind of file."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / file_name
+    if not path.is_file():
+        raise FileNotFoundError(f"{what} not found: {path}")
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=weights_only)
+    except Exception as err:
+        raise ValueError(f"{path} is not a readable {what} (truncated or corrupt?): {err}") from err
+    if not isinstance(payload, dict) or payload.get("format") != fmt or payload.get("version") != version:
+        raise ValueError(f"{path} is not an aenav {what} ({fmt} v{version})")
+    return payload, path

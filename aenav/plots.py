@@ -71,11 +71,7 @@ def plot_episodes(episodes: Episodes, config: NavConfig, path: str | Path, *, pa
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_plan(grid, result: dict, path: str | Path, map_size: float = 4.0) -> Path:
@@ -96,11 +92,7 @@ def plot_plan(grid, result: dict, path: str | Path, map_size: float = 4.0) -> Pa
     ax.set_ylabel("y (m)")
     ax.legend(loc="upper left", fontsize=7)
     fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def plot_curves(run_dirs: list[str | Path], path: str | Path) -> Path:

@@ -22,6 +22,7 @@ from torchrl.data import Bounded
 from aenav.agents.networks import make_actor
 from aenav.encoders.autoencoder import StackedAutoencoder
 from aenav.encoders.transforms import observation_transforms
+from aenav.io import load_versioned
 
 FORMAT = "aenav-policy"
 VERSION = 1
@@ -53,17 +54,7 @@ class Policy:
 
     @classmethod
     def load(cls, path: str | Path, device: str | torch.device = "cpu") -> Policy:
-        path = Path(path)
-        if path.is_dir():
-            path = path / "agent.pt"
-        if not path.is_file():
-            raise FileNotFoundError(f"policy file not found: {path}")
-        try:
-            payload = torch.load(path, map_location="cpu", weights_only=True)
-        except Exception as err:
-            raise ValueError(f"{path} is not a readable policy file (truncated or corrupt?): {err}") from err
-        if not isinstance(payload, dict) or payload.get("format") != FORMAT or payload.get("version") != VERSION:
-            raise ValueError(f"{path} is not an aenav policy file ({FORMAT} v{VERSION}, as train.py writes)")
+        payload, path = load_versioned(path, file_name="agent.pt", fmt=FORMAT, version=VERSION, what="policy file")
         return cls(payload, device, path)
 
     def reset(self, batch_size: int | None = None) -> None:

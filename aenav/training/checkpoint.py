@@ -16,7 +16,7 @@ from typing import Any
 
 import torch
 
-from aenav.io import atomic_torch_save
+from aenav.io import atomic_torch_save, load_versioned
 
 FORMAT = "aenav-training-checkpoint"
 VERSION = 1
@@ -42,17 +42,9 @@ def save_training_state(path: Path, *, agent, buffer, progress, tracker, env, co
 
 
 def load_training_state(path: str | Path) -> dict[str, Any]:
-    path = Path(path)
-    if path.is_dir():
-        path = path / "checkpoint.pt"
-    if not path.is_file():
-        raise FileNotFoundError(f"training checkpoint not found: {path}")
-    try:
-        payload = torch.load(path, map_location="cpu", weights_only=False)
-    except Exception as err:
-        raise ValueError(f"{path} is not a readable training checkpoint (truncated or corrupt?): {err}") from err
-    if not isinstance(payload, dict) or payload.get("format") != FORMAT or payload.get("version") != VERSION:
-        raise ValueError(f"{path} is not an aenav training checkpoint (format {FORMAT} v{VERSION})")
+    # Not weights-only: the replay buffer's state holds TorchRL objects (it is our own file).
+    payload, path = load_versioned(path, file_name="checkpoint.pt", fmt=FORMAT, version=VERSION,
+                                   what="training checkpoint", weights_only=False)  # fmt: skip
     payload["path"] = path
     return payload
 
