@@ -1,0 +1,7 @@
+- env=grid40
+- agent=ddpg_ae
+- train.total_frames=48000
+- train.eval_every=8000
+- logger=csv
+- progress=false
+- seed=0
