@@ -28,12 +28,14 @@ from aenav.task import NavConfig
 COLUMNS = ("success", "collision", "out_of_map", "truncated", "unreachable", "path_ratio_median", "steps_mean")
 
 
-def load_policy(spec: str, map_size: float = 4.0):
+def load_policy(spec: str):
+    """``(name, policy)`` for a baseline name or an ``agent.pt`` / run dir (named after its folder)."""
     if spec in BASELINES:
-        return spec, BASELINES[spec](map_size=map_size) if spec != "straight" else BASELINES[spec]()
+        return spec, BASELINES[spec]()
     from aenav.policy import Policy
 
-    return spec, Policy.load(spec)
+    policy = Policy.load(spec)
+    return policy.path.parent.name, policy
 
 
 def evaluate(policies: list[str], suites: list[str], episodes: int, *, maps_dir=None, device="cpu",
@@ -67,7 +69,7 @@ def markdown(results: dict, command: str) -> str:
         for policy, m in by_policy.items():
             ratio = "–" if m["path_ratio_median"] is None else f"{m['path_ratio_median']:.3f}"
             values = [cell(m[c]) for c in COLUMNS[:4]] + [str(m["unreachable"]), ratio, f"{m['steps_mean']:.1f}"]
-            lines.append(f"| {suite} | {Path(policy).name if '/' in policy else policy} | " + " | ".join(values) + " |")
+            lines.append(f"| {suite} | {policy} | " + " | ".join(values) + " |")
     lines += ["", "| policy | one robot p50 (ms) | one robot p99 (ms) | per robot at B = 1024 (µs) |",
               "| --- | ---: | ---: | ---: |"]  # fmt: skip
     for policy, lat in results["latency"].items():
