@@ -5,7 +5,8 @@
 
 ``--policy`` takes baseline names (straight, astar, apf) and ``agent.pt`` files (or run
 dirs) of trained policies, comma-separated. Suites: ``static`` (the paper's maps),
-``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``movingai`` (the MovingAI maps, padded). Every
+``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``movingai`` (the four MovingAI maps of
+``aenav/evaluation/maps``, copied from the project's shared maps, padded). Every
 policy meets the same episodes. Writes ``eval.json`` and ``eval.md`` to ``--out``.
 """
 
@@ -84,7 +85,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--suites", default="static,moving,movingai")
     parser.add_argument("--episodes", type=int, default=1000)
     parser.add_argument("--out", default="outputs/eval")
-    parser.add_argument("--maps-dir", default=None, help="folder of MovingAI .map files (default ../shared/maps)")
+    parser.add_argument("--maps-dir", default=None, help="folder of MovingAI .map files (default: the four shipped)")
     parser.add_argument("--threads", type=int, default=2)
     parser.add_argument("--device", default="cpu")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)

@@ -12,8 +12,9 @@ from pathlib import Path
 from aenav.task import NavConfig, NavTask, load_map, place_centered
 
 SUITE_SEED = 2_000_000_000
-MOVINGAI_DIR = Path(__file__).resolve().parents[3] / "shared" / "maps"
-"""The MovingAI maps beside the repository (``../shared/maps``); ``--maps-dir`` overrides."""
+MOVINGAI_DIR = Path(__file__).resolve().parent / "maps"
+"""The four MovingAI benchmark maps, shipped with the package (sources in its README);
+``--maps-dir`` evaluates on another folder of ``.map`` files."""
 
 
 @dataclass
