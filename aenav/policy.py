@@ -60,9 +60,11 @@ class Policy:
     def reset(self, batch_size: int | None = None) -> None:
         """Start new episodes. This policy keeps no history, so there is nothing to forget."""
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-        """Headings ``[B]`` (radians) for grids ``[B, N, N]`` and positions/targets ``[B, 2]`` (metres)."""
+        """Headings ``[B]`` (radians) for grids ``[B, N, N]`` and positions/targets ``[B, 2]`` (metres).
+
+        Runs in inference mode (no autograd bookkeeping): the headings are plain values."""
         grid, position, target = self._checked(grid, position, target)
         td = TensorDict({"grid": grid, "position": position, "target": target}, batch_size=[grid.shape[0]])
         return self.actor(self.transforms(td))["action"][:, 0]
@@ -85,9 +87,13 @@ class Policy:
         if grid.dtype != torch.bool and not grid.is_floating_point() and grid.dtype != torch.uint8:
             raise ValueError(f"grid must be float, bool or uint8 (0/1), got {grid.dtype}")
         grid = grid.to(self.device, torch.float32)
-        if torch.count_nonzero(grid * (grid - 1)):  # one pass: exactly 0 and 1 give 0, NaN does not
-            if torch.isnan(grid).any():
-                raise ValueError("grid contains NaN")
+        # Reductions only (no full-size temporaries): within [0, 1], Σg² = Σg exactly iff every
+        # value is 0 or 1 (sums of ones are exact in float32 below 2^24 cells).
+        low, high = torch.aminmax(grid)
+        if torch.isnan(low) or torch.isnan(high):
+            raise ValueError("grid contains NaN")
+        flat = grid.reshape(-1)
+        if low < 0 or high > 1 or torch.dot(flat, flat) != flat.sum():
             raise ValueError("grid must hold only 0 (free) and 1 (occupied)")
         return grid, position.to(self.device, torch.float32), target.to(self.device, torch.float32)
 
