@@ -57,19 +57,16 @@ def evaluate(policies: list[str], suites: list[str], episodes: int, *, maps_dir=
     return results
 
 
-def markdown(results: dict, command: str) -> str:
-    def cell(value) -> str:
-        if value is None:
-            return "–"
-        return f"{value:.1%}" if isinstance(value, float) and value <= 1.0 else (
-            f"{value:.2f}" if isinstance(value, float) else str(value))  # fmt: skip
+RATES = COLUMNS[:4]
 
+
+def markdown(results: dict, command: str) -> str:
     lines = [f"# Evaluation ({results['episodes']} episodes per suite)", "", f"Command: `{command}`", ""]
     lines += ["| suite | policy | " + " | ".join(COLUMNS) + " |", "| --- | --- |" + " ---: |" * len(COLUMNS)]
     for suite, by_policy in results["suites"].items():
         for policy, m in by_policy.items():
             ratio = "–" if m["path_ratio_median"] is None else f"{m['path_ratio_median']:.3f}"
-            values = [cell(m[c]) for c in COLUMNS[:4]] + [str(m["unreachable"]), ratio, f"{m['steps_mean']:.1f}"]
+            values = [f"{m[c]:.1%}" for c in RATES] + [str(m["unreachable"]), ratio, f"{m['steps_mean']:.1f}"]
             lines.append(f"| {suite} | {policy} | " + " | ".join(values) + " |")
     lines += ["", "| policy | one robot p50 (ms) | one robot p99 (ms) | per robot at B = 1024 (µs) |",
               "| --- | ---: | ---: | ---: |"]  # fmt: skip
