@@ -13,6 +13,7 @@ weights and the configs that shape the observation. No Hydra, no wandb, CPU by d
 from __future__ import annotations
 
 import math
+from dataclasses import asdict
 from pathlib import Path
 
 import torch
@@ -20,9 +21,9 @@ from tensordict import TensorDict
 from torchrl.data import Bounded
 
 from aenav.agents.networks import make_actor
-from aenav.encoders.autoencoder import StackedAutoencoder
+from aenav.encoders.checkpoint import AECheckpoint, model_from_payload, model_payload
 from aenav.encoders.transforms import observation_transforms
-from aenav.io import load_versioned
+from aenav.io import atomic_torch_save, load_versioned
 
 FORMAT = "aenav-policy"
 VERSION = 1
@@ -38,9 +39,7 @@ class Policy:
         self.grid_size, self.map_size, self.step_size = env["grid_size"], env["map_size"], env["step_size"]
         encoder, code_size = None, self.grid_size**2
         if payload["encoder"] is not None:
-            spec = payload["encoder"]["model"]
-            model = StackedAutoencoder(spec["input_dim"], spec["hidden"], spec["code_size"])
-            model.load_state_dict(payload["encoder"]["state_dict"])
+            model = model_from_payload(payload["encoder"])
             encoder, code_size = model.encoder, model.code_size
         self.transforms = observation_transforms(
             ae["kind"], map_size=self.map_size, cell_size=self.map_size / self.grid_size, encoder=encoder,
@@ -98,9 +97,13 @@ class Policy:
         return grid, position.to(self.device, torch.float32), target.to(self.device, torch.float32)
 
 
-def policy_payload(actor_state: dict, *, env: dict, ae: dict, agent: dict, encoder: dict | None, summary: dict) -> dict:
-    """What ``train.py`` writes as ``agent.pt``: everything :class:`Policy` needs, nothing more."""
-    return {
-        "format": FORMAT, "version": VERSION, "actor": actor_state, "env": env, "ae": ae, "agent": agent,
-        "encoder": encoder, "summary": summary,
+def save_policy(path: str | Path, actor, *, env, ae, agent, checkpoint: AECheckpoint | None, summary: dict) -> Path:
+    """Write what :class:`Policy` loads (``train.py``'s ``agent.pt``): the actor's weights, the
+    encoder's (``None`` for ``ae=none``), and the env / ae / agent configs (dataclasses)."""
+    payload = {
+        "format": FORMAT, "version": VERSION, "actor": actor.state_dict(),
+        "env": asdict(env), "ae": asdict(ae), "agent": asdict(agent),
+        "encoder": None if checkpoint is None else {**model_payload(checkpoint.model), "config": checkpoint.config},
+        "summary": summary,
     }  # fmt: skip
+    return atomic_torch_save(payload, path)

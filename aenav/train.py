@@ -26,9 +26,8 @@ from aenav.agents import DDPGAgent, build_ddpg
 from aenav.config import CONF_DIR, TrainConfig, register_configs
 from aenav.encoders.provider import resolve_autoencoder
 from aenav.envs.factory import make_env
-from aenav.io import atomic_torch_save
 from aenav.logger import make_logger
-from aenav.policy import policy_payload
+from aenav.policy import save_policy
 from aenav.training.checkpoint import (
     load_training_state,
     parameter_checksum,
@@ -220,14 +219,8 @@ def train(run: TrainConfig, run_dir: Path, resume: dict | None = None) -> dict:
     bar.close()
     collector.shutdown()
     summary = summarise(agent, tracker, progress)
-    encoder = None if checkpoint is None else {
-        "model": {"input_dim": checkpoint.model.input_dim, "hidden": checkpoint.model.hidden,
-                  "code_size": checkpoint.model.code_size},
-        "state_dict": checkpoint.model.state_dict(), "config": checkpoint.config,
-    }  # fmt: skip
-    payload = policy_payload(agent.actor.state_dict(), env=config["env"], ae=config["ae"], agent=config["agent"],
-                             encoder=encoder, summary=summary)  # fmt: skip
-    atomic_torch_save(payload, run_dir / "agent.pt")
+    save_policy(run_dir / "agent.pt", agent.actor, env=run.env, ae=run.ae, agent=run.agent, checkpoint=checkpoint,
+                summary=summary)  # fmt: skip
     (run_dir / "metrics.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 

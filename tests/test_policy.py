@@ -7,7 +7,6 @@ import sys
 
 import pytest
 import torch
-from omegaconf import OmegaConf
 
 import aenav
 from aenav.agents import AgentConfig, build_ddpg
@@ -15,8 +14,7 @@ from aenav.encoders.checkpoint import AECheckpoint
 from aenav.encoders.config import AEConfig
 from aenav.encoders.training import build_model
 from aenav.envs.factory import make_env
-from aenav.io import atomic_torch_save
-from aenav.policy import policy_payload
+from aenav.policy import save_policy
 from aenav.task import NavConfig
 
 
@@ -24,19 +22,10 @@ def saved_policy(tmp_path, ae: AEConfig, nav: NavConfig):
     torch.manual_seed(0)
     checkpoint = None if ae.kind == "none" else AECheckpoint(build_model(ae), ae.identity())
     env = make_env(nav, ae, checkpoint, batch_size=6, seed=3)
-    agent = build_ddpg(AgentConfig(actor_hidden=[32, 16]), env)
-    encoder = None
-    if checkpoint is not None:
-        model = checkpoint.model
-        encoder = {"model": {"input_dim": model.input_dim, "hidden": model.hidden, "code_size": model.code_size},
-                   "state_dict": model.state_dict(), "config": checkpoint.config}  # fmt: skip
-    payload = policy_payload(
-        agent.actor.state_dict(), env=OmegaConf.to_container(OmegaConf.structured(nav)),
-        ae=OmegaConf.to_container(OmegaConf.structured(ae)),
-        agent=OmegaConf.to_container(OmegaConf.structured(AgentConfig(actor_hidden=[32, 16]))), encoder=encoder,
-        summary={},
-    )  # fmt: skip
-    path = atomic_torch_save(payload, tmp_path / "agent.pt")
+    agent_cfg = AgentConfig(actor_hidden=[32, 16])
+    agent = build_ddpg(agent_cfg, env)
+    path = save_policy(tmp_path / "agent.pt", agent.actor, env=nav, ae=ae, agent=agent_cfg, checkpoint=checkpoint,
+                       summary={})  # fmt: skip
     return path, env, agent
 
 

@@ -13,8 +13,6 @@ from __future__ import annotations
 import tempfile
 from pathlib import Path
 
-from omegaconf import OmegaConf
-
 from aenav.agents import AgentConfig, build_ddpg
 from aenav.bench.common import bench_args, machine, write_results
 from aenav.encoders.checkpoint import AECheckpoint
@@ -22,24 +20,19 @@ from aenav.encoders.config import AEConfig
 from aenav.encoders.training import build_model
 from aenav.envs.factory import make_env
 from aenav.evaluation.metrics import latency
-from aenav.io import atomic_torch_save
 from aenav.planners import AStarPlanner, PotentialField, StraightLine
-from aenav.policy import Policy, policy_payload
+from aenav.policy import Policy, save_policy
 from aenav.task import NavConfig
 
 
 def paper_policy(folder: Path) -> Policy:
     """The paper's agent (Tables 2–6) written and loaded as ``train.py`` and users do."""
     nav, ae, agent_cfg = NavConfig(), AEConfig(), AgentConfig()
-    model = build_model(ae)
-    env = make_env(nav, ae, AECheckpoint(model, ae.identity()), batch_size=1)
-    agent = build_ddpg(agent_cfg, env)
-    encoder = {"model": {"input_dim": model.input_dim, "hidden": model.hidden, "code_size": model.code_size},
-               "state_dict": model.state_dict(), "config": ae.identity()}  # fmt: skip
-    as_dict = lambda cfg: OmegaConf.to_container(OmegaConf.structured(cfg))  # noqa: E731
-    payload = policy_payload(agent.actor.state_dict(), env=as_dict(nav), ae=as_dict(ae), agent=as_dict(agent_cfg),
-                             encoder=encoder, summary={})  # fmt: skip
-    return Policy.load(atomic_torch_save(payload, folder / "agent.pt"))
+    checkpoint = AECheckpoint(build_model(ae), ae.identity())
+    agent = build_ddpg(agent_cfg, make_env(nav, ae, checkpoint, batch_size=1))
+    path = save_policy(folder / "agent.pt", agent.actor, env=nav, ae=ae, agent=agent_cfg, checkpoint=checkpoint,
+                       summary={})  # fmt: skip
+    return Policy.load(path)
 
 
 def main(argv: list[str] | None = None) -> None:

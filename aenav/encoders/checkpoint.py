@@ -62,15 +62,24 @@ class AECheckpoint:
             raise ValueError(f"autoencoder checkpoint {self.path} does not fit: " + "; ".join(problems))
 
 
-def save_checkpoint(path: str | Path, model: StackedAutoencoder, cfg: AEConfig, metrics: dict[str, Any]) -> Path:
-    payload = {
-        "format": FORMAT,
-        "version": VERSION,
-        "config": cfg.identity(),
+def model_payload(model: StackedAutoencoder) -> dict[str, Any]:
+    """The model's sizes and weights: what rebuilds it (:func:`model_from_payload`)."""
+    return {
         "model": {"input_dim": model.input_dim, "hidden": model.hidden, "code_size": model.code_size},
         "state_dict": {k: v.detach().cpu() for k, v in model.state_dict().items()},
-        "metrics": metrics,
     }
+
+
+def model_from_payload(payload: dict[str, Any]) -> StackedAutoencoder:
+    spec = payload["model"]
+    model = StackedAutoencoder(spec["input_dim"], spec["hidden"], spec["code_size"])
+    model.load_state_dict(payload["state_dict"])
+    return model.eval()
+
+
+def save_checkpoint(path: str | Path, model: StackedAutoencoder, cfg: AEConfig, metrics: dict[str, Any]) -> Path:
+    payload = {"format": FORMAT, "version": VERSION, "config": cfg.identity(), **model_payload(model),
+               "metrics": metrics}  # fmt: skip
     return atomic_torch_save(payload, path)
 
 
@@ -91,9 +100,7 @@ def load_checkpoint(path: str | Path, map_location: str | torch.device = "cpu") 
     if payload.get("version") != VERSION:
         raise ValueError(f"{path}: checkpoint version {payload.get('version')} is not supported (expected {VERSION})")
     try:
-        spec = payload["model"]
-        model = StackedAutoencoder(spec["input_dim"], spec["hidden"], spec["code_size"])
-        model.load_state_dict(payload["state_dict"])
+        model = model_from_payload(payload)
     except (KeyError, RuntimeError, TypeError) as err:
         raise ValueError(f"{path}: checkpoint weights do not fit its own model description: {err}") from err
-    return AECheckpoint(model=model.eval(), config=payload["config"], metrics=payload.get("metrics", {}), path=path)
+    return AECheckpoint(model=model, config=payload["config"], metrics=payload.get("metrics", {}), path=path)
