@@ -16,6 +16,7 @@ from pathlib import Path
 
 import torch
 
+from aenav.evaluation.rollout import OUTCOMES, rollout
 from aenav.planners import BASELINES
 from aenav.planners.octile import cell_centre, cell_of, descend, distance_field, reference_length
 from aenav.task import NavConfig, NavTask, load_map, place_centered
@@ -72,18 +73,9 @@ def plan(args: argparse.Namespace) -> dict:
     goal = parse_point(args.goal, "goal", grid, map_size)
     cfg = NavConfig(grid_size=grid_size, map_size=map_size)
     task = NavTask(cfg, maps=grid, seed=0)
-    state = task.start_at(start, goal, grid[None])
-    planner.reset(1)
-    path, outcome = [start[0].tolist()], "truncated"
-    with torch.no_grad():
-        for _ in range(cfg.max_steps):
-            state, result = task.step(state, planner.act(state.grid, state.position, state.target))
-            path.append(state.position[0].tolist())
-            ended = [name for name in OUTCOME_WORDS if bool(getattr(result, name)[0])]
-            if ended:
-                outcome = ended[0]
-                break
-    steps = len(path) - 1
+    episode = rollout(task, planner, state=task.start_at(start, goal, grid[None]), record_obstacles=False)
+    outcome, steps = OUTCOMES[int(episode.outcome[0])], int(episode.steps[0])
+    path = episode.path[: steps + 1, 0].tolist()
     reference = float(reference_length(grid[None], start, goal, cfg.cell_size)[0])
     length = steps * cfg.step_size
     return {

@@ -17,10 +17,10 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-import torch
 
 from aenav.evaluation.rollout import OUTCOMES, Episodes, rollout
 from aenav.task import NavConfig, NavTask
+from aenav.task.obstacles import rasterise
 
 OUTCOME_COLOURS = {
     "success": "tab:green",
@@ -126,12 +126,11 @@ def plot_paths(policies: dict, path: str | Path, *, episodes: int = 6, seed: int
     config = NavConfig(grid_size=grid_size)
     # A fresh task with the same seed for every policy: they all meet the same episodes.
     runs = {name: rollout(NavTask(config, seed=seed), policy, episodes) for name, policy in policies.items()}
-    task = NavTask(config)
     first = next(iter(runs.values()))
     cols = 3
     fig, axes = plt.subplots(math.ceil(episodes / cols), cols, figsize=(3.3 * cols, 3.3 * math.ceil(episodes / cols)))
     colours = ["tab:blue", "tab:orange", "tab:purple", "tab:brown"]
-    size = task.config.map_size
+    size = config.map_size
     for k, ax in enumerate(axes.flat):
         ax.set_axis_off()
         if k >= episodes:
@@ -139,7 +138,7 @@ def plot_paths(policies: dict, path: str | Path, *, episodes: int = 6, seed: int
         ax.set_axis_on()
         ax.imshow(first.grid[k].numpy(), origin="lower", extent=(0, size, 0, size), cmap="Greys", vmin=0, vmax=1,
                   interpolation="nearest")  # fmt: skip
-        reference = astar_path(first.grid[k], first.start[k : k + 1], first.target[k : k + 1], task.config.cell_size)
+        reference = astar_path(first.grid[k], first.start[k : k + 1], first.target[k : k + 1], config.cell_size)
         ax.plot(reference[:, 0], reference[:, 1], "--", color="tab:gray", lw=1, label="A* reference")
         for colour, (name, run) in zip(colours, runs.items(), strict=False):
             line = run.path[: int(run.steps[k]) + 1, k].numpy()
@@ -161,35 +160,28 @@ def episode_gif(policy, path: str | Path, *, v_max: float = 1.0, seed: int = 11,
     from matplotlib.animation import FuncAnimation, PillowWriter
 
     task = NavTask(NavConfig(moving=True, v_max=v_max), seed=seed)
-    state = task.reset(1)
-    policy.reset(1)
-    frames = [(state.grid[0].clone(), state.position[0].clone())]
-    outcome = "truncated"
-    with torch.no_grad():
-        for _ in range(task.config.max_steps):
-            state, result = task.step(state, policy.act(state.grid, state.position, state.target))
-            frames.append((state.grid[0].clone(), state.position[0].clone()))
-            ended = [name for name in OUTCOMES if bool(getattr(result, name)[0])]
-            if ended:
-                outcome = ended[0]
-                break
+    episode = rollout(task, policy, 1)
+    steps, outcome = int(episode.steps[0]), OUTCOMES[int(episode.outcome[0])]
+    cfg = task.config
+    grids = rasterise(episode.obstacles[: steps + 1, 0], episode.active.expand(steps + 1, -1), cfg.grid_size,
+                      cfg.cell_size)  # fmt: skip
+    trail = episode.path[: steps + 1, 0]
     size = task.config.map_size
     fig, ax = plt.subplots(figsize=(4, 4))
-    image = ax.imshow(frames[0][0].numpy(), origin="lower", extent=(0, size, 0, size), cmap="Greys", vmin=0, vmax=1,
+    image = ax.imshow(grids[0].numpy(), origin="lower", extent=(0, size, 0, size), cmap="Greys", vmin=0, vmax=1,
                       interpolation="nearest")  # fmt: skip
-    ax.plot(*state.target[0].numpy(), "*", color="tab:green", ms=12)
+    ax.plot(*episode.target[0].numpy(), "*", color="tab:green", ms=12)
     (line,) = ax.plot([], [], color=OUTCOME_COLOURS[outcome], lw=1.5)
     (robot,) = ax.plot([], [], "o", color="tab:blue", ms=6)
-    ax.set_title(f"v_max = {v_max:g} m/s · {outcome} after {len(frames) - 1} steps", fontsize=9)
+    ax.set_title(f"v_max = {v_max:g} m/s · {outcome} after {steps} steps", fontsize=9)
 
     def draw(k):
-        image.set_data(frames[k][0].numpy())
-        xs = [p[1].tolist() for p in frames[: k + 1]]
-        line.set_data([x for x, _ in xs], [y for _, y in xs])
-        robot.set_data([xs[-1][0]], [xs[-1][1]])
+        image.set_data(grids[k].numpy())
+        line.set_data(trail[: k + 1, 0].numpy(), trail[: k + 1, 1].numpy())
+        robot.set_data([float(trail[k, 0])], [float(trail[k, 1])])
         return image, line, robot
 
-    animation = FuncAnimation(fig, draw, frames=len(frames), blit=False)
+    animation = FuncAnimation(fig, draw, frames=steps + 1, blit=False)
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     animation.save(path, writer=PillowWriter(fps=fps))

@@ -7,7 +7,7 @@ from typing import Protocol
 
 import torch
 
-from aenav.task import NavTask
+from aenav.task import NavState, NavTask
 
 OUTCOMES = ("success", "collision", "out_of_map", "truncated")
 
@@ -38,10 +38,20 @@ class Episodes:
 
 
 @torch.no_grad()
-def rollout(task: NavTask, policy: HeadingPolicy, batch_size: int, *, record_obstacles: bool = True) -> Episodes:
-    """Run ``batch_size`` fresh episodes to their end, all robots stepped together
-    (``record_obstacles`` keeps the obstacles' tracks on moving maps, for pictures)."""
-    state = task.reset(batch_size)
+def rollout(
+    task: NavTask,
+    policy: HeadingPolicy,
+    batch_size: int | None = None,
+    *,
+    state: NavState | None = None,
+    record_obstacles: bool = True,
+) -> Episodes:
+    """Run ``batch_size`` fresh episodes (or the episodes of a given ``state``) to their end,
+    all robots stepped together (``record_obstacles`` keeps the obstacles' tracks on moving
+    maps, for pictures)."""
+    if state is None:
+        state = task.reset(batch_size)
+    batch_size = state.batch_size
     policy.reset(batch_size)
     start_grid = end_grid = state.grid
     path = [state.position]
