@@ -16,8 +16,8 @@ from pathlib import Path
 
 import torch
 
+from aenav.evaluate import load_policy
 from aenav.evaluation.rollout import OUTCOMES, rollout
-from aenav.planners import BASELINES
 from aenav.planners.octile import cell_centre, cell_of, descend, distance_field, reference_length
 from aenav.task import NavConfig, NavTask, load_map, place_centered
 
@@ -40,16 +40,13 @@ def parse_point(text: str, name: str, grid: torch.Tensor, map_size: float) -> to
 
 
 def load_planner(spec: str):
-    if spec in BASELINES:
-        planner = BASELINES[spec]()
-        return planner, 40, 4.0
-    from aenav.policy import Policy
-
+    """A baseline by name or a trained ``agent.pt``, with the grid and map size it plans on."""
     try:
-        policy = Policy.load(spec)
+        _, planner = load_policy(spec)
     except (FileNotFoundError, ValueError) as err:
         raise SystemExit(f"aenav plan: --checkpoint: {err}") from err
-    return policy, policy.grid_size, policy.map_size
+    config = NavConfig()
+    return planner, getattr(planner, "grid_size", config.grid_size), getattr(planner, "map_size", config.map_size)
 
 
 def astar_path(grid: torch.Tensor, start: torch.Tensor, goal: torch.Tensor, cell: float) -> torch.Tensor:

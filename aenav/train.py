@@ -97,6 +97,10 @@ class Progress:
     def seconds(self) -> float:
         return self.seconds_before + time.perf_counter() - self.started
 
+    def throughput(self, updates: int) -> dict[str, float]:
+        """Collection frames/s and gradient updates/s, each over the time spent on it."""
+        return {"fps": self.frames / max(self.collect_s, 1e-9), "updates_per_s": updates / max(self.update_s, 1e-9)}
+
     def state(self) -> dict:
         keys = ("frames", "episodes", "collect_s", "update_s", "next_eval", "next_checkpoint", "evaluations")
         return {**{k: getattr(self, k) for k in keys}, "seconds_before": self.seconds}
@@ -140,8 +144,7 @@ def summarise(agent: DDPGAgent, tracker: ConvergenceTracker, progress: Progress)
         "episodes": progress.episodes,
         "updates": agent.updates,
         "seconds": progress.seconds,
-        "fps": progress.frames / max(progress.collect_s, 1e-9),
-        "updates_per_s": agent.updates / max(progress.update_s, 1e-9),
+        **progress.throughput(agent.updates),
         "evaluations": progress.evaluations,
     }
 
@@ -204,8 +207,7 @@ def train(run: TrainConfig, run_dir: Path, resume: dict | None = None) -> dict:
             {
                 "train/episodes": progress.episodes,
                 "train/explore_std": agent.exploration.std,
-                "time/fps": progress.frames / max(progress.collect_s, 1e-9),
-                "time/updates_per_s": agent.updates / max(progress.update_s, 1e-9),
+                **{f"time/{k}": v for k, v in progress.throughput(agent.updates).items()},
             }
         )
         log_all(logger, metrics, progress.frames)

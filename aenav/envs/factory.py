@@ -46,7 +46,5 @@ def make_env(
     if for_agent:
         transforms.append(StepCounter())
         transforms.append(RewardSum())
-        transforms.append(
-            ExcludeTransform(*(["grid", "ego_patch", "grid_code"] if ae.kind == "ego" else ["grid", "grid_code"]))
-        )
+        transforms.append(ExcludeTransform("grid", "grid_code", *(["ego_patch"] if ae.kind == "ego" else [])))
     return TransformedEnv(base, transforms).to(device)
