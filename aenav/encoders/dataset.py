@@ -11,9 +11,9 @@ from dataclasses import dataclass
 import torch
 
 from aenav.encoders.config import AEConfig
-from aenav.encoders.patches import egocentric_patch
 from aenav.task import NavConfig, NavTask
 from aenav.task.obstacles import cells_to_grid, sample_obstacle_cells
+from aenav.task.window import egocentric_patch
 
 CHUNK = 8192
 

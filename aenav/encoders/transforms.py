@@ -15,7 +15,7 @@ from torch import nn
 from torchrl.data import Bounded, Composite, Unbounded
 from torchrl.envs import CatTensors, Compose, ObservationNorm, Transform
 
-from aenav.encoders.patches import egocentric_patch
+from aenav.task.window import egocentric_patch
 
 POSE_KEYS = ("position", "target")
 NORMALISED_POSE_KEYS = ("position_norm", "target_norm")

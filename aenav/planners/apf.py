@@ -14,6 +14,8 @@ import math
 
 import torch
 
+from aenav.task.window import window_around
+
 
 class PotentialField:
     name = "apf"
@@ -29,14 +31,11 @@ class PotentialField:
         n = grid.shape[-1]
         cell = self.map_size / n
         radius = math.ceil(self.influence / cell) + 1
+        occupied = window_around(grid, position, 2 * radius + 1, cell, outside=0.0) > 0.5  # [B, S, S]
         offsets = torch.arange(-radius, radius + 1, device=grid.device)
         ij = torch.floor(position / cell).long()  # (j, i)
         rows = ij[:, 1, None] + offsets
         cols = ij[:, 0, None] + offsets
-        inside = ((rows >= 0) & (rows < n))[:, :, None] & ((cols >= 0) & (cols < n))[:, None, :]
-        flat = rows.clamp(0, n - 1)[:, :, None] * n + cols.clamp(0, n - 1)[:, None, :]
-        occupied = grid.flatten(1).gather(1, flat.flatten(1)).view(flat.shape) > 0.5
-        occupied &= inside
         # Nearest point of each cell's square to the robot, and the distance to it.
         lo_x, lo_y = cols[:, None, :].float() * cell, rows[:, :, None].float() * cell
         near_x = torch.maximum(torch.minimum(position[:, 0, None, None], lo_x + cell), lo_x)

@@ -7,8 +7,8 @@ import torch
 from aenav.encoders.autoencoder import StackedAutoencoder
 from aenav.encoders.config import AEConfig
 from aenav.encoders.dataset import make_dataset
-from aenav.encoders.patches import egocentric_patch
 from aenav.encoders.training import build_model, train_autoencoder
+from aenav.task.window import egocentric_patch
 
 
 def test_map_dataset_is_compact_reproducible_and_split():

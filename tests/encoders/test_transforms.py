@@ -8,10 +8,10 @@ from torchrl.envs.utils import check_env_specs
 
 from aenav.encoders.checkpoint import AECheckpoint
 from aenav.encoders.config import AEConfig
-from aenav.encoders.patches import egocentric_patch
 from aenav.encoders.training import build_model
 from aenav.envs.factory import make_env
 from aenav.task import NavConfig
+from aenav.task.window import egocentric_patch
 
 
 def checkpoint_for(ae: AEConfig) -> AECheckpoint | None:

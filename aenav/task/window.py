@@ -1,0 +1,32 @@
+"""The square window of cells around a point, batched: egocentric patches (what the ``ego``
+encoder sees) and the neighbourhood that the potential field reads come from here."""
+
+from __future__ import annotations
+
+import torch
+
+
+def window_around(
+    grid: torch.Tensor, position: torch.Tensor, size: int, cell_size: float, *, outside: float
+) -> torch.Tensor:
+    """``[..., S, S]`` occupancy of the ``size``×``size`` cells centred on the cell of
+    ``position`` (row ↔ y, column ↔ x, as the grid); cells beyond the map's border read
+    ``outside``. ``grid`` is ``[..., N, N]``, ``position`` ``[..., 2]`` (metres)."""
+    batch_shape = grid.shape[:-2]
+    n = grid.shape[-1]
+    flat_grid = grid.reshape(-1, n * n)
+    cell = torch.floor(position.reshape(-1, 2) / cell_size).long()  # (j, i), may lie outside the map
+    offsets = torch.arange(size, device=grid.device) - size // 2
+    rows = cell[:, 1, None] + offsets  # [B, S]
+    cols = cell[:, 0, None] + offsets
+    inside = ((rows >= 0) & (rows < n))[:, :, None] & ((cols >= 0) & (cols < n))[:, None, :]
+    index = rows.clamp(0, n - 1)[:, :, None] * n + cols.clamp(0, n - 1)[:, None, :]
+    values = flat_grid.gather(1, index.flatten(1)).view(-1, size, size)
+    window = torch.where(inside, values, torch.full((), outside, dtype=grid.dtype, device=grid.device))
+    return window.reshape(*batch_shape, size, size)
+
+
+def egocentric_patch(grid: torch.Tensor, position: torch.Tensor, patch_size: int, cell_size: float) -> torch.Tensor:
+    """The ``ego`` encoder's input: cells beyond the border count as occupied (leaving the map
+    ends an episode just as a collision does)."""
+    return window_around(grid, position, patch_size, cell_size, outside=1.0)
