@@ -1,12 +1,13 @@
 # Two commands do all the set-up on a fresh machine:
-#   make demo   - create .venv, install aenav, run the main job (a quick training run)
+#   make demo   - create .venv, install aenav, run the main job (evaluate the committed planner, then train
+#                 the same configuration on a quick budget)
 #   make test   - create .venv, install aenav with dev extras, run lint + the test suite
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
 
-.PHONY: demo baseline test lint bench-env bench-ae bench-ddpg clean
+.PHONY: demo demo-paper baseline test lint bench-env bench-ae bench-ddpg clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
@@ -14,7 +15,13 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PIP) install --quiet -c constraints.txt -e ".[dev]"
 	touch $@
 
+BEST ?= sota_runs/navigation/final/static/seed0/agent.pt
+
 demo: $(VENV)/.installed
+	$(PY) -m aenav.evaluate --policy $(BEST),astar --suites static,moving --episodes 500 --out outputs/demo/eval
+	$(PY) train.py experiment=local_td3_quick
+
+demo-paper: $(VENV)/.installed
 	$(PY) train.py experiment=quick
 
 baseline: $(VENV)/.installed

@@ -22,8 +22,12 @@ from torchrl.data import Bounded
 
 from aenav.agents.networks import make_actor
 from aenav.encoders.checkpoint import AECheckpoint, model_from_payload, model_payload
-from aenav.encoders.transforms import observation_transforms
+from aenav.encoders.config import AEConfig
+from aenav.encoders.transforms import VisitCounts
+from aenav.envs.action import vector_to_heading
+from aenav.envs.factory import feature_transforms
 from aenav.io import atomic_torch_save, load_versioned
+from aenav.task import NavConfig
 
 FORMAT = "aenav-policy"
 VERSION = 1
@@ -33,23 +37,32 @@ class Policy:
     """A deterministic trained actor behind the observation transforms it was trained with."""
 
     def __init__(self, payload: dict, device: str | torch.device = "cpu", path: Path | None = None) -> None:
-        env, ae, agent = payload["env"], payload["ae"], payload["agent"]
+        nav, ae, agent = NavConfig(**payload["env"]), AEConfig(**payload["ae"]), payload["agent"]
         self.path = path
         self.device = torch.device(device)
-        self.grid_size, self.map_size, self.step_size = env["grid_size"], env["map_size"], env["step_size"]
-        encoder, code_size = None, self.grid_size**2
+        self.grid_size, self.map_size, self.step_size = nav.grid_size, nav.map_size, nav.step_size
+        checkpoint = None
         if payload["encoder"] is not None:
-            model = model_from_payload(payload["encoder"])
-            encoder, code_size = model.encoder, model.code_size
-        self.transforms = observation_transforms(
-            ae["kind"], map_size=self.map_size, cell_size=self.map_size / self.grid_size, encoder=encoder,
-            code_size=code_size, patch_size=ae["patch_size"],
-        ).to(self.device)  # fmt: skip
-        action_spec = Bounded(-math.pi, math.pi, shape=(1,), device=self.device)
-        obs_dim = 4 + code_size
+            checkpoint = AECheckpoint(model_from_payload(payload["encoder"]), payload["encoder"]["config"])
+        self.transforms = feature_transforms(nav, ae, checkpoint).to(self.device)
+        self.history, self.visits = ae.history, ae.visits
+        self._previous: torch.Tensor | None = None
+        self._visits: torch.Tensor | None = None
+        self.action = agent.get("action", "heading")
+        self.vector = self.action != "heading"
+        action_spec = (
+            Bounded(-1.0, 1.0, shape=(2,), device=self.device)
+            if self.vector
+            else Bounded(-math.pi, math.pi, shape=(1,), device=self.device)
+        )
+        # The observation's width, as the transforms make it (one dummy robot).
+        empty = torch.zeros(1, nav.grid_size, nav.grid_size, device=self.device)
+        point = torch.full((1, 2), nav.map_size / 3, device=self.device)
+        obs_dim = self._observe(empty, point, 2 * point)["observation"].shape[-1]
         self.actor = make_actor(obs_dim, action_spec, agent["actor_hidden"], agent["actor_activation"])
         self.actor.load_state_dict(payload["actor"])
         self.actor.to(self.device).eval()
+        self.reset()
 
     @classmethod
     def load(cls, path: str | Path, device: str | torch.device = "cpu") -> Policy:
@@ -57,7 +70,10 @@ class Policy:
         return cls(payload, device, path)
 
     def reset(self, batch_size: int | None = None) -> None:
-        """Start new episodes. This policy keeps no history, so there is nothing to forget."""
+        """Start new episodes: forget the previous grid (``ae.history=2``) and the visit counts
+        (``ae.visits``). Policies with either keep per-robot memory between calls to :meth:`act`,
+        so call this before each new batch of episodes."""
+        self._previous = self._visits = None
 
     @torch.inference_mode()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
@@ -65,8 +81,25 @@ class Policy:
 
         Runs in inference mode (no autograd bookkeeping): the headings are plain values."""
         grid, position, target = self._checked(grid, position, target)
+        action = self.actor(self._observe(grid, position, target))["action"]
+        if not self.vector:
+            return action[:, 0]
+        frame = (position, target) if self.action == "goal_frame" else (None, None)
+        return vector_to_heading(action, *frame)[:, 0]
+
+    def _observe(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> TensorDict:
         td = TensorDict({"grid": grid, "position": position, "target": target}, batch_size=[grid.shape[0]])
-        return self.actor(self.transforms(td))["action"][:, 0]
+        if self.history > 1:
+            # The grid one call ago; the current one on a first call or when the batch changes.
+            fresh = self._previous is None or self._previous.shape != grid.shape
+            td.set("grid_prev", grid if fresh else self._previous)
+            self._previous = grid.clone()
+        if self.visits:
+            here = next(t for t in self.transforms if isinstance(t, VisitCounts)).one_hot(position)
+            fresh = self._visits is None or self._visits.shape != here.shape
+            self._visits = here if fresh else self._visits + here
+            td.set("visits", self._visits)
+        return self.transforms(td)
 
     def _checked(self, grid, position, target) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         for name, value in (("grid", grid), ("position", position), ("target", target)):

@@ -1,7 +1,7 @@
 """Train an agent: ``python train.py env=grid40 agent=ddpg_ae`` (Hydra; see ``conf/train.yaml``).
 
 A flat loop over small factories, as in TorchRL's sota-implementations: the env with its
-observation transforms, the agent (TorchRL's ``DDPGLoss`` + ``SoftUpdate``), a
+observation transforms, the agent (TorchRL's ``DDPGLoss`` or ``TD3Loss`` + ``SoftUpdate``), a
 ``Collector`` over the batched env, a ``TensorDictReplayBuffer``, a periodic
 deterministic evaluation on held-out episodes, and the convergence rule.
 """
@@ -22,7 +22,7 @@ from torchrl.collectors import Collector
 from torchrl.data import LazyTensorStorage, TensorDictReplayBuffer
 from tqdm.auto import tqdm
 
-from aenav.agents import DDPGAgent, build_ddpg
+from aenav.agents import DDPGAgent, build_agent
 from aenav.config import CONF_DIR, TrainConfig, register_configs
 from aenav.encoders.provider import resolve_autoencoder
 from aenav.envs.factory import make_env
@@ -121,11 +121,10 @@ def update_agent(agent: DDPGAgent, buffer: TensorDictReplayBuffer, run: TrainCon
     progress.update_s += time.perf_counter() - tick
     if run.train.updates_per_batch == 0:
         return {}
-    return {
-        "train/loss_actor": losses["loss_actor"].item(),
-        "train/loss_value": losses["loss_value"].item(),
-        "train/q": losses["pred_value"].mean().item(),
-    }
+    metrics = {"train/loss_value": losses["loss_value"].item(), "train/q": losses["pred_value"].mean().item()}
+    if "loss_actor" in losses:  # TD3 steps its actor on every policy_delay-th update only
+        metrics["train/loss_actor"] = losses["loss_actor"].item()
+    return metrics
 
 
 def evaluate_now(evaluate: Evaluator, agent: DDPGAgent, tracker: ConvergenceTracker, progress: Progress) -> dict:
@@ -157,10 +156,22 @@ def train(run: TrainConfig, run_dir: Path, resume: dict | None = None) -> dict:
     checkpoint = resolve_autoencoder(run.ae, run.env, run_dir, logger=logger, device=run.device)
 
     def env_for(batch: int, seed: int):
-        return make_env(run.env, run.ae, checkpoint, batch_size=batch, device=run.device, seed=seed, for_agent=True)
+        return make_env(
+            run.env,
+            run.ae,
+            checkpoint,
+            batch_size=batch,
+            device=run.device,
+            seed=seed,
+            for_agent=True,
+            action=run.agent.action,
+            reward=run.agent.reward,
+            reward_terminal=run.agent.reward_terminal,
+            step_cost=run.agent.step_cost,
+        )
 
     env, eval_env = env_for(run.train.num_envs, run.seed), env_for(run.train.eval_episodes, run.train.eval_seed)
-    agent = build_ddpg(run.agent, env)
+    agent = build_agent(run.agent, env)
     if run.train.compile:
         agent.compile()
     buffer = make_buffer(run)

@@ -9,34 +9,41 @@ import pytest
 import torch
 
 import aenav
-from aenav.agents import AgentConfig, build_ddpg
+from aenav.agents import AgentConfig, build_agent
 from aenav.encoders.checkpoint import AECheckpoint
-from aenav.encoders.config import AEConfig
+from aenav.encoders.config import TRAINED_KINDS, AEConfig
 from aenav.encoders.training import build_model
+from aenav.envs.action import vector_to_heading
 from aenav.envs.factory import make_env
 from aenav.policy import save_policy
 from aenav.task import NavConfig
 
 
-def saved_policy(tmp_path, ae: AEConfig, nav: NavConfig):
+def saved_policy(tmp_path, ae: AEConfig, nav: NavConfig, agent_cfg: AgentConfig | None = None):
     torch.manual_seed(0)
-    checkpoint = None if ae.kind == "none" else AECheckpoint(build_model(ae), ae.identity())
-    env = make_env(nav, ae, checkpoint, batch_size=6, seed=3)
-    agent_cfg = AgentConfig(actor_hidden=[32, 16])
-    agent = build_ddpg(agent_cfg, env)
+    checkpoint = AECheckpoint(build_model(ae), ae.identity()) if ae.kind in TRAINED_KINDS else None
+    agent_cfg = agent_cfg or AgentConfig(actor_hidden=[32, 16])
+    env = make_env(nav, ae, checkpoint, batch_size=6, seed=3, action=agent_cfg.action)
+    agent = build_agent(agent_cfg, env)
     path = save_policy(tmp_path / "agent.pt", agent.actor, env=nav, ae=ae, agent=agent_cfg, checkpoint=checkpoint,
                        summary={})  # fmt: skip
     return path, env, agent
 
 
+TD3_VECTOR = AgentConfig(name="td3", actor_hidden=[32, 16], critic_hidden=[16], action="vector")
+TD3_GOAL = AgentConfig(name="td3", actor_hidden=[32, 16], critic_hidden=[16], action="goal_frame")
+
+
 @pytest.mark.parametrize(
-    "ae, nav",
-    [(AEConfig(), NavConfig()), (AEConfig(kind="none", grid_size=10), NavConfig(grid_size=10)),
-     (AEConfig(kind="ego", patch_size=7, hidden=[16], code_size=8), NavConfig())],
-    ids=["paper", "none", "ego"],
+    "ae, nav, agent_cfg",
+    [(AEConfig(), NavConfig(), None), (AEConfig(kind="none", grid_size=10), NavConfig(grid_size=10), None),
+     (AEConfig(kind="ego", patch_size=7, hidden=[16], code_size=8), NavConfig(), None),
+     (AEConfig(kind="local", patch_size=11, pose="relative"), NavConfig(), TD3_VECTOR),
+     (AEConfig(kind="local", patch_size=11, pose="relative"), NavConfig(), TD3_GOAL)],
+    ids=["paper", "none", "ego", "local-td3-vector", "local-td3-goal-frame"],
 )  # fmt: skip
-def test_policy_matches_the_training_pipeline(tmp_path, ae, nav):
-    path, env, agent = saved_policy(tmp_path, ae, nav)
+def test_policy_matches_the_training_pipeline(tmp_path, ae, nav, agent_cfg):
+    path, env, agent = saved_policy(tmp_path, ae, nav, agent_cfg)
     policy = aenav.Policy.load(path)
     assert (policy.grid_size, policy.map_size, policy.step_size) == (nav.grid_size, 4.0, 0.1)
     state = env.base_env.task.reset(6)
@@ -44,9 +51,35 @@ def test_policy_matches_the_training_pipeline(tmp_path, ae, nav):
     heading = policy.act(state.grid, state.position, state.target)
     td = env.transform(env.base_env._output(state, {}).clone())
     with torch.no_grad():
-        expected = agent.actor(td)["action"][:, 0]
+        action = agent.actor(td)["action"]
+    frame = (td["position"], td["target"]) if agent_cfg is TD3_GOAL else (None, None)
+    expected = vector_to_heading(action, *frame)[:, 0] if action.shape[-1] == 2 else action[:, 0]
     assert heading.shape == (6,) and torch.allclose(heading, expected, atol=1e-6)
     assert not heading.requires_grad
+
+
+@pytest.mark.parametrize(
+    "ae, nav",
+    [(AEConfig(kind="local", patch_size=11, pose="relative", history=2), NavConfig(moving=True)),
+     (AEConfig(kind="local", patch_size=11, pose="relative", visits=True), NavConfig())],
+    ids=["history", "visits"],
+)  # fmt: skip
+def test_policy_with_memory_sees_what_the_env_showed_in_training(tmp_path, ae, nav):
+    path, env, agent = saved_policy(tmp_path, ae, nav, TD3_GOAL)
+    env = make_env(nav, ae, None, batch_size=6, seed=3, action="goal_frame")
+    policy = aenav.Policy.load(path)
+    policy.reset(6)
+    td = env.reset()
+    for _ in range(4):
+        with torch.no_grad():
+            expected = vector_to_heading(agent.actor(td.clone())["action"], td["position"], td["target"])[:, 0]
+        heading = policy.act(td["grid"], td["position"], td["target"])
+        assert torch.allclose(heading, expected, atol=1e-6)
+        goal = td["target"] - td["position"]
+        relative = heading - torch.atan2(goal[:, 1], goal[:, 0])
+        td["action"] = torch.stack((relative.cos(), relative.sin()), -1)
+        td = env.step(td)["next"]
+        td = td.exclude("reward", "done", "terminated", "truncated", "success", "collision", "out_of_map")
 
 
 def test_bool_and_uint8_grids_are_accepted(tmp_path):

@@ -45,6 +45,21 @@ class DDPGAgent:
         return losses.detach()
 
 
+def make_optimiser(actor_params, critic_params, cfg: AgentConfig) -> torch.optim.Adam:
+    """One Adam, two groups (actor and critic learning rates)."""
+
+    def trainable(params):  # TanhModule's bounds are buffers, not parameters
+        return [p for p in params.flatten_keys().values() if p.requires_grad]
+
+    return torch.optim.Adam(
+        [
+            {"params": trainable(actor_params), "lr": cfg.actor_lr},
+            {"params": trainable(critic_params), "lr": cfg.critic_lr},
+        ],
+        fused=True,  # one kernel for all parameters: ~3x faster steps than the per-tensor loop on CPU
+    )
+
+
 def build_ddpg(cfg: AgentConfig, env: EnvBase) -> DDPGAgent:
     """The agent on the env's device, shaped by the env's observation and action specs."""
     obs_dim = env.observation_spec["observation"].shape[-1]
@@ -54,16 +69,7 @@ def build_ddpg(cfg: AgentConfig, env: EnvBase) -> DDPGAgent:
     loss = DDPGLoss(actor, critic, delay_actor=True, delay_value=True, loss_function="l2")
     loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
 
-    def trainable(params):  # TanhModule's bounds are buffers, not parameters
-        return [p for p in params.flatten_keys().values() if p.requires_grad]
-
-    optimiser = torch.optim.Adam(
-        [
-            {"params": trainable(loss.actor_network_params), "lr": cfg.actor_lr},
-            {"params": trainable(loss.value_network_params), "lr": cfg.critic_lr},
-        ],
-        fused=True,  # one kernel for all parameters: ~3x faster steps than the per-tensor loop on CPU
-    )
+    optimiser = make_optimiser(loss.actor_network_params, loss.value_network_params, cfg)
     exploration = EpisodeDecayGaussian(action_spec, cfg.noise_std, cfg.noise_decay)
     return DDPGAgent(
         actor=actor,

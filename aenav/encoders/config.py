@@ -8,7 +8,10 @@ import json
 from dataclasses import asdict, dataclass, field
 from typing import Any, List, Optional  # noqa: UP035 - OmegaConf needs typing generics
 
-KINDS = ("paper", "none", "ego")
+KINDS = ("paper", "none", "ego", "local")
+TRAINED_KINDS = ("paper", "ego")
+"""The kinds whose features come from an autoencoder (``none`` and ``local`` feed raw cells)."""
+POSES = ("absolute", "relative")
 TRAINING_FIELDS = (
     "kind", "grid_size", "patch_size", "hidden", "code_size", "n_maps", "test_fraction",
     "data_seed", "epochs", "lr", "batch_size", "train_seed",
@@ -25,6 +28,8 @@ class AEConfig:
     ``none``: the raw flattened grid (the paper's Table 1 baseline); nothing to train.
     ``ego``: a ``patch_size``² egocentric patch around the robot's cell (cells beyond
     the border count as occupied), compressed by its own stacked AE.
+    ``local``: the same egocentric patch, raw (nothing to train): the RL loss learns its
+    features, as an end-to-end encoder would.
     """
 
     kind: str = "paper"
@@ -41,6 +46,16 @@ class AEConfig:
     """The paper gives none; 32 is the default of Keras' ``fit`` (the paper's optimiser
     is spelt the Keras way, "Nadam"), which makes 250k updates in 100 epochs of 80k maps."""
     train_seed: int = 0
+    pose: str = "absolute"
+    """``absolute``: the paper's [x, y, x_t, y_t] scaled to [-1, 1]. ``relative``: the goal
+    as the robot sees it (vector and distance over L, unit direction, the robot's offset in
+    its cell), which does not change when the whole scene is shifted."""
+    history: int = 1
+    """Patches stacked (``local``): 2 adds the previous step's grid seen from the current
+    cell, so that a policy can tell which way obstacles move."""
+    visits: bool = False
+    """Add the episode's visit counts around the robot (``local``): a memory that lets a
+    deterministic policy see that it is going round in circles."""
     checkpoint: Optional[str] = None
     """A checkpoint to use; ``None`` looks in ``cache_dir`` for one made by this config."""
     cache_dir: str = "checkpoints/ae"
@@ -53,7 +68,15 @@ class AEConfig:
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 1:
                 raise ValueError(f"ae.{name} must be a positive integer, got {value!r}")
-        if self.kind == "ego" and (self.patch_size < 1 or self.patch_size % 2 == 0):
+        if self.pose not in POSES:
+            raise ValueError(f"ae.pose must be one of {POSES}, got {self.pose!r}")
+        if isinstance(self.history, bool) or not isinstance(self.history, int) or not 1 <= self.history <= 2:
+            raise ValueError(f"ae.history must be 1 or 2, got {self.history!r}")
+        if self.visits and self.kind != "local":
+            raise ValueError(f"ae.visits=true needs ae.kind='local', got {self.kind!r}")
+        if self.history > 1 and self.kind != "local":
+            raise ValueError(f"ae.history={self.history} needs ae.kind='local', got {self.kind!r}")
+        if self.kind in ("ego", "local") and (self.patch_size < 1 or self.patch_size % 2 == 0):
             raise ValueError(f"ae.patch_size must be a positive odd integer (centred patch), got {self.patch_size}")
         if any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in self.hidden):
             raise ValueError(f"ae.hidden must list positive layer widths, got {list(self.hidden)}")
@@ -67,7 +90,7 @@ class AEConfig:
     @property
     def input_shape(self) -> tuple[int, int]:
         """The grid the autoencoder reads: the whole map or the egocentric patch."""
-        side = self.patch_size if self.kind == "ego" else self.grid_size
+        side = self.patch_size if self.kind in ("ego", "local") else self.grid_size
         return side, side
 
     def identity(self) -> dict[str, Any]:

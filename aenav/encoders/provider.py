@@ -7,7 +7,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from aenav.encoders.checkpoint import AECheckpoint, load_checkpoint, save_checkpoint
-from aenav.encoders.config import AEConfig
+from aenav.encoders.config import TRAINED_KINDS, AEConfig
 from aenav.encoders.dataset import make_dataset
 from aenav.encoders.quality import quality_report, write_report
 from aenav.encoders.training import train_autoencoder
@@ -43,8 +43,8 @@ def train_and_save(
 def resolve_autoencoder(
     cfg: AEConfig, nav: NavConfig, run_dir: str | Path, *, logger=None, device: str = "cpu", say=print
 ) -> AECheckpoint | None:
-    """The autoencoder for ``ae=cfg.kind`` on ``nav``'s grid (``None`` for ``ae=none``)."""
-    if cfg.kind == "none":
+    """The autoencoder for ``ae=cfg.kind`` on ``nav``'s grid (``None`` for raw ``none`` / ``local``)."""
+    if cfg.kind not in TRAINED_KINDS:
         return None
     if cfg.grid_size != nav.grid_size:
         raise ValueError(f"ae.grid_size={cfg.grid_size} does not match env.grid_size={nav.grid_size}")

@@ -1,7 +1,11 @@
-"""TensorDict-native observation transforms: grid → features, poses → [-1, 1], and
+"""TensorDict-native observation transforms: grid → features, poses → pose features, and
 their concatenation into the agent's ``observation``.
 
-    NavEnv ─► [EgoPatch] ─► GridEncoder ─► pose ObservationNorm ─► CatTensors("observation")
+    NavEnv ─► [PreviousGrid] ─► [EgoPatch] ─► GridEncoder ─► [VisitCounts ─► VisitPatch]
+           ─► pose features ─► CatTensors("observation")
+
+Pose features are the paper's [x, y, x_t, y_t] in [-1, 1] (``ObservationNorm``) or the
+goal relative to the robot (:class:`GoalFeatures`).
 
 Each runs on step and on reset (TorchRL 0.14.1 skips a custom transform's ``_call``
 on reset unless ``_reset`` is overridden, so both transforms here override it).
@@ -15,10 +19,11 @@ from torch import nn
 from torchrl.data import Bounded, Composite, Unbounded
 from torchrl.envs import CatTensors, Compose, ObservationNorm, Transform
 
-from aenav.task.window import egocentric_patch
+from aenav.task.window import egocentric_patch, window_around
 
 POSE_KEYS = ("position", "target")
 NORMALISED_POSE_KEYS = ("position_norm", "target_norm")
+POSE_DIMS = {"absolute": 4, "relative": 8}
 
 
 class GridEncoder(Transform):
@@ -65,13 +70,13 @@ class EgoPatch(Transform):
     """``grid`` + ``position`` → ``ego_patch`` ``[*B, P, P]``: the cells around the robot,
     cells beyond the border occupied."""
 
-    def __init__(self, patch_size: int, cell_size: float, *, out_key: str = "ego_patch") -> None:
-        super().__init__(in_keys=["grid", "position"], out_keys=[out_key])
+    def __init__(self, patch_size: int, cell_size: float, *, in_key: str = "grid", out_key: str = "ego_patch") -> None:
+        super().__init__(in_keys=[in_key, "position"], out_keys=[out_key])
         self.patch_size, self.cell_size = patch_size, cell_size
 
     def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
         patch = egocentric_patch(
-            next_tensordict.get("grid"), next_tensordict.get("position"), self.patch_size, self.cell_size
+            next_tensordict.get(self.in_keys[0]), next_tensordict.get("position"), self.patch_size, self.cell_size
         )
         next_tensordict.set(self.out_keys[0], patch)
         return next_tensordict
@@ -84,11 +89,153 @@ class EgoPatch(Transform):
         return self._call(tensordict)
 
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
-        grid = observation_spec["grid"]
+        grid = observation_spec[self.in_keys[0]]
         observation_spec[self.out_keys[0]] = Bounded(
             0.0, 1.0, shape=(*observation_spec.shape, self.patch_size, self.patch_size),
             dtype=grid.dtype, device=grid.device,
         )  # fmt: skip
+        return observation_spec
+
+
+class PreviousGrid(Transform):
+    """``grid_prev``: the grid one step ago (the current one right after a reset).
+
+    Read from the step's input, so the carried tensordict must keep ``grid``; outside an env
+    (``aenav.Policy``) the caller puts ``grid_prev`` in, or it defaults to ``grid``."""
+
+    def __init__(self, *, in_key: str = "grid", out_key: str = "grid_prev") -> None:
+        super().__init__(in_keys=[in_key], out_keys=[out_key])
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        previous = tensordict.get(self.in_keys[0], None)
+        if previous is None:
+            raise KeyError(f"PreviousGrid needs {self.in_keys[0]!r} in the step's input (do not exclude it)")
+        next_tensordict.set(self.out_keys[0], previous.clone())
+        return next_tensordict
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        tensordict_reset.set(self.out_keys[0], tensordict_reset.get(self.in_keys[0]).clone())
+        return tensordict_reset
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        if self.out_keys[0] not in tensordict:
+            tensordict.set(self.out_keys[0], tensordict.get(self.in_keys[0]))
+        return tensordict
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        observation_spec[self.out_keys[0]] = observation_spec[self.in_keys[0]].clone()
+        return observation_spec
+
+
+class GoalFeatures(Transform):
+    """``goal_features`` ``[*B, 8]``: the goal vector and distance over L, the distance in
+    cells capped at ``near`` (over ``near``: the resolution the last steps need, which
+    distance / L squeezes to a few hundredths), the unit direction to the goal, and the
+    robot's offset from its cell's centre in cells (which says how a step will move it
+    against the patch's cells)."""
+
+    def __init__(
+        self, map_size: float, cell_size: float, *, near: float = 10.0, out_key: str = "goal_features"
+    ) -> None:
+        super().__init__(in_keys=list(POSE_KEYS), out_keys=[out_key])
+        self.map_size, self.cell_size, self.near = map_size, cell_size, near
+
+    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
+        position, target = next_tensordict.get("position"), next_tensordict.get("target")
+        delta = target - position
+        distance = delta.norm(dim=-1, keepdim=True)
+        direction = delta / distance.clamp_min(1e-6)
+        cells = position / self.cell_size
+        offset = cells - torch.floor(cells) - 0.5
+        close = (distance / self.cell_size).clamp(max=self.near) / self.near
+        features = torch.cat((delta / self.map_size, distance / self.map_size, close, direction, offset), -1)
+        next_tensordict.set(self.out_keys[0], features)
+        return next_tensordict
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        return self._call(tensordict_reset)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        return self._call(tensordict)
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        position = observation_spec["position"]
+        observation_spec[self.out_keys[0]] = Unbounded(
+            shape=(*observation_spec.shape, POSE_DIMS["relative"]), dtype=position.dtype, device=position.device
+        )
+        return observation_spec
+
+
+class VisitCounts(Transform):
+    """``visits`` ``[*B, N, N]``: how often the robot has been in each cell this episode
+    (the start cell counts once). A memory for a memoryless actor: a deterministic policy
+    that sees where it has already been can leave a loop it would otherwise repeat forever.
+
+    Carried from step to step in the tensordict (the collector keeps it); outside an env
+    (``aenav.Policy``) the caller keeps the counts."""
+
+    def __init__(self, grid_size: int, cell_size: float, *, out_key: str = "visits") -> None:
+        super().__init__(in_keys=["position"], out_keys=[out_key])
+        self.grid_size, self.cell_size = grid_size, cell_size
+
+    def one_hot(self, position: torch.Tensor) -> torch.Tensor:
+        n = self.grid_size
+        cell = torch.floor(position / self.cell_size).long().clamp(0, n - 1)  # off-map positions end episodes
+        flat = torch.zeros((*position.shape[:-1], n * n), dtype=position.dtype, device=position.device)
+        flat.scatter_(-1, (cell[..., 1] * n + cell[..., 0])[..., None], 1.0)
+        return flat.view(*position.shape[:-1], n, n)
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        visits = tensordict.get(self.out_keys[0], None)
+        if visits is None:
+            raise KeyError(f"VisitCounts needs {self.out_keys[0]!r} in the step's input (do not exclude it)")
+        next_tensordict.set(self.out_keys[0], visits + self.one_hot(next_tensordict.get("position")))
+        return next_tensordict
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        # Every row restarts here; on a partial reset TorchRL keeps the rows that go on.
+        tensordict_reset.set(self.out_keys[0], self.one_hot(tensordict_reset.get("position")))
+        return tensordict_reset
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        if self.out_keys[0] not in tensordict:
+            raise KeyError(f"{self.out_keys[0]!r} must be given outside an env (the episode's visit counts)")
+        return tensordict
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        position = observation_spec["position"]
+        observation_spec[self.out_keys[0]] = Unbounded(
+            shape=(*observation_spec.shape, self.grid_size, self.grid_size), dtype=position.dtype,
+            device=position.device,
+        )  # fmt: skip
+        return observation_spec
+
+
+class VisitPatch(Transform):
+    """``visits_code`` ``[*B, P²]``: the visit counts around the robot, capped at ``cap`` and
+    scaled to [0, 1] (cells beyond the border: 0)."""
+
+    def __init__(self, patch_size: int, cell_size: float, cap: float = 3.0) -> None:
+        super().__init__(in_keys=["visits", "position"], out_keys=["visits_code"])
+        self.patch_size, self.cell_size, self.cap = patch_size, cell_size, cap
+
+    def _call(self, next_tensordict: TensorDictBase) -> TensorDictBase:
+        window = window_around(next_tensordict.get("visits"), next_tensordict.get("position"), self.patch_size,
+                               self.cell_size, outside=0.0)  # fmt: skip
+        next_tensordict.set(self.out_keys[0], (window.clamp(max=self.cap) / self.cap).flatten(-2))
+        return next_tensordict
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        return self._call(tensordict_reset)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        return self._call(tensordict)
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        visits = observation_spec["visits"]
+        observation_spec[self.out_keys[0]] = Bounded(
+            0.0, 1.0, shape=(*observation_spec.shape, self.patch_size**2), dtype=visits.dtype, device=visits.device
+        )
         return observation_spec
 
 
@@ -101,18 +248,53 @@ def pose_norm(map_size: float) -> ObservationNorm:
 
 
 def observation_transforms(
-    kind: str, *, map_size: float, cell_size: float, encoder: nn.Module | None, code_size: int, patch_size: int = 15
+    kind: str,
+    *,
+    map_size: float,
+    cell_size: float,
+    encoder: nn.Module | None,
+    code_size: int,
+    patch_size: int = 15,
+    pose: str = "absolute",
+    history: int = 1,
+    visits: bool = False,
+    grid_size: int | None = None,
 ) -> Compose:
-    """The chain that builds ``observation`` = [x, y, x_t, y_t, features] for ``ae=kind``."""
+    """The chain that builds ``observation`` = [pose features, grid features] for ``ae=kind``
+    (``code_size`` is the width of one frame's grid features)."""
     steps: list[Transform] = []
+    feature_keys = ["grid_code"]
     if kind == "ego":
         steps += [EgoPatch(patch_size, cell_size), GridEncoder(encoder, code_size, in_key="ego_patch")]
+    elif kind == "local":
+        steps += [EgoPatch(patch_size, cell_size), GridEncoder(None, patch_size**2, in_key="ego_patch")]
+        if history == 2:
+            steps += [
+                PreviousGrid(),
+                EgoPatch(patch_size, cell_size, in_key="grid_prev", out_key="ego_patch_prev"),
+                GridEncoder(None, patch_size**2, in_key="ego_patch_prev", out_key="grid_code_prev"),
+            ]
+            feature_keys.append("grid_code_prev")
     elif kind in ("paper", "none"):
         steps.append(GridEncoder(encoder, code_size))
     else:
         raise ValueError(f"unknown ae kind {kind!r}")
-    steps += [
-        pose_norm(map_size),
-        CatTensors(in_keys=[*NORMALISED_POSE_KEYS, "grid_code"], out_key="observation", del_keys=False, sort=False),
-    ]
+    if visits:
+        if grid_size is None:
+            raise ValueError("visits=True needs the grid size")
+        steps += [VisitCounts(grid_size, cell_size), VisitPatch(patch_size, cell_size)]
+        feature_keys.append("visits_code")
+    if pose == "absolute":
+        steps.append(pose_norm(map_size))
+        pose_keys = list(NORMALISED_POSE_KEYS)
+    elif pose == "relative":
+        steps.append(GoalFeatures(map_size, cell_size))
+        pose_keys = ["goal_features"]
+    else:
+        raise ValueError(f"unknown pose features {pose!r}")
+    steps.append(CatTensors(in_keys=[*pose_keys, *feature_keys], out_key="observation", del_keys=False, sort=False))
     return Compose(*steps)
+
+
+INTERMEDIATE_KEYS = ("grid_code", "grid_code_prev", "ego_patch", "ego_patch_prev", "grid_prev", "visits_code")
+"""What the chain writes on the way to ``observation`` (dropped before a collector carries it)."""

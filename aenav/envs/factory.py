@@ -1,15 +1,34 @@
-"""Build the agent's env: ``NavEnv`` + the observation transforms of an ``ae`` config."""
+"""Build the agent's env: ``NavEnv`` + the observation transforms of an ``ae`` config, and
+(for an agent) its action parameterisation and training reward."""
 
 from __future__ import annotations
 
 import torch
-from torchrl.envs import ExcludeTransform, RewardSum, StepCounter, TransformedEnv
+from torchrl.envs import Compose, ExcludeTransform, RewardSum, StepCounter, TransformedEnv
 
 from aenav.encoders.checkpoint import AECheckpoint
-from aenav.encoders.config import AEConfig
-from aenav.encoders.transforms import observation_transforms
+from aenav.encoders.config import TRAINED_KINDS, AEConfig
+from aenav.encoders.transforms import INTERMEDIATE_KEYS, observation_transforms
+from aenav.envs.action import ACTIONS, HeadingFromVector
 from aenav.envs.nav_env import NavEnv
+from aenav.envs.reward import REWARDS, ProgressReward
 from aenav.task import NavConfig
+
+
+def feature_transforms(nav: NavConfig, ae: AEConfig, checkpoint: AECheckpoint | None) -> Compose:
+    """``observation`` = [pose features, grid features] as ``ae`` says (``checkpoint`` is the
+    trained autoencoder, ``None`` for the raw kinds; it is checked against ``nav`` and ``ae``)."""
+    if ae.kind in TRAINED_KINDS:
+        if checkpoint is None:
+            raise ValueError(f"ae={ae.kind} needs a trained autoencoder checkpoint")
+        checkpoint.check_compatible(nav.grid_size, ae)
+        encoder, code_size = checkpoint.model.encoder, checkpoint.model.code_size
+    else:
+        encoder, code_size = None, (ae.patch_size**2 if ae.kind == "local" else nav.grid_size**2)
+    return observation_transforms(
+        ae.kind, map_size=nav.map_size, cell_size=nav.cell_size, encoder=encoder, code_size=code_size,
+        patch_size=ae.patch_size, pose=ae.pose, history=ae.history, visits=ae.visits, grid_size=nav.grid_size,
+    )  # fmt: skip
 
 
 def make_env(
@@ -22,29 +41,35 @@ def make_env(
     seed: int | None = None,
     maps=None,
     for_agent: bool = False,
+    action: str = "heading",
+    reward: str = "task",
+    reward_terminal: float = 10.0,
+    step_cost: float = 0.0,
 ) -> TransformedEnv:
-    """``observation`` = [x, y, x_t, y_t, features] with features from ``ae.kind``.
+    """The task's env with ``observation`` from ``ae``.
 
-    ``checkpoint`` is the trained autoencoder (``None`` only for ``ae=none``); it is
-    checked against the env's grid size and patch size before use. ``for_agent`` adds
-    episode counters (``step_count``, ``episode_reward``) and drops the grid, the patch
-    and the code once they are in ``observation``, so collectors and replay buffers do
-    not carry 1600 floats per frame twice.
+        ``for_agent`` adds episode counters (``step_count``, ``episode_reward``) and drops the
+        intermediate keys (patches, codes and, unless a transform needs the previous step's,
+        the grid) once they are in ``observation``, so collectors do not carry 1600 floats per
+        frame twice. ``action="vector"`` exposes a 2-D action turned into a heading by ``atan2``
+    (``"goal_frame"``: the vector is read in the frame that points at the goal);
+        ``reward="progress"`` trains on :class:`~aenav.envs.reward.ProgressReward`.
     """
-    if ae.kind == "none":
-        encoder, code_size = None, nav.grid_size**2
-    else:
-        if checkpoint is None:
-            raise ValueError(f"ae={ae.kind} needs a trained autoencoder checkpoint")
-        checkpoint.check_compatible(nav.grid_size, ae)
-        encoder, code_size = checkpoint.model.encoder, checkpoint.model.code_size
+    if action not in ACTIONS:
+        raise ValueError(f"action must be one of {ACTIONS}, got {action!r}")
+    if reward not in REWARDS:
+        raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
     base = NavEnv(nav, batch_size=batch_size, device=device, seed=seed, maps=maps)
-    transforms = observation_transforms(
-        ae.kind, map_size=nav.map_size, cell_size=nav.cell_size, encoder=encoder, code_size=code_size,
-        patch_size=ae.patch_size,
-    )  # fmt: skip
+    transforms = feature_transforms(nav, ae, checkpoint)
+    if action != "heading":
+        transforms.append(HeadingFromVector(goal_frame=action == "goal_frame"))
+    if reward == "progress":
+        transforms.append(ProgressReward(nav.step_size, reward_terminal, step_cost))
+    env = TransformedEnv(base, transforms)
     if for_agent:
-        transforms.append(StepCounter())
-        transforms.append(RewardSum())
-        transforms.append(ExcludeTransform("grid", "grid_code", *(["ego_patch"] if ae.kind == "ego" else [])))
-    return TransformedEnv(base, transforms).to(device)
+        env.append_transform(StepCounter())
+        env.append_transform(RewardSum())
+        written = env.observation_spec.keys()
+        dropped = [key for key in (*INTERMEDIATE_KEYS, *(["grid"] if ae.history == 1 else [])) if key in written]
+        env.append_transform(ExcludeTransform(*dropped))
+    return env.to(device)

@@ -15,7 +15,7 @@ from tensordict import TensorDict
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 import aenav
-from aenav.agents import AgentConfig, build_ddpg
+from aenav.agents import AgentConfig, build_agent, build_ddpg
 from aenav.config import CONF_DIR, register_configs
 from aenav.encoders.config import AEConfig
 from aenav.envs.factory import make_env
@@ -38,6 +38,14 @@ def composed(*overrides):
 def test_every_group_combination_composes(env, agent, kind, logger):
     run = composed(f"env={env}", f"agent={agent}", f"logger={logger}")
     assert run.ae.kind == kind and run.ae.grid_size == run.env.grid_size and run.logger.kind == logger
+
+
+@pytest.mark.parametrize("experiment, moving, history", [("local_td3", False, 1), ("local_td3_moving", True, 2)])
+def test_navigating_experiments_compose(experiment, moving, history):
+    run = composed(f"experiment={experiment}")
+    assert (run.agent.name, run.agent.action, run.agent.reward, run.ae.kind) == ("td3", "vector", "progress", "local")
+    assert (run.env.moving, run.ae.history) == (moving, history)
+    assert composed("agent=ddpg_ae").agent == AgentConfig()  # the reproduction stays the paper's
 
 
 def test_ae_override_beats_the_agents_default_and_experiment_composes():
@@ -117,9 +125,12 @@ def run_train(tmp_path, *overrides):
     )  # fmt: skip
 
 
-@pytest.mark.parametrize("agent, env", [("ddpg_ae", "grid40"), ("ddpg_raw", "grid10")])
-def test_tiny_run_writes_metrics_and_checkpoint(tmp_path, agent, env):
-    done = run_train(tmp_path, f"agent={agent}", f"env={env}")
+@pytest.mark.parametrize(
+    "agent, env, extra",
+    [("ddpg_ae", "grid40", []), ("ddpg_raw", "grid10", []), ("td3_local", "grid40_moving", ["ae.history=2"])],
+)
+def test_tiny_run_writes_metrics_and_checkpoint(tmp_path, agent, env, extra):
+    done = run_train(tmp_path, f"agent={agent}", f"env={env}", "agent.init_random_frames=128", *extra)
     assert done.returncode == 0, done.stderr[-3000:]
     assert "final evaluation" in done.stdout and str(tmp_path) in done.stdout
     summary = json.loads((tmp_path / "metrics.json").read_text())
@@ -139,3 +150,34 @@ def test_wandb_offline_logging_needs_no_network(tmp_path):
     assert done.returncode == 0, done.stderr[-3000:]
     runs = list(tmp_path.glob("wandb/offline-run-*"))
     assert runs and list(runs[0].glob("*.wandb"))
+
+
+def test_td3_steps_the_actor_and_targets_every_policy_delay_updates():
+    cfg = AgentConfig(name="td3", actor_hidden=[16], critic_hidden=[16], action="vector", policy_delay=2, tau=0.5)
+    env = make_env(NavConfig(), AEConfig(kind="local", patch_size=5, pose="relative"), None, batch_size=8,
+                   for_agent=True, action="vector", reward="progress")  # fmt: skip
+    agent = build_agent(cfg, env)
+    batch = env.rollout(4, break_when_any_done=False).reshape(-1)
+    loss = agent.loss
+
+    def snapshot(params):
+        return [p.detach().clone() for p in params.flatten_keys().values()]
+
+    actor, critic, target = (snapshot(p) for p in (loss.actor_network_params, loss.qvalue_network_params,
+                                                     loss.target_actor_network_params))  # fmt: skip
+    first = agent.update(batch.clone())
+    assert "loss_actor" not in first
+    assert all(torch.equal(a, b) for a, b in zip(actor, snapshot(loss.actor_network_params), strict=True))
+    assert all(torch.equal(a, b) for a, b in zip(target, snapshot(loss.target_actor_network_params), strict=True))
+    assert not all(torch.equal(a, b) for a, b in zip(critic, snapshot(loss.qvalue_network_params), strict=True))
+    second = agent.update(batch.clone())
+    assert "loss_actor" in second
+    assert not all(torch.equal(a, b) for a, b in zip(actor, snapshot(loss.actor_network_params), strict=True))
+    assert not all(torch.equal(a, b) for a, b in zip(target, snapshot(loss.target_actor_network_params), strict=True))
+
+
+@pytest.mark.parametrize("override, key", [("agent.name=sac", "agent.name"), ("agent.action=angle", "agent.action"),
+                                           ("agent.policy_delay=0", "agent.policy_delay")])  # fmt: skip
+def test_bad_agent_choices_name_the_key(override, key):
+    with pytest.raises(ValueError, match=key):
+        composed("agent=td3_local", override)

@@ -1,0 +1,188 @@
+"""The navigation report (``sota_runs/navigation/README.md``) from the committed runs.
+
+    python -m aenav.reports.navigation [--root sota_runs/navigation] [--check]
+
+Reads every ``<root>/<group>/<row>/seed<k>/`` run dir (``metrics.json`` from ``train.py``,
+``.hydra/overrides.yaml``, ``eval.json`` from ``aenav.evaluate`` where present) and the
+committed baselines (``sota_runs/baselines/eval.json``, the same episodes), and writes the
+ablation table (success at the row's frame budget and time to 90 %, per seed) and the
+final table (every suite, mean and spread over seeds, next to replanning A*, the potential
+field and the straight line). ``--check`` fails if the README on disk differs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[2] / "sota_runs" / "navigation"
+BASELINES = ("astar", "apf", "straight")
+RATES = ("success", "collision", "out_of_map", "truncated")
+GOALS = {"static": 0.98, "moving_0.5": 0.95, "moving_1": 0.90}
+"""Issue 6's success targets per suite (A* must also be beaten on the moving suites)."""
+
+
+def load_run(run_dir: Path) -> dict:
+    metrics = json.loads((run_dir / "metrics.json").read_text())
+    overrides_file = run_dir / ".hydra" / "overrides.yaml"
+    overrides = yaml.safe_load(overrides_file.read_text()) if overrides_file.is_file() else []
+    overrides = [o for o in overrides if not o.startswith(("hydra.", "progress", "seed="))]
+    evaluation = run_dir / "eval.json"
+    return {
+        "dir": run_dir, "metrics": metrics, "overrides": overrides,
+        "eval": json.loads(evaluation.read_text()) if evaluation.is_file() else None,
+    }  # fmt: skip
+
+
+def load_rows(group: Path) -> dict[str, list[dict]]:
+    """``{row: [run per seed]}``, rows in folder order (the run script numbers them)."""
+    rows = {}
+    for row in sorted(p for p in group.iterdir() if p.is_dir()):
+        runs = [load_run(seed) for seed in sorted(row.glob("seed*")) if (seed / "metrics.json").is_file()]
+        if runs:
+            rows[row.name] = runs
+    return rows
+
+
+def time_to(runs_metrics: dict, level: float) -> float | None:
+    """Seconds of training until the first evaluation at or above ``level`` (``None``: never)."""
+    for evaluation in runs_metrics["evaluations"]:
+        if evaluation["success"] >= level:
+            return evaluation["seconds"]
+    return None
+
+
+def spread(values: list[float], fmt: str = "{:.1%}") -> str:
+    """Mean, and the min–max range over seeds when there are several."""
+    if not values:
+        return "–"
+    mean = fmt.format(statistics.fmean(values))
+    return mean if len(values) == 1 else f"{mean} ({fmt.format(min(values))}–{fmt.format(max(values))})"
+
+
+def minutes(seconds: list[float | None]) -> str:
+    reached = [s for s in seconds if s is not None]
+    if not reached:
+        return "not reached"
+    text = ", ".join("–" if s is None else f"{s / 60:.1f}" for s in seconds)
+    return f"{text} min"
+
+
+def ablation_table(rows: dict[str, list[dict]]) -> list[str]:
+    lines = [
+        "| row | overrides (on `experiment=local_td3`) | seeds | frames | wall (min) | success | collision | timeout | "
+        "time to 90 % |",
+        "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: | --- |",
+    ]
+    for name, runs in rows.items():
+        final = [r["metrics"]["final_eval"] for r in runs]
+        overrides = [o for o in runs[0]["overrides"] if o != "experiment=local_td3"]
+        lines.append(
+            f"| {name} | {' '.join(f'`{o}`' for o in overrides) or '(none)'} | {len(runs)} | "
+            f"{runs[0]['metrics']['frames']:,} | {spread([r['metrics']['seconds'] / 60 for r in runs], '{:.1f}')} | "
+            f"{spread([f['success'] for f in final])} | {spread([f['collision'] for f in final])} | "
+            f"{spread([f['truncated'] for f in final])} | {minutes([time_to(r['metrics'], 0.9) for r in runs])} |"
+        )
+    return lines
+
+
+def final_table(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
+    evaluated = {name: [r for r in runs if r["eval"]] for name, runs in rows.items()}
+    evaluated = {name: runs for name, runs in evaluated.items() if runs}
+    if not evaluated:
+        return ["(no evaluated runs yet)"]
+    suites = list(next(iter(evaluated.values()))[0]["eval"]["suites"])
+    lines = ["| suite | policy | seeds | success | collision | out of map | timeout | path ratio (median) |",
+             "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"]  # fmt: skip
+    for suite in suites:
+        for name, runs in evaluated.items():
+            per_seed = [next(iter(r["eval"]["suites"][suite].values())) for r in runs]
+            ratios = [m["path_ratio_median"] for m in per_seed if m["path_ratio_median"] is not None]
+            cells = [spread([m[k] for m in per_seed]) for k in RATES] + [spread(ratios, "{:.3f}")]
+            lines.append(f"| {suite} | **{name}** | {len(runs)} | " + " | ".join(cells) + " |")
+        for base in BASELINES:
+            m = baselines.get("suites", {}).get(suite, {}).get(base)
+            if m is not None:
+                ratio = "–" if m["path_ratio_median"] is None else f"{m['path_ratio_median']:.3f}"
+                lines.append(f"| {suite} | {base} | – | " + " | ".join(f"{m[k]:.1%}" for k in RATES) + f" | {ratio} |")
+    return lines
+
+
+def goal_lines(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
+    lines = []
+    for name, runs in rows.items():
+        runs = [r for r in runs if r["eval"]]
+        if not runs:
+            continue
+        for suite, level in GOALS.items():
+            if suite not in runs[0]["eval"]["suites"]:
+                continue
+            worst = min(next(iter(r["eval"]["suites"][suite].values()))["success"] for r in runs)
+            astar = baselines.get("suites", {}).get(suite, {}).get("astar", {}).get("success")
+            beats = "" if astar is None or suite == "static" else f"; replanning A* {astar:.1%}"
+            verdict = "met" if worst >= level else "**not met**"
+            lines.append(f"- {name}, {suite}: worst seed {worst:.1%} against ≥ {level:.0%}: {verdict}{beats}")
+    return lines
+
+
+def budget_line(name: str, runs: list[dict]) -> str:
+    seeds = [
+        f"seed {r['dir'].name[4:]}: {r['metrics']['frames']:,} frames in {r['metrics']['seconds'] / 60:.1f} min, "
+        f"time to 90 % {minutes([time_to(r['metrics'], 0.9)])}"
+        for r in runs
+    ]
+    return f"- {name}: " + "; ".join(seeds)
+
+
+def render(root: Path = ROOT, baselines_file: Path | None = None) -> str:
+    baselines_file = baselines_file or root.parent / "baselines" / "eval.json"
+    baselines = json.loads(baselines_file.read_text()) if baselines_file.is_file() else {}
+    commands = (root / "run.sh").read_text() if (root / "run.sh").is_file() else ""
+    out = ["# Making the learned planner navigate", "",
+           "Generated by `python -m aenav.reports.navigation` from the run dirs below; every run was made by "
+           "`run.sh` (listed at the end) on the project's 2-core CPU machine, one thread per run, two runs at a time.",
+           ""]  # fmt: skip
+    ablation = root / "ablation"
+    if ablation.is_dir():
+        out += ["## Ablation (static 40×40 maps)", "",
+                "Each row changes `experiment=local_td3` by its overrides; success, collision and timeout are the "
+                "final deterministic evaluation of `train.py` (200 held-out episodes), mean (min–max) over seeds. "
+                "Time to 90 % is per seed, training wall clock.", "",
+                *ablation_table(load_rows(ablation)), ""]  # fmt: skip
+    final = root / "final"
+    if final.is_dir():
+        rows = load_rows(final)
+        out += ["## Final evaluation", "",
+                "`python -m aenav.evaluate` on each seed's `agent.pt` (1000 episodes per suite, the episodes of "
+                "`sota_runs/baselines/`), mean (min–max) over seeds; baselines from `sota_runs/baselines/eval.json`.",
+                "", *final_table(rows, baselines), ""]  # fmt: skip
+        out += ["### Against the goals", "", *goal_lines(rows, baselines), ""]
+        out += ["### Training budget", "", *(budget_line(name, runs) for name, runs in rows.items()), ""]
+    if commands:
+        out += ["## Commands (`run.sh`)", "", "```bash", commands.rstrip(), "```", ""]
+    return "\n".join(out)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--root", type=Path, default=ROOT)
+    parser.add_argument("--check", action="store_true", help="fail if README.md is not what the runs give")
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    text = render(args.root)
+    readme = args.root / "README.md"
+    if args.check:
+        if not readme.is_file() or readme.read_text() != text:
+            raise SystemExit(f"{readme} is not what the committed runs give: run python -m aenav.reports.navigation")
+        print(f"{readme} is up to date")
+        return
+    readme.write_text(text)
+    print(f"wrote {readme}")
+
+
+if __name__ == "__main__":
+    main()

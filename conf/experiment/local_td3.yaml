@@ -1,0 +1,21 @@
+# @package _global_
+# The navigating configuration on static maps: TD3 on the local view with the episode's visit counts
+# (agent=td3_local, ae=local, ae.visits=true), 32 robots, one update per two env steps, one thread (two runs
+# share a 2-core machine). python train.py experiment=local_td3 [seed=S]
+defaults:
+  - override /env: grid40
+  - override /agent: td3_local
+  - override /logger: csv
+
+train:
+  num_envs: 32
+  frames_per_batch: 64
+  updates_per_batch: 32
+  total_frames: 240000
+  threads: 1
+  eval_every: 20000
+  eval_episodes: 200
+  checkpoint_every: 100000
+
+ae:
+  visits: true

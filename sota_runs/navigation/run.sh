@@ -1,0 +1,73 @@
+#!/usr/bin/env bash
+# Every run behind sota_runs/navigation/README.md, from the repository root:
+#   bash sota_runs/navigation/run.sh [ablation|final|evaluate|report|all]
+# Runs go two at a time (one thread each) on a 2-core CPU; each writes metrics.json (and, for the final
+# runs, agent.pt) to sota_runs/navigation/<group>/<row>/seed<k>/. Training checkpoints are deleted (large).
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+OUT=sota_runs/navigation
+ABLATION_FRAMES=60000
+
+train() {  # group row seed overrides...
+  local dir="$OUT/$1/$2/seed$3" seed=$3
+  shift 3
+  python train.py "$@" seed="$seed" logger=none progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1 \
+    || { echo "failed: $dir (see $dir.log)"; return 0; }
+  rm -rf "$dir/checkpoint.pt" "$dir/checkpoints" "$dir.log"
+}
+
+pairs() {  # run the queued "group row seed overrides..." lines two at a time
+  local pids=()
+  while read -r line; do
+    [ -z "$line" ] && continue
+    mkdir -p "$OUT/$(echo "$line" | cut -d' ' -f1)/$(echo "$line" | cut -d' ' -f2)"
+    # shellcheck disable=SC2086
+    train $line &
+    pids+=($!)
+    if [ ${#pids[@]} -ge 2 ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
+  done
+  wait
+}
+
+ablation() {
+  local f="train.total_frames=$ABLATION_FRAMES"
+  pairs <<LIST
+ablation 1_local_td3 0 experiment=local_td3 $f
+ablation 2_no_visits 0 experiment=local_td3 $f ae.visits=false
+ablation 3_no_step_cost 0 experiment=local_td3 $f agent.step_cost=0
+ablation 4_heading_action 0 experiment=local_td3 $f agent.action=heading
+ablation 5_task_reward 0 experiment=local_td3 $f agent.reward=task
+ablation 6_gamma_0.9 0 experiment=local_td3 $f agent.gamma=0.9
+ablation 7_ddpg 0 experiment=local_td3 $f agent.name=ddpg
+ablation 8_goal_frame_action 0 experiment=local_td3 $f agent.action=goal_frame
+LIST
+}
+
+final() {
+  pairs <<LIST
+final static 0 experiment=local_td3
+final static 1 experiment=local_td3
+final moving 0 experiment=local_td3_moving
+final moving 1 experiment=local_td3_moving
+final static 2 experiment=local_td3
+final moving 2 experiment=local_td3_moving
+LIST
+}
+
+evaluate() {  # every suite, 1000 episodes: the episodes of sota_runs/baselines/
+  for dir in "$OUT"/final/*/seed*; do
+    python -m aenav.evaluate --policy "$dir/agent.pt" --suites static,moving,movingai --episodes 1000 \
+      --threads 2 --out "$dir" > /dev/null
+  done
+}
+
+report() { python -m aenav.reports.navigation; }
+
+case "${1:-all}" in
+  ablation) ablation ;;
+  final) final ;;
+  evaluate) evaluate ;;
+  report) report ;;
+  all) ablation; final; evaluate; report ;;
+  *) echo "usage: $0 [ablation|final|evaluate|report|all]"; exit 2 ;;
+esac

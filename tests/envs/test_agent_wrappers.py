@@ -1,0 +1,136 @@
+"""The agent-side env wrappers: the vector action, the progress reward, the local view."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+from torchrl.envs.utils import check_env_specs
+
+from aenav.encoders.config import AEConfig
+from aenav.envs.action import vector_to_heading
+from aenav.envs.factory import make_env
+from aenav.task import NavConfig
+from aenav.task.window import egocentric_patch
+
+LOCAL = AEConfig(kind="local", patch_size=11, pose="relative")
+
+
+def local_env(nav=None, ae=LOCAL, **kwargs):
+    return make_env(nav or NavConfig(), ae, None, batch_size=8, seed=0, **kwargs)
+
+
+@pytest.mark.parametrize("moving, history", [(False, 1), (True, 2)])
+def test_specs_hold_for_the_local_view_with_vector_actions(moving, history):
+    ae = AEConfig(kind="local", patch_size=11, pose="relative", history=history)
+    env = local_env(NavConfig(moving=moving), ae, for_agent=True, action="vector", reward="progress")
+    check_env_specs(env)
+    assert env.observation_spec["observation"].shape[-1] == 8 + history * 121
+    assert env.full_action_spec["action"].shape[-1] == 2
+
+
+def test_vector_action_moves_the_robot_along_its_direction():
+    env = local_env(action="vector")
+    td = env.reset()
+    vector = torch.randn(8, 2)
+    td["action"] = vector
+    out = env.step(td)
+    heading = torch.atan2(vector[:, 1], vector[:, 0])
+    expected = td["position"] + 0.1 * torch.stack((heading.cos(), heading.sin()), -1)
+    assert torch.allclose(out["next", "position"], expected, atol=1e-5)
+    assert torch.equal(out["action"], vector)  # the agent's own action is what a buffer stores
+    assert torch.allclose(vector_to_heading(torch.tensor([[-1.0, -1e-7]])), torch.tensor([[-math.pi]]), atol=1e-6)
+
+
+def test_progress_reward_is_distance_gained_per_step_plus_terminal_bonus():
+    env = local_env(for_agent=True, action="vector", reward="progress", reward_terminal=10.0)
+    data = env.rollout(30, break_when_any_done=False)
+    target = data["target"]
+    before = (data["position"] - target).norm(dim=-1)
+    after = (data["next", "position"] - target).norm(dim=-1)
+    nxt = data["next"]
+    terminal = 10.0 * (nxt["success"].float() - (nxt["collision"] | nxt["out_of_map"]).float())[..., 0]
+    assert torch.allclose(nxt["reward"][..., 0], (before - after) / 0.1 + terminal, atol=1e-4)
+
+
+def test_local_view_is_the_egocentric_patch_and_the_relative_goal():
+    env = local_env()
+    td = env.reset()
+    obs = td["observation"]
+    patch = egocentric_patch(td["grid"], td["position"], 11, 0.1).flatten(1)
+    assert torch.equal(obs[:, 8:], patch)
+    delta = td["target"] - td["position"]
+    distance = delta.norm(dim=-1)
+    assert torch.allclose(obs[:, :2], delta / 4.0) and torch.allclose(obs[:, 2], distance / 4.0)
+    assert torch.allclose(obs[:, 3], (distance / 0.1).clamp(max=10) / 10)
+    assert torch.allclose(obs[:, 4:6].norm(dim=-1), torch.ones(8))
+    assert (obs[:, 6:8].abs() <= 0.5).all()
+
+
+def test_history_shows_the_previous_grid_from_the_current_cell():
+    ae = AEConfig(kind="local", patch_size=11, pose="relative", history=2)
+    env = local_env(NavConfig(moving=True, v_max=1.0), ae, for_agent=True, action="vector")
+    td = env.reset()
+    assert torch.equal(td["observation"][:, 8:129], td["observation"][:, 129:])  # at reset: no motion yet
+    grid_before = td["grid"].clone()
+    td["action"] = torch.zeros(8, 2) + torch.tensor([1.0, 0.0])
+    nxt = env.step(td)["next"]
+    prev = egocentric_patch(grid_before, nxt["position"], 11, 0.1).flatten(1)
+    assert torch.equal(nxt["observation"][:, 129:], prev)
+
+
+@pytest.mark.parametrize("key, value", [("action", "angle"), ("reward", "sparse")])
+def test_unknown_action_or_reward_is_named(key, value):
+    with pytest.raises(ValueError, match=value):
+        local_env(**{key: value})
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [({"pose": "polar"}, "ae.pose"), ({"history": 3, "kind": "local"}, "ae.history"),
+     ({"history": 2, "kind": "paper"}, "ae.history")],
+)  # fmt: skip
+def test_bad_local_view_settings_are_named(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        AEConfig(**kwargs)
+
+
+def test_visit_counts_follow_each_episode_through_partial_resets():
+    ae = AEConfig(kind="local", patch_size=5, pose="relative", visits=True)
+    env = local_env(ae=ae, for_agent=True, action="vector")
+    td = env.reset()
+    assert torch.equal(td["visits"].sum((1, 2)), torch.ones(8))
+    expected = td["visits"].clone()
+    for _ in range(40):
+        td["action"] = torch.randn(8, 2)
+        out, td = env.step_and_maybe_reset(td)
+        nxt = out["next"]
+        cell = torch.floor(nxt["position"] / 0.1).long().clamp(0, 39)
+        expected[torch.arange(8), cell[:, 1], cell[:, 0]] += 1
+        assert torch.equal(nxt["visits"], expected)
+        done = nxt["done"][:, 0]
+        start = torch.floor(td["position"] / 0.1).long()
+        fresh = torch.zeros_like(expected)
+        fresh[torch.arange(8), start[:, 1], start[:, 0]] = 1
+        expected = torch.where(done[:, None, None], fresh, expected)
+        assert torch.equal(td["visits"], expected)
+    assert td["observation"].shape[-1] == 8 + 2 * 25
+    centre = td["observation"][:, 8 + 25 + 12]  # the robot's own cell in the visit patch
+    assert (centre > 0).all()
+
+
+def test_goal_frame_action_one_zero_heads_straight_for_the_target():
+    env = local_env(action="goal_frame")
+    td = env.reset()
+    td["action"] = torch.tensor([[1.0, 0.0]]).expand(8, 2)
+    out = env.step(td)
+    delta = td["target"] - td["position"]
+    expected = td["position"] + 0.1 * delta / delta.norm(dim=-1, keepdim=True)
+    assert torch.allclose(out["next", "position"], expected, atol=1e-5)
+    td = env.reset()
+    td["action"] = torch.tensor([[0.0, 1.0]]).expand(8, 2)  # a quarter turn left of the goal
+    step = env.step(td)["next", "position"] - td["position"]
+    delta = td["target"] - td["position"]
+    assert torch.allclose((step * delta).sum(-1), torch.zeros(8), atol=1e-5)
+    assert (step[:, 0] * delta[:, 1] - step[:, 1] * delta[:, 0] < 0).all()
