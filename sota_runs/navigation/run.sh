@@ -7,11 +7,12 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 OUT=sota_runs/navigation
 ABLATION_FRAMES=60000
+PY="${PY:-$([ -x .venv/bin/python ] && echo .venv/bin/python || echo python)}"
 
 train() {  # group row seed overrides...
   local dir="$OUT/$1/$2/seed$3" seed=$3
   shift 3
-  python train.py "$@" seed="$seed" logger=none progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1 \
+  $PY train.py "$@" seed="$seed" logger=none progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1 \
     || { echo "failed: $dir (see $dir.log)"; return 0; }
   rm -rf "$dir/checkpoint.pt" "$dir/checkpoints" "$dir.log"
 }
@@ -56,12 +57,12 @@ LIST
 
 evaluate() {  # every suite, 1000 episodes: the episodes of sota_runs/baselines/
   for dir in "$OUT"/final/*/seed*; do
-    python -m aenav.evaluate --policy "$dir/agent.pt" --suites static,moving,movingai --episodes 1000 \
+    $PY -m aenav.evaluate --policy "$dir/agent.pt" --suites static,moving,movingai --episodes 1000 \
       --threads 2 --out "$dir" > /dev/null
   done
 }
 
-report() { python -m aenav.reports.navigation; }
+report() { $PY -m aenav.reports.navigation; }
 
 case "${1:-all}" in
   ablation) ablation ;;
