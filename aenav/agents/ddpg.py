@@ -60,23 +60,33 @@ def make_optimiser(actor_params, critic_params, cfg: AgentConfig) -> torch.optim
     )
 
 
-def build_ddpg(cfg: AgentConfig, env: EnvBase) -> DDPGAgent:
-    """The agent on the env's device, shaped by the env's observation and action specs."""
+def make_networks(cfg: AgentConfig, env: EnvBase):
+    """Actor and critic on the env's device, shaped by its observation and action specs."""
     obs_dim = env.observation_spec["observation"].shape[-1]
     action_spec = env.full_action_spec_unbatched["action"]
     actor = make_actor(obs_dim, action_spec, cfg.actor_hidden, cfg.actor_activation).to(env.device)
     critic = make_critic(obs_dim, action_spec.shape[-1], cfg.critic_hidden, cfg.critic_activation).to(env.device)
-    loss = DDPGLoss(actor, critic, delay_actor=True, delay_value=True, loss_function="l2")
-    loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
+    return actor, critic, action_spec
 
-    optimiser = make_optimiser(loss.actor_network_params, loss.value_network_params, cfg)
+
+def assemble(agent_class, cfg: AgentConfig, actor, action_spec, loss, critic_params, target_update_every: int):
+    """The agent around a TD(0) loss: exploration, soft updates, one Adam with two groups."""
+    loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
     exploration = EpisodeDecayGaussian(action_spec, cfg.noise_std, cfg.noise_decay)
-    return DDPGAgent(
+    return agent_class(
         actor=actor,
         exploration=exploration,
         policy=TensorDictSequential(actor, exploration),
         loss=loss,
         target_updater=SoftUpdate(loss, tau=cfg.tau),
-        optimiser=optimiser,
-        target_update_every=cfg.target_update_every,
+        optimiser=make_optimiser(loss.actor_network_params, critic_params(loss), cfg),
+        target_update_every=target_update_every,
     )
+
+
+def build_ddpg(cfg: AgentConfig, env: EnvBase) -> DDPGAgent:
+    """The paper's DDPG (with ``agent=ddpg_*``): one loss for actor and critic, every update."""
+    actor, critic, action_spec = make_networks(cfg, env)
+    loss = DDPGLoss(actor, critic, delay_actor=True, delay_value=True, loss_function="l2")
+    return assemble(DDPGAgent, cfg, actor, action_spec, loss, lambda lm: lm.value_network_params,
+                    cfg.target_update_every)  # fmt: skip

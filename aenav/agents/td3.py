@@ -6,14 +6,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from tensordict import TensorDict, TensorDictBase
-from tensordict.nn import TensorDictSequential
 from torchrl.envs import EnvBase
-from torchrl.objectives import SoftUpdate, TD3Loss, ValueEstimators
+from torchrl.objectives import TD3Loss
 
 from aenav.agents.config import AgentConfig
-from aenav.agents.ddpg import DDPGAgent, make_optimiser
-from aenav.agents.exploration import EpisodeDecayGaussian
-from aenav.agents.networks import make_actor, make_critic
+from aenav.agents.ddpg import DDPGAgent, assemble, make_networks
 
 
 @dataclass
@@ -41,22 +38,9 @@ class TD3Agent(DDPGAgent):
 
 
 def build_td3(cfg: AgentConfig, env: EnvBase) -> TD3Agent:
-    obs_dim = env.observation_spec["observation"].shape[-1]
-    action_spec = env.full_action_spec_unbatched["action"]
-    actor = make_actor(obs_dim, action_spec, cfg.actor_hidden, cfg.actor_activation).to(env.device)
-    critic = make_critic(obs_dim, action_spec.shape[-1], cfg.critic_hidden, cfg.critic_activation).to(env.device)
+    actor, critic, action_spec = make_networks(cfg, env)
     loss = TD3Loss(
         actor, critic, action_spec=action_spec, num_qvalue_nets=2, policy_noise=cfg.policy_noise,
         noise_clip=cfg.noise_clip, loss_function="l2", delay_actor=True, delay_qvalue=True,
     )  # fmt: skip
-    loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
-    exploration = EpisodeDecayGaussian(action_spec, cfg.noise_std, cfg.noise_decay)
-    return TD3Agent(
-        actor=actor,
-        exploration=exploration,
-        policy=TensorDictSequential(actor, exploration),
-        loss=loss,
-        target_updater=SoftUpdate(loss, tau=cfg.tau),
-        optimiser=make_optimiser(loss.actor_network_params, loss.qvalue_network_params, cfg),
-        target_update_every=cfg.policy_delay,
-    )
+    return assemble(TD3Agent, cfg, actor, action_spec, loss, lambda lm: lm.qvalue_network_params, cfg.policy_delay)

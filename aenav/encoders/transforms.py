@@ -66,7 +66,19 @@ class GridEncoder(Transform):
         return self
 
 
-class EgoPatch(Transform):
+class ObservationTransform(Transform):
+    """A transform whose ``_call`` writes observation keys: run on step, on reset (which
+    TorchRL 0.14 skips unless ``_reset`` says so), and outside an env (a replay buffer,
+    ``aenav.Policy``) the same way."""
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        return self._call(tensordict_reset)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        return self._call(tensordict)
+
+
+class EgoPatch(ObservationTransform):
     """``grid`` + ``position`` → ``ego_patch`` ``[*B, P, P]``: the cells around the robot,
     cells beyond the border occupied."""
 
@@ -80,13 +92,6 @@ class EgoPatch(Transform):
         )
         next_tensordict.set(self.out_keys[0], patch)
         return next_tensordict
-
-    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
-        return self._call(tensordict_reset)
-
-    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        """Outside an env (a replay buffer, ``aenav.Policy``) the patch is made the same way."""
-        return self._call(tensordict)
 
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
         grid = observation_spec[self.in_keys[0]]
@@ -127,7 +132,7 @@ class PreviousGrid(Transform):
         return observation_spec
 
 
-class GoalFeatures(Transform):
+class GoalFeatures(ObservationTransform):
     """``goal_features`` ``[*B, 8]``: the goal vector and distance over L, the distance in
     cells capped at ``near`` (over ``near``: the resolution the last steps need, which
     distance / L squeezes to a few hundredths), the unit direction to the goal, and the
@@ -151,12 +156,6 @@ class GoalFeatures(Transform):
         features = torch.cat((delta / self.map_size, distance / self.map_size, close, direction, offset), -1)
         next_tensordict.set(self.out_keys[0], features)
         return next_tensordict
-
-    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
-        return self._call(tensordict_reset)
-
-    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        return self._call(tensordict)
 
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
         position = observation_spec["position"]
@@ -211,7 +210,7 @@ class VisitCounts(Transform):
         return observation_spec
 
 
-class VisitPatch(Transform):
+class VisitPatch(ObservationTransform):
     """``visits_code`` ``[*B, P²]``: the visit counts around the robot, capped at ``cap`` and
     scaled to [0, 1] (cells beyond the border: 0)."""
 
@@ -224,12 +223,6 @@ class VisitPatch(Transform):
                                self.cell_size, outside=0.0)  # fmt: skip
         next_tensordict.set(self.out_keys[0], (window.clamp(max=self.cap) / self.cap).flatten(-2))
         return next_tensordict
-
-    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
-        return self._call(tensordict_reset)
-
-    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        return self._call(tensordict)
 
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
         visits = observation_spec["visits"]

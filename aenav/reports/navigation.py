@@ -114,19 +114,28 @@ def final_table(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
 
 
 def goal_lines(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
+    """Issue 6's targets, checked on the worst seed; the seeds' spread; A* on the same episodes."""
     lines = []
     for name, runs in rows.items():
         runs = [r for r in runs if r["eval"]]
-        if not runs:
-            continue
         for suite, level in GOALS.items():
-            if suite not in runs[0]["eval"]["suites"]:
+            if not runs or suite not in runs[0]["eval"]["suites"]:
                 continue
-            worst = min(next(iter(r["eval"]["suites"][suite].values()))["success"] for r in runs)
+            per_seed = [next(iter(r["eval"]["suites"][suite].values())) for r in runs]
+            success = [m["success"] for m in per_seed]
+            verdict = "met" if min(success) >= level else "**not met**"
+            line = f"- {name}, {suite}: worst seed {min(success):.1%} against ≥ {level:.0%}: {verdict}"
+            line += f"; seeds span {100 * (max(success) - min(success)):.1f} points (≤ 3 asked)"
             astar = baselines.get("suites", {}).get(suite, {}).get("astar", {}).get("success")
-            beats = "" if astar is None or suite == "static" else f"; replanning A* {astar:.1%}"
-            verdict = "met" if worst >= level else "**not met**"
-            lines.append(f"- {name}, {suite}: worst seed {worst:.1%} against ≥ {level:.0%}: {verdict}{beats}")
+            if astar is not None and suite != "static":
+                above = "above" if min(success) > astar else "**not above**"
+                line += f"; {above} replanning A* ({astar:.1%})"
+            if suite == "static":
+                ratios = [m["path_ratio_median"] for m in per_seed if m["path_ratio_median"] is not None]
+                if ratios:
+                    ok = "met" if max(ratios) <= 1.05 else "**not met**"
+                    line += f"; median path ratio ≤ {max(ratios):.3f} against ≤ 1.05: {ok}"
+            lines.append(line)
     return lines
 
 
