@@ -31,7 +31,10 @@ def load_run(run_dir: Path) -> dict:
     metrics = json.loads((run_dir / "metrics.json").read_text())
     overrides_file = run_dir / ".hydra" / "overrides.yaml"
     overrides = yaml.safe_load(overrides_file.read_text()) if overrides_file.is_file() else []
-    overrides = [o for o in overrides if not o.startswith(("hydra.", "progress", "seed="))]
+    # What makes the configuration (the budget has its own column; seed, logging, paths do not count).
+    overrides = [
+        o for o in overrides if not o.startswith(("hydra.", "progress", "seed=", "logger=", "train.total_frames="))
+    ]
     evaluation = run_dir / "eval.json"
     return {
         "dir": run_dir, "metrics": metrics, "overrides": overrides,
@@ -172,6 +175,12 @@ def render(root: Path = ROOT, baselines_file: Path | None = None) -> str:
                 "", *final_table(rows, baselines), ""]  # fmt: skip
         out += ["### Against the goals", "", *goal_lines(rows, baselines), ""]
         out += ["### Training budget", "", *(budget_line(name, runs) for name, runs in rows.items()), ""]
+        pictures = [f"![{p.stem}]({p.name})" for p in sorted(root.glob("*.png"))]
+        if pictures:
+            out += ["### Figures", "",
+                    "Evaluation success and steps per episode while training (mean, min–max over seeds), and the "
+                    "static planner's paths next to A* on six random maps (`run.sh figures`).", "",
+                    *pictures, ""]  # fmt: skip
     if commands:
         out += ["## Commands (`run.sh`)", "", "```bash", commands.rstrip(), "```", ""]
     return "\n".join(out)

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every run behind sota_runs/navigation/README.md, from the repository root:
-#   bash sota_runs/navigation/run.sh [ablation|final|evaluate|report|all]
+#   bash sota_runs/navigation/run.sh [final|ablation|evaluate|figures|report|all]
 # Runs go two at a time (one thread each) on a 2-core CPU; each writes metrics.json (and, for the final
 # runs, agent.pt) to sota_runs/navigation/<group>/<row>/seed<k>/. Training checkpoints are deleted (large).
 set -euo pipefail
@@ -62,13 +62,21 @@ evaluate() {  # every suite, 1000 episodes: the episodes of sota_runs/baselines/
   done
 }
 
+figures() {  # training curves per configuration (mean and min–max over seeds), paths on six random maps
+  for config in static moving; do
+    $PY -m aenav.plots curves "$OUT"/final/$config/seed* --out "$OUT/curves_$config.png"
+  done
+  $PY -m aenav.plots paths --policy astar,"$OUT/final/static/seed0/agent.pt" --out "$OUT/paths_static.png"
+}
+
 report() { $PY -m aenav.reports.navigation; }
 
 case "${1:-all}" in
   ablation) ablation ;;
   final) final ;;
   evaluate) evaluate ;;
+  figures) figures ;;
   report) report ;;
-  all) ablation; final; evaluate; report ;;
-  *) echo "usage: $0 [ablation|final|evaluate|report|all]"; exit 2 ;;
+  all) final; ablation; evaluate; figures; report ;;
+  *) echo "usage: $0 [ablation|final|evaluate|figures|report|all]"; exit 2 ;;
 esac

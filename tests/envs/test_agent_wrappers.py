@@ -43,15 +43,16 @@ def test_vector_action_moves_the_robot_along_its_direction():
     assert torch.allclose(vector_to_heading(torch.tensor([[-1.0, -1e-7]])), torch.tensor([[-math.pi]]), atol=1e-6)
 
 
-def test_progress_reward_is_distance_gained_per_step_plus_terminal_bonus():
-    env = local_env(for_agent=True, action="vector", reward="progress", reward_terminal=10.0)
+@pytest.mark.parametrize("step_cost", [0.0, 0.1])
+def test_progress_reward_is_distance_gained_per_step_plus_terminal_bonus(step_cost):
+    env = local_env(for_agent=True, action="vector", reward="progress", reward_terminal=10.0, step_cost=step_cost)
     data = env.rollout(30, break_when_any_done=False)
     target = data["target"]
     before = (data["position"] - target).norm(dim=-1)
     after = (data["next", "position"] - target).norm(dim=-1)
     nxt = data["next"]
     terminal = 10.0 * (nxt["success"].float() - (nxt["collision"] | nxt["out_of_map"]).float())[..., 0]
-    assert torch.allclose(nxt["reward"][..., 0], (before - after) / 0.1 + terminal, atol=1e-4)
+    assert torch.allclose(nxt["reward"][..., 0], (before - after) / 0.1 - step_cost + terminal, atol=1e-4)
 
 
 def test_local_view_is_the_egocentric_patch_and_the_relative_goal():

@@ -1,0 +1,5 @@
+- experiment=local_td3
+- train.total_frames=60000
+- seed=0
+- logger=none
+- progress=false

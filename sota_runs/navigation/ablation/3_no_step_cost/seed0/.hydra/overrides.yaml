@@ -1,0 +1,6 @@
+- experiment=local_td3
+- train.total_frames=60000
+- agent.step_cost=0
+- seed=0
+- logger=none
+- progress=false

@@ -1,0 +1,4 @@
+- experiment=local_td3_moving
+- seed=0
+- logger=none
+- progress=false

@@ -1,0 +1,4 @@
+- experiment=local_td3
+- seed=2
+- logger=none
+- progress=false
