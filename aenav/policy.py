@@ -24,7 +24,7 @@ from aenav.agents.networks import make_actor
 from aenav.encoders.checkpoint import AECheckpoint, model_from_payload, model_payload
 from aenav.encoders.config import AEConfig
 from aenav.encoders.transforms import VisitCounts
-from aenav.envs.action import vector_to_heading
+from aenav.envs.action import HeadingFromVector
 from aenav.envs.factory import feature_transforms
 from aenav.io import atomic_torch_save, load_versioned
 from aenav.task import NavConfig
@@ -45,15 +45,16 @@ class Policy:
         if payload["encoder"] is not None:
             checkpoint = AECheckpoint(model_from_payload(payload["encoder"]), payload["encoder"]["config"])
         self.transforms = feature_transforms(nav, ae, checkpoint).to(self.device)
-        self.history, self.visits = ae.history, ae.visits
+        self.history = ae.history
+        self.visit_counter = next((t for t in self.transforms if isinstance(t, VisitCounts)), None)
         self._previous: torch.Tensor | None = None
         self._visits: torch.Tensor | None = None
-        self.action = agent.get("action", "heading")
-        self.vector = self.action != "heading"
+        action = agent.get("action", "heading")  # files older than the vector actions have none
+        self.to_heading = None if action == "heading" else HeadingFromVector(goal_frame=action == "goal_frame")
         action_spec = (
-            Bounded(-1.0, 1.0, shape=(2,), device=self.device)
-            if self.vector
-            else Bounded(-math.pi, math.pi, shape=(1,), device=self.device)
+            Bounded(-math.pi, math.pi, shape=(1,), device=self.device)
+            if self.to_heading is None
+            else Bounded(-1.0, 1.0, shape=(2,), device=self.device)
         )
         # The observation's width, as the transforms make it (one dummy robot).
         empty = torch.zeros(1, nav.grid_size, nav.grid_size, device=self.device)
@@ -82,10 +83,7 @@ class Policy:
         Runs in inference mode (no autograd bookkeeping): the headings are plain values."""
         grid, position, target = self._checked(grid, position, target)
         action = self.actor(self._observe(grid, position, target))["action"]
-        if not self.vector:
-            return action[:, 0]
-        frame = (position, target) if self.action == "goal_frame" else (None, None)
-        return vector_to_heading(action, *frame)[:, 0]
+        return (action if self.to_heading is None else self.to_heading.heading(action, position, target))[:, 0]
 
     def _observe(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> TensorDict:
         td = TensorDict({"grid": grid, "position": position, "target": target}, batch_size=[grid.shape[0]])
@@ -94,8 +92,8 @@ class Policy:
             fresh = self._previous is None or self._previous.shape != grid.shape
             td.set("grid_prev", grid if fresh else self._previous)
             self._previous = grid.clone()
-        if self.visits:
-            here = next(t for t in self.transforms if isinstance(t, VisitCounts)).one_hot(position)
+        if self.visit_counter is not None:
+            here = self.visit_counter.one_hot(position)
             fresh = self._visits is None or self._visits.shape != here.shape
             self._visits = here if fresh else self._visits + here
             td.set("visits", self._visits)

@@ -43,10 +43,14 @@ class HeadingFromVector(Transform):
         super().__init__(in_keys=[], out_keys=[], in_keys_inv=[key], out_keys_inv=[key])
         self.goal_frame = goal_frame
 
+    def heading(self, vector: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        """The heading ``[..., 1]`` that the env is given for ``vector`` (also ``aenav.Policy``'s)."""
+        return vector_to_heading(vector, position, target) if self.goal_frame else vector_to_heading(vector)
+
     def _inv_call(self, tensordict: TensorDictBase) -> TensorDictBase:
         key = self.in_keys_inv[0]
-        frame = (tensordict.get("position"), tensordict.get("target")) if self.goal_frame else (None, None)
-        tensordict.set(key, vector_to_heading(tensordict.get(key), *frame))
+        heading = self.heading(tensordict.get(key), tensordict.get("position"), tensordict.get("target"))
+        tensordict.set(key, heading)
         return tensordict
 
     def transform_action_spec(self, action_spec: TensorSpec) -> TensorSpec:

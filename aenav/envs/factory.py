@@ -48,12 +48,12 @@ def make_env(
 ) -> TransformedEnv:
     """The task's env with ``observation`` from ``ae``.
 
-        ``for_agent`` adds episode counters (``step_count``, ``episode_reward``) and drops the
-        intermediate keys (patches, codes and, unless a transform needs the previous step's,
-        the grid) once they are in ``observation``, so collectors do not carry 1600 floats per
-        frame twice. ``action="vector"`` exposes a 2-D action turned into a heading by ``atan2``
+    ``for_agent`` adds episode counters (``step_count``, ``episode_reward``) and drops the
+    intermediate keys (patches, codes and, unless a transform needs the previous step's, the
+    grid) once they are in ``observation``, so collectors do not carry 1600 floats per frame
+    twice. ``action="vector"`` exposes a 2-D action turned into a heading by ``atan2``
     (``"goal_frame"``: the vector is read in the frame that points at the goal);
-        ``reward="progress"`` trains on :class:`~aenav.envs.reward.ProgressReward`.
+    ``reward="progress"`` trains on :class:`~aenav.envs.reward.ProgressReward`.
     """
     if action not in ACTIONS:
         raise ValueError(f"action must be one of {ACTIONS}, got {action!r}")
