@@ -1,24 +1,24 @@
 # Two commands do all the set-up on a fresh machine:
 #   make demo   - create .venv, install aenav, run the main job (evaluate the committed planner, then train
 #                 the same configuration on a quick budget)
-#   make test   - create .venv, install aenav with dev extras, run lint + the test suite
+#   make test   - create .venv, install aenav with the dev and bench extras, run lint + the test suite
 PYTHON ?= python3
 VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
 
-.PHONY: demo demo-paper baseline test lint bench-env bench-ae bench-ddpg clean
+.PHONY: demo demo-paper baseline test lint bench-env bench-ae bench-ddpg bench-side-by-side sota clean
 
 $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PYTHON) -m venv $(VENV)
 	$(PIP) install --quiet torch==2.13.0
-	$(PIP) install --quiet -c constraints.txt -e ".[dev]"
+	$(PIP) install --quiet -c constraints.txt -e ".[dev,bench]"
 	touch $@
 
 BEST ?= sota_runs/navigation/final/static/seed0/agent.pt
 
 demo: $(VENV)/.installed
-	$(PY) -m aenav.evaluate --policy $(BEST),astar --suites static,moving --episodes 500 --out outputs/demo/eval
+	$(PY) -m aenav.evaluate --policy $(BEST),shield:$(BEST),astar --suites static,moving --episodes 500 --out outputs/demo/eval
 	$(PY) train.py experiment=local_td3_quick
 
 demo-paper: $(VENV)/.installed
@@ -43,6 +43,12 @@ bench-ae: $(VENV)/.installed
 
 bench-ddpg: $(VENV)/.installed
 	$(PY) -m aenav.bench.ddpg_updates
+
+bench-side-by-side: $(VENV)/.installed
+	$(PY) -m aenav.bench.side_by_side
+
+sota: $(VENV)/.installed
+	bash sota_runs/run.sh
 
 clean:
 	rm -rf $(VENV) outputs multirun

@@ -4,8 +4,10 @@
     python -m aenav.evaluate --policy outputs/train/<run>/agent.pt --suites static,moving --out eval/
 
 ``--policy`` takes baseline names (straight, astar, apf) and ``agent.pt`` files (or run
-dirs) of trained policies, comma-separated. Suites: ``static`` (the paper's maps),
-``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``movingai`` (the four MovingAI maps of
+dirs) of trained policies, comma-separated, each optionally named as ``LABEL=SPEC``;
+``shield:SPEC`` puts the safety filter of ``aenav.shield`` around a policy.
+Suites: ``static`` (the paper's maps), ``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``speeds`` (v_max 0, 0.25, 0.5, 0.75, 1.0
+m/s: the dynamic-environment sweep of ``sota_runs/``), ``movingai`` (the four MovingAI maps of
 ``aenav/evaluation/maps``, copied from the project's shared maps, padded). Every
 policy meets the same episodes. Writes ``eval.json`` and ``eval.md`` to ``--out``.
 """
@@ -29,8 +31,23 @@ from aenav.task import NavConfig
 COLUMNS = ("success", "collision", "out_of_map", "truncated", "unreachable", "path_ratio_median", "steps_mean")
 
 
+SHIELD = "shield:"
+
+
 def load_policy(spec: str):
-    """``(name, policy)`` for a baseline name or an ``agent.pt`` / run dir (named after its folder)."""
+    """``(name, policy)`` for a baseline name or an ``agent.pt`` / run dir (named after its
+    folder); ``shield:SPEC`` wraps it in :class:`~aenav.shield.SafetyShield` (named
+    ``<name>+shield``); ``LABEL=SPEC`` names it."""
+    label, sep, rest = spec.partition("=")
+    if sep:
+        if not label or not rest:
+            raise ValueError(f"a named policy is LABEL=SPEC, got {spec!r}")
+        return label, load_policy(rest)[1]
+    if spec.startswith(SHIELD):
+        from aenav.shield import SafetyShield
+
+        name, policy = load_policy(spec[len(SHIELD) :])
+        return f"{name}+shield", SafetyShield(policy)
     if spec in BASELINES:
         return spec, BASELINES[spec]()
     from aenav.policy import Policy
@@ -79,7 +96,8 @@ def markdown(results: dict, command: str) -> str:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--policy", default="straight,astar,apf", help="comma-separated baselines and/or agent.pt")
-    parser.add_argument("--suites", default="static,moving,movingai")
+    parser.add_argument("--suites", default="static,moving,movingai",
+                        help="comma-separated: static, moving, speeds, movingai")  # fmt: skip
     parser.add_argument("--episodes", type=int, default=1000)
     parser.add_argument("--out", default="outputs/eval")
     parser.add_argument("--maps-dir", default=None, help="folder of MovingAI .map files (default: the four shipped)")

@@ -4,7 +4,8 @@
                --out path.json --plot path.png
 
 The map (MovingAI ``.map``, ``.npy`` or PNG; dark = occupied) is placed centred on the
-policy's grid. ``--checkpoint`` may also name a baseline: straight, astar, apf.
+policy's grid. ``--checkpoint`` may also name a baseline: straight, astar, apf; ``shield:SPEC``
+puts the safety filter of ``aenav.shield`` around either.
 """
 
 from __future__ import annotations
@@ -87,7 +88,8 @@ def plan(args: argparse.Namespace) -> dict:
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(prog="aenav plan", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
-    parser.add_argument("--checkpoint", required=True, help="agent.pt (or its run dir), or straight / astar / apf")
+    parser.add_argument("--checkpoint", required=True,
+                        help="agent.pt (or run dir), or straight / astar / apf; shield:SPEC filters it")  # fmt: skip
     parser.add_argument("--map", required=True, type=Path, help="MovingAI .map, .npy or .png")
     parser.add_argument("--start", required=True, help="x,y in metres")
     parser.add_argument("--goal", required=True, help="x,y in metres")

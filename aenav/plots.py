@@ -119,6 +119,27 @@ def plot_curves(run_dirs: list[str | Path], path: str | Path) -> Path:
     return _save(fig, path)
 
 
+def plot_success_vs_speed(series: dict[str, list[dict[float, float]]], path: str | Path) -> Path:
+    """Success rate against obstacle speed: ``{label: [{v_max: success} per seed]}``, each line the
+    seeds' mean with a min–max band (one seed: a plain line)."""
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(6, 3.8))
+    for label, seeds in series.items():
+        speeds = sorted(set.intersection(*(set(s) for s in seeds)))
+        values = np.array([[s[v] for v in speeds] for s in seeds])
+        (line,) = ax.plot(speeds, values.mean(0), marker="o", label=label)
+        if len(seeds) > 1:
+            ax.fill_between(speeds, values.min(0), values.max(0), color=line.get_color(), alpha=0.2)
+    ax.set_xlabel("largest obstacle speed v_max (m/s)")
+    ax.set_ylabel("success rate")
+    ax.set_ylim(0, 1)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
 def plot_paths(policies: dict, path: str | Path, *, episodes: int = 6, seed: int = 7, grid_size: int = 40) -> Path:
     """Six random static maps (the paper's Fig. 7): each policy's path and the A* reference."""
     from aenav.plan import astar_path

@@ -15,3 +15,28 @@ def test_benchmark_writes_table_and_json(tmp_path, module, name):
     payload = json.loads((tmp_path / f"{name}.json").read_text())
     assert payload["command"].startswith(f"python -m aenav.bench.{name} --quick")
     assert (tmp_path / f"{name}.md").read_text().startswith("# ")
+
+
+def test_inference_refuses_a_policy_without_a_label(tmp_path):
+    from aenav.bench import inference
+
+    with pytest.raises(SystemExit, match="LABEL=PATH"):
+        inference.main(["--quick", "--out", str(tmp_path), "--policy", "agent.pt"])
+
+
+def test_side_by_side_writes_every_part(tmp_path):
+    """The three parts run and land in one table; SB3's part only where the [bench] extra is installed."""
+    from aenav.bench import side_by_side
+
+    pytest.importorskip("stable_baselines3")
+    side_by_side.main(["--quick", "--threads", "1", "--frames", "640", "--eval-every", "320", "--out", str(tmp_path),
+                       "env=grid40", "agent=ddpg_ae"])  # fmt: skip
+    payload = json.loads((tmp_path / "side_by_side.json").read_text())
+    assert {r["maps"] for r in payload["env"]} == {"static", "moving"}
+    assert set(payload["updates"]) == {"pipeline", "bare torch"}
+    learners = {r["learner"]: r for r in payload["learners"]}
+    assert set(learners) == {"aenav (TorchRL)", "Stable-Baselines3 DDPG"}
+    for row in learners.values():  # both judged by the same evaluator at the same frames
+        assert [e["frames"] for e in row["evaluations"]][-1] >= 640
+        assert 0.0 <= row["best_success"] <= 1.0
+    assert "## Time to 5% success" in (tmp_path / "side_by_side.md").read_text()

@@ -42,3 +42,18 @@ def test_evaluate_command_writes_json_and_markdown(tmp_path):
     assert set(results["suites"]["static"]) == {"straight", "astar"}
     assert results["latency"]["astar"]["one_robot_p99_ms"] > 0
     assert "| static | astar |" in (tmp_path / "eval.md").read_text()
+
+
+def test_speeds_suite_sweeps_v_max_from_static_up():
+    suites = make_suites(["speeds"])
+    assert [s.name for s in suites] == ["speed_0", "speed_0.25", "speed_0.5", "speed_0.75", "speed_1"]
+    assert not suites[0].task.config.moving
+    assert all(s.task.config.moving for s in suites[1:])
+    assert [s.task.config.v_max for s in suites[1:]] == [0.25, 0.5, 0.75, 1.0]
+
+
+def test_policies_can_be_named_and_bad_names_are_refused(tmp_path):
+    main(["--policy", "line=straight", "--suites", "static", "--episodes", "4", "--out", str(tmp_path)])
+    assert set(json.loads((tmp_path / "eval.json").read_text())["suites"]["static"]) == {"line"}
+    with pytest.raises(ValueError, match="LABEL=SPEC"):
+        main(["--policy", "=straight", "--episodes", "4", "--out", str(tmp_path)])

@@ -48,3 +48,62 @@ def test_committed_navigation_report_is_what_the_runs_give():
     if not (navigation.ROOT / "README.md").is_file():
         pytest.skip("no committed navigation runs")
     assert (navigation.ROOT / "README.md").read_text() == navigation.render()
+
+
+def _metrics(path, successes, converged_at=None):
+    path.mkdir(parents=True)
+    (path / ".hydra").mkdir()
+    (path / ".hydra" / "config.yaml").write_text("train:\n  eval_every: 1000\n")
+    evaluations = [{"frames": 1000 * (k + 1), "episodes": 10 * (k + 1), "seconds": 60.0 * (k + 1), "success": v,
+                    "episode_length": 30.0} for k, v in enumerate(successes)]  # fmt: skip
+    convergence = {"converged": False, "rule": "r"}
+    if converged_at is not None:
+        convergence = {"converged": True, "rule": "r", **evaluations[converged_at]}
+    metrics = {"final_eval": evaluations[-1], "evaluations": evaluations, "frames": 1000 * len(successes),
+               "seconds": 60.0 * len(successes), "convergence": convergence}  # fmt: skip
+    (path / "metrics.json").write_text(json.dumps(metrics))
+
+
+def _speeds_eval(path, name, success):
+    path.mkdir(parents=True, exist_ok=True)
+    suites = {f"speed_{v:g}": {name: {"success": success[name] - v / 10, "collision": 0.1, "out_of_map": 0.0,
+                                      "truncated": 0.0}} for v in (0.0, 0.25, 0.5, 0.75, 1.0)}  # fmt: skip
+    (path / "eval.json").write_text(json.dumps({"suites": suites}))
+
+
+def test_paper_report_fills_every_section_from_run_files(tmp_path):
+    from aenav.reports import figures, paper
+
+    for k in range(2):
+        _metrics(tmp_path / "table1/runs/ddpg_raw_grid10" / f"seed{k}", [0.1, 0.2])
+        _metrics(tmp_path / "table1/runs/ddpg_ae_grid40" / f"seed{k}", [0.0, 0.05])
+        _metrics(tmp_path / "navigation/final/static" / f"seed{k}", [0.9, 0.95, 0.97], converged_at=0)
+        _speeds_eval(tmp_path / "dynamic/paper" / f"seed{k}", f"seed{k}", {f"seed{k}": 0.3})
+        _speeds_eval(tmp_path / "dynamic/local_td3" / f"seed{k}", f"seed{k}", {f"seed{k}": 0.95})
+    for name, success in (("straight", 0.6), ("astar", 0.99), ("apf", 0.5)):
+        base = tmp_path / "dynamic/baselines/eval.json"
+        _speeds_eval(tmp_path / "dynamic/tmp", name, {name: success})
+        merged = json.loads(base.read_text()) if base.is_file() else {"suites": {}}
+        for suite, m in json.loads((tmp_path / "dynamic/tmp/eval.json").read_text())["suites"].items():
+            merged["suites"].setdefault(suite, {}).update(m)
+        base.parent.mkdir(parents=True, exist_ok=True)
+        base.write_text(json.dumps(merged))
+    text = paper.render(tmp_path)
+    assert "| raw grid, `agent=ddpg_raw` | 10×10 | 2 | 2,000 (1,000) |" in text
+    assert "no: 0 of 2 within 2,000 frames" in text and "0.14 / 462,815 / 2,437" in text
+    # converged at the first evaluation: 60 s, 1000 frames, 10 episodes
+    assert "| 2 of 2 | 0.02 (0.02–0.02) | 1,000 (1,000–1,000) | 10 (10–10) |" in text
+    assert "| 0.5 | **paper (`agent=ddpg_ae`)** | 2 | 25.0% (25.0%–25.0%) |" in text
+    assert "| 1 | replanning A* | – | 89.0% |" in text
+    assert "| The AE features let the policy avoid obstacles | does not hold |" in text  # 30 % < straight 60 %
+    assert "| The AE state makes 40×40 converge | does not hold (at this budget) |" in text
+    assert "not reproduced at this budget" in text
+    written = figures.make_figures(tmp_path)
+    assert {p.name for p in written} >= {"curves_ddpg_raw_grid10.png", "fig7_paths.png", "dynamic_success.png"}
+    assert "![dynamic_success](figures/dynamic_success.png)" in paper.render(tmp_path)
+
+
+def test_committed_sota_readme_is_what_the_runs_give():
+    from aenav.reports import paper
+
+    assert (paper.ROOT / "README.md").read_text() == paper.render()

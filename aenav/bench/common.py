@@ -18,11 +18,16 @@ import torch
 RESULTS_DIR = Path(__file__).resolve().parents[2] / "sota_runs" / "benchmarks"
 
 
-def bench_args(module: str, doc: str | None, argv: list[str] | None) -> tuple[argparse.Namespace, str]:
-    """The benchmarks' shared flags, with torch's thread count set from them, and the
-    command line that reproduces the run (written next to its table)."""
+def bench_args(
+    module: str, doc: str | None, argv: list[str] | None, extra: Callable[[argparse.ArgumentParser], None] | None = None
+) -> tuple[argparse.Namespace, str]:
+    """The benchmarks' shared flags (and a benchmark's own, added by ``extra``), with torch's
+    thread count set from them, and the command line that reproduces the run (written next
+    to its table)."""
     argv = sys.argv[1:] if argv is None else argv
     parser = argparse.ArgumentParser(description=doc, formatter_class=argparse.RawDescriptionHelpFormatter)
+    if extra is not None:
+        extra(parser)
     parser.add_argument("--threads", type=int, default=2, help="torch.set_num_threads (default 2)")
     parser.add_argument("--repeats", type=int, default=5, help="timings per figure; the median is reported")
     parser.add_argument("--quick", action="store_true", help="few calls per timing; for smoke runs")

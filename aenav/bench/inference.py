@@ -1,11 +1,13 @@
 """Planner inference latency: ``aenav.Policy`` (the paper's networks) and the baselines.
 
     python -m aenav.bench.inference          # -> sota_runs/benchmarks/inference.{md,json}
+    python -m aenav.bench.inference --policy "local TD3=sota_runs/navigation/final/static/seed0/agent.pt"
 
 Wall time from observation tensors (grid, position, target) to headings, through the
 Policy API: one robot (p50, p99 over 500 calls) and a batch of 1024 robots (per-robot
 time and decisions/s). The Policy is built from the paper's configuration with freshly
-initialised weights: latency does not depend on the weights' values.
+initialised weights: latency does not depend on the weights' values. ``--policy LABEL=PATH``
+adds trained planners (``agent.pt``).
 """
 
 from __future__ import annotations
@@ -35,8 +37,19 @@ def paper_policy(folder: Path) -> Policy:
     return Policy.load(path)
 
 
+def _flags(parser) -> None:
+    parser.add_argument("--policy", action="append", default=[], metavar="LABEL=PATH",
+                        help="also time this agent.pt under LABEL (repeatable)")  # fmt: skip
+
+
 def main(argv: list[str] | None = None) -> None:
-    args, command = bench_args("aenav.bench.inference", __doc__, argv)
+    args, command = bench_args("aenav.bench.inference", __doc__, argv, extra=_flags)
+    extra = {}
+    for spec in args.policy:
+        label, sep, path = spec.partition("=")
+        if not sep or not label or not path:
+            raise SystemExit(f"--policy must be LABEL=PATH, got {spec!r}")
+        extra[f"aenav.Policy ({label})"] = Policy.load(path)
     calls = 50 if args.quick else 500
     with tempfile.TemporaryDirectory() as folder:
         policies = {
@@ -44,6 +57,7 @@ def main(argv: list[str] | None = None) -> None:
             "straight": StraightLine(),
             "astar (replanning)": AStarPlanner(),
             "apf": PotentialField(),
+            **extra,
         }
         rows = {}
         for name, policy in policies.items():

@@ -12,6 +12,8 @@ from pathlib import Path
 from aenav.task import NavConfig, NavTask, load_map, place_centered
 
 SUITE_SEED = 2_000_000_000
+SPEEDS = (0.0, 0.25, 0.5, 0.75, 1.0)
+"""The obstacle speeds (v_max, m/s) of the ``speeds`` suite: the dynamic-environment sweep."""
 MOVINGAI_DIR = Path(__file__).resolve().parent / "maps"
 """The four MovingAI benchmark maps, shipped with the package (sources in its README);
 ``--maps-dir`` evaluates on another folder of ``.map`` files."""
@@ -24,8 +26,10 @@ class Suite:
 
 
 def make_suites(names: list[str], *, grid_size: int = 40, maps_dir: Path | None = None, device="cpu") -> list[Suite]:
-    """``static`` (the paper's maps), ``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``movingai``
-    (each MovingAI map of ``maps_dir`` padded to the grid, random start/target pairs)."""
+    """``static`` (the paper's maps), ``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``speeds`` (the
+    paper's maps at each v_max of ``SPEEDS``, 0 included: the dynamic-environment sweep),
+    ``movingai`` (each MovingAI map of ``maps_dir`` padded to the grid, random start/target
+    pairs). A suite's episodes depend on its position in ``names``."""
     suites: list[Suite] = []
     for k, name in enumerate(names):
         seed = SUITE_SEED + 1000 * k
@@ -35,6 +39,10 @@ def make_suites(names: list[str], *, grid_size: int = 40, maps_dir: Path | None 
             for j, speed in enumerate((0.25, 0.5, 1.0)):
                 cfg = NavConfig(grid_size=grid_size, moving=True, v_max=speed)
                 suites.append(Suite(f"moving_{speed:g}", NavTask(cfg, device=device, seed=seed + j)))
+        elif name == "speeds":
+            for j, speed in enumerate(SPEEDS):
+                cfg = NavConfig(grid_size=grid_size, moving=speed > 0, v_max=speed)
+                suites.append(Suite(f"speed_{speed:g}", NavTask(cfg, device=device, seed=seed + j)))
         elif name == "movingai":
             folder = Path(maps_dir) if maps_dir is not None else MOVINGAI_DIR
             files = sorted(folder.glob("*.map"))
@@ -45,5 +53,5 @@ def make_suites(names: list[str], *, grid_size: int = 40, maps_dir: Path | None 
                 task = NavTask(NavConfig(grid_size=grid_size), maps=grid, device=device, seed=seed + j)
                 suites.append(Suite(f"movingai/{path.stem}", task))
         else:
-            raise ValueError(f"unknown suite {name!r}: choose from static, moving, movingai")
+            raise ValueError(f"unknown suite {name!r}: choose from static, moving, speeds, movingai")
     return suites

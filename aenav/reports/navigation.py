@@ -94,6 +94,25 @@ def ablation_table(rows: dict[str, list[dict]]) -> list[str]:
     return lines
 
 
+def variants(runs: list[dict]) -> list[str]:
+    """How each seed's planner was evaluated: ``""`` (as trained) and suffixes such as
+    ``"+shield"`` (``python -m aenav.evaluate --policy shield:PATH``), from the eval keys."""
+    first = runs[0]
+    keys = next(iter(first["eval"]["suites"].values()))
+    return [key[len(first["dir"].name) :] for key in keys if key.startswith(first["dir"].name)] or [""]
+
+
+def per_seed(runs: list[dict], suite: str, variant: str) -> list[dict]:
+    """The suite's metrics of every seed, for one evaluation variant (seeds without it are left out)."""
+    out = []
+    for r in runs:
+        by_policy = r["eval"]["suites"].get(suite, {})
+        m = by_policy.get(r["dir"].name + variant) or (next(iter(by_policy.values()), None) if not variant else None)
+        if m is not None:
+            out.append(m)
+    return out
+
+
 def final_table(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
     evaluated = {name: [r for r in runs if r["eval"]] for name, runs in rows.items()}
     evaluated = {name: runs for name, runs in evaluated.items() if runs}
@@ -104,10 +123,13 @@ def final_table(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
              "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"]  # fmt: skip
     for suite in suites:
         for name, runs in evaluated.items():
-            per_seed = [next(iter(r["eval"]["suites"][suite].values())) for r in runs]
-            ratios = [m["path_ratio_median"] for m in per_seed if m["path_ratio_median"] is not None]
-            cells = [spread([m[k] for m in per_seed]) for k in RATES] + [spread(ratios, "{:.3f}")]
-            lines.append(f"| {suite} | **{name}** | {len(runs)} | " + " | ".join(cells) + " |")
+            for variant in variants(runs):
+                metrics = per_seed(runs, suite, variant)
+                if not metrics:
+                    continue
+                ratios = [m["path_ratio_median"] for m in metrics if m["path_ratio_median"] is not None]
+                cells = [spread([m[k] for m in metrics]) for k in RATES] + [spread(ratios, "{:.3f}")]
+                lines.append(f"| {suite} | **{name}{variant}** | {len(metrics)} | " + " | ".join(cells) + " |")
         for base in BASELINES:
             m = baselines.get("suites", {}).get(suite, {}).get(base)
             if m is not None:
@@ -121,24 +143,25 @@ def goal_lines(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
     lines = []
     for name, runs in rows.items():
         runs = [r for r in runs if r["eval"]]
-        for suite, level in GOALS.items():
-            if not runs or suite not in runs[0]["eval"]["suites"]:
-                continue
-            per_seed = [next(iter(r["eval"]["suites"][suite].values())) for r in runs]
-            success = [m["success"] for m in per_seed]
-            verdict = "met" if min(success) >= level else "**not met**"
-            line = f"- {name}, {suite}: worst seed {min(success):.1%} against ≥ {level:.0%}: {verdict}"
-            line += f"; seeds span {100 * (max(success) - min(success)):.1f} points (≤ 3 asked)"
-            astar = baselines.get("suites", {}).get(suite, {}).get("astar", {}).get("success")
-            if astar is not None and suite != "static":
-                above = "above" if min(success) > astar else "**not above**"
-                line += f"; {above} replanning A* ({astar:.1%})"
-            if suite == "static":
-                ratios = [m["path_ratio_median"] for m in per_seed if m["path_ratio_median"] is not None]
-                if ratios:
-                    ok = "met" if max(ratios) <= 1.05 else "**not met**"
-                    line += f"; median path ratio ≤ {max(ratios):.3f} against ≤ 1.05: {ok}"
-            lines.append(line)
+        for variant in variants(runs) if runs else []:
+            for suite, level in GOALS.items():
+                metrics = per_seed(runs, suite, variant)
+                if not metrics:
+                    continue
+                success = [m["success"] for m in metrics]
+                verdict = "met" if min(success) >= level else "**not met**"
+                line = f"- {name}{variant}, {suite}: worst seed {min(success):.1%} against ≥ {level:.0%}: {verdict}"
+                line += f"; seeds span {100 * (max(success) - min(success)):.1f} points (≤ 3 asked)"
+                astar = baselines.get("suites", {}).get(suite, {}).get("astar", {}).get("success")
+                if astar is not None and suite != "static":
+                    above = "above" if min(success) > astar else "**not above**"
+                    line += f"; {above} replanning A* ({astar:.1%})"
+                if suite == "static":
+                    ratios = [m["path_ratio_median"] for m in metrics if m["path_ratio_median"] is not None]
+                    if ratios:
+                        ok = "met" if max(ratios) <= 1.05 else "**not met**"
+                        line += f"; median path ratio ≤ {max(ratios):.3f} against ≤ 1.05: {ok}"
+                lines.append(line)
     return lines
 
 

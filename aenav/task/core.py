@@ -246,15 +246,8 @@ class NavTask:
             grid = rasterise(obstacles, state.active, cfg.grid_size, cfg.cell_size)
         else:
             obstacles, velocities, grid = state.obstacles, state.velocities, state.grid
-        # 2. The robot moves.
-        heading = wrap_angle(heading.to(state.position.dtype))
-        move = torch.stack((heading.cos(), heading.sin()), dim=-1) * cfg.step_size
-        position = state.position + move
-        # 3. Out of map.
-        out = ((position < 0) | (position > cfg.map_size)).any(-1)
-        # 4. Collision with the current grid (only if still inside the map).
-        hits = segment_hits_grid(state.position, position, grid, cfg.cell_size, self._window, cfg.contact_tolerance)
-        collision = hits & ~out
+        # 2.–4. The robot moves; out of map; collision with the current grid.
+        position, out, collision = self.move_robot(state.position, heading, grid)
         # 5. Goal.
         distance = (position - state.target).norm(dim=-1)
         success = (distance <= cfg.goal_radius) & ~out & ~collision
@@ -279,6 +272,19 @@ class NavTask:
             collision=collision,
             out_of_map=out,
         )
+
+    def move_robot(
+        self, position: torch.Tensor, heading: torch.Tensor, grid: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        """Step rules 2–4 for headings ``[B]`` from ``position`` on ``grid``: the new position,
+        out of map, and collision (a segment that meets an occupied cell, inside the map).
+        :meth:`step` applies it; a safety filter can ask it about candidate headings."""
+        cfg = self.config
+        heading = wrap_angle(heading.to(position.dtype))
+        end = position + torch.stack((heading.cos(), heading.sin()), dim=-1) * cfg.step_size
+        out = ((end < 0) | (end > cfg.map_size)).any(-1)
+        hits = segment_hits_grid(position, end, grid, cfg.cell_size, self._window, cfg.contact_tolerance)
+        return end, out, hits & ~out
 
     @staticmethod
     def check_heading(heading: torch.Tensor, batch_size: int) -> torch.Tensor:

@@ -55,11 +55,13 @@ final moving 2 experiment=local_td3_moving
 LIST
 }
 
-evaluate() {  # every suite, 1000 episodes: the episodes of sota_runs/baselines/
+evaluate() {  # every suite, 1000 episodes (the episodes of sota_runs/baselines/), as trained and shielded
   for dir in "$OUT"/final/*/seed*; do
-    $PY -m aenav.evaluate --policy "$dir/agent.pt" --suites static,moving,movingai --episodes 1000 \
-      --threads 2 --out "$dir" > /dev/null
+    $PY -m aenav.evaluate --policy "$dir/agent.pt,shield:$dir/agent.pt" --suites static,moving,movingai \
+      --episodes 1000 --threads 1 --out "$dir" > /dev/null &
+    [ "$(jobs -r | wc -l)" -lt 2 ] || wait -n
   done
+  wait
 }
 
 figures() {  # training curves per configuration (mean and min–max over seeds), paths on six random maps

@@ -1,0 +1,42 @@
+"""``FeatureObservation``: the agent's observation on the Gymnasium env, for libraries that
+take a flat ``Box`` (Stable-Baselines3 and the like).
+
+The features come from :func:`aenav.envs.factory.feature_transforms`, the transforms that
+``NavEnv`` and :class:`aenav.Policy` use, so a policy trained on either env sees the same
+vector for the same state.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import torch
+from tensordict import TensorDict
+
+from aenav.encoders.checkpoint import AECheckpoint
+from aenav.encoders.config import AEConfig
+from aenav.envs.factory import feature_transforms
+
+
+class FeatureObservation(gym.ObservationWrapper):
+    """``Dict(grid, position, target)`` → ``Box`` of the features ``ae`` makes.
+
+    Memories (``ae.history=2``, ``ae.visits``) need per-episode state that a stateless
+    observation wrapper does not keep, so they are refused rather than silently dropped.
+    """
+
+    def __init__(self, env: gym.Env, ae: AEConfig, checkpoint: AECheckpoint | None = None) -> None:
+        super().__init__(env)
+        if ae.history > 1 or ae.visits:
+            raise ValueError(
+                f"FeatureObservation keeps no memory: ae.history={ae.history}, ae.visits={ae.visits} are not "
+                "supported (use NavEnv, or aenav.Policy, for those)"
+            )
+        self.transforms = feature_transforms(env.unwrapped.config, ae, checkpoint)
+        size = self.observation(env.observation_space.sample()).shape[0]
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
+
+    @torch.no_grad()
+    def observation(self, observation: dict[str, np.ndarray]) -> np.ndarray:
+        td = TensorDict({key: torch.as_tensor(value)[None] for key, value in observation.items()}, batch_size=[1])
+        return self.transforms(td)["observation"][0].numpy()

@@ -1,0 +1,355 @@
+"""``sota_runs/README.md``: the paper's experiments next to what this project measured, with
+a verdict per claim, made from the committed run outputs alone.
+
+    python -m aenav.reports.paper [--root sota_runs] [--check]
+
+Every figure in the README is read from a file that a script in this repository wrote
+(``sota_runs/run.sh`` lists them); the paper's own figures are quoted from the paper.
+``--check`` fails if the README on disk differs from what the files give.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import sys
+from pathlib import Path
+
+from aenav.evaluation.suites import SPEEDS
+from aenav.reports.navigation import spread
+
+ROOT = Path(__file__).resolve().parents[2] / "sota_runs"
+PAPER_LIMIT_S = 0.07
+"""The paper's inference-time claim (s)."""
+STRAIGHT = "straight"
+PAPER_STEPS = {"ddpg_raw_grid10": 462_815, "ddpg_raw_grid20": 5_849_234}
+"""Table 1 of the paper: total time steps before convergence."""
+
+
+def _json(path: Path) -> dict | None:
+    return json.loads(path.read_text()) if path.is_file() else None
+
+
+def seed_dirs(group: Path) -> list[Path]:
+    return sorted(p for p in group.glob("seed*") if (p / "metrics.json").is_file() or (p / "eval.json").is_file())
+
+
+def eval_every(run_dir: Path) -> int | None:
+    """``train.eval_every`` of a run, from the config Hydra saved beside it."""
+    import yaml
+
+    config = run_dir / ".hydra" / "config.yaml"
+    return yaml.safe_load(config.read_text())["train"]["eval_every"] if config.is_file() else None
+
+
+# (label, run group under the root, grid, the paper's Table 1 row: time, steps, episodes)
+TABLE1 = (
+    ("raw grid, `agent=ddpg_raw`", "table1/runs/ddpg_raw_grid10", "10×10", ("0.14", "462,815", "2,437")),
+    ("raw grid, `agent=ddpg_raw`", "table1/runs/ddpg_raw_grid20", "20×20", ("1.38", "5,849,234", "11,843")),
+    ("raw grid, `agent=ddpg_raw`", "table1/runs/ddpg_raw_grid40", "40×40", ("diverges", "–", "–")),
+    ("AE code, `agent=ddpg_ae` (the paper's method)", "table1/runs/ddpg_ae_grid40", "40×40",
+     ("converges (no figure given)", "–", "–")),
+    ("local view + TD3, `experiment=local_td3`", "navigation/final/static", "40×40", None),
+    ("local view + TD3, `experiment=local_td3_moving`", "navigation/final/moving", "40×40, moving", None),
+)  # fmt: skip
+DYNAMIC = (
+    ("paper (`agent=ddpg_ae`)", "dynamic/paper"),
+    ("best static (`experiment=local_td3`)", "dynamic/local_td3"),
+    ("best moving (`experiment=local_td3_moving`)", "dynamic/local_td3_moving"),
+)
+BASELINE_LABELS = {"astar": "replanning A*", "apf": "potential field", "straight": "straight line"}
+
+
+def table1_rows(root: Path) -> list[dict]:
+    rows = []
+    for label, group, grid, paper in TABLE1:
+        dirs = [d for d in seed_dirs(root / group) if (d / "metrics.json").is_file()]
+        runs = [json.loads((d / "metrics.json").read_text()) for d in dirs]
+        if runs and all(r.get("evaluations") for r in runs):
+            rows.append({"label": label, "group": group, "grid": grid, "paper": paper, "runs": runs,
+                         "eval_every": eval_every(dirs[0])})  # fmt: skip
+    return rows
+
+
+def table1(rows: list[dict]) -> list[str]:
+    lines = ["| state, agent | grid | seeds | frames per run (evaluated every) | wall per run (min) | converged "
+             "| time to converge (h) | steps before | episodes before | final success "
+             "| paper: time / steps / episodes |",
+             "| --- | --- | ---: | ---: | ---: | --- | ---: | ---: | ---: | ---: | --- |"]  # fmt: skip
+    for row in rows:
+        runs = row["runs"]
+        conv = [r["convergence"] for r in runs if r["convergence"]["converged"]]
+        frames = runs[0]["frames"]
+        converged = f"{len(conv)} of {len(runs)}" if conv else f"no: 0 of {len(runs)} within {frames:,} frames"
+        at = [spread([c["seconds"] / 3600 for c in conv], "{:.2f}"), spread([c["frames"] for c in conv], "{:,.0f}"),
+              spread([c["episodes"] for c in conv], "{:,.0f}")] if conv else ["–", "–", "–"]  # fmt: skip
+        paper = "–" if row["paper"] is None else " / ".join(row["paper"])
+        lines.append(
+            f"| {row['label']} | {row['grid']} | {len(runs)} | {frames:,} ({row['eval_every'] or 0:,}) | "
+            f"{spread([r['seconds'] / 60 for r in runs], '{:.1f}')} | {converged} | {' | '.join(at)} | "
+            f"{spread([r['final_eval']['success'] for r in runs])} | {paper} |"
+        )
+    return lines
+
+
+def dynamic_results(root: Path) -> tuple[dict, dict]:
+    """``({label: [eval per seed]}, baselines eval)`` for the speeds suites."""
+    learned = {}
+    for label, group in DYNAMIC:
+        evals = [e for d in seed_dirs(root / group) if (e := _json(d / "eval.json"))]
+        if evals:
+            learned[label] = evals
+    return learned, _json(root / "dynamic" / "baselines" / "eval.json") or {}
+
+
+def speed_suite(speed: float) -> str:
+    return f"speed_{speed:g}"
+
+
+def variant_of(key: str) -> str:
+    """``"+shield"`` for ``seed0+shield`` (``--policy shield:PATH``), ``""`` for ``seed0``."""
+    return key[key.index("+") :] if "+" in key else ""
+
+
+def suite_metrics(evals: list[dict], suite: str, variant: str = "") -> list[dict]:
+    """One seed's metrics per ``eval.json`` that has the suite and the variant."""
+    out = []
+    for e in evals:
+        found = [m for key, m in e["suites"].get(suite, {}).items() if variant_of(key) == variant]
+        out += found[:1]
+    return out
+
+
+def dynamic_table(learned: dict, baselines: dict) -> list[str]:
+    lines = ["| v_max (m/s) | policy | seeds | success | collision | out of map | timeout |",
+             "| ---: | --- | ---: | ---: | ---: | ---: | ---: |"]  # fmt: skip
+    rates = ("success", "collision", "out_of_map", "truncated")
+    for speed in SPEEDS:
+        suite = speed_suite(speed)
+        for label, evals in learned.items():
+            for variant in sorted({variant_of(k) for e in evals for k in e["suites"].get(suite, {})}):
+                per_seed = suite_metrics(evals, suite, variant)
+                cells = [spread([m[k] for m in per_seed]) for k in rates]
+                shown = label + (f" {variant}" if variant else "")
+                lines.append(f"| {speed:g} | **{shown}** | {len(per_seed)} | " + " | ".join(cells) + " |")
+        for name, label in BASELINE_LABELS.items():
+            m = baselines.get("suites", {}).get(suite, {}).get(name)
+            if m is not None:
+                cells = [f"{m[k]:.1%}" for k in rates]
+                lines.append(f"| {speed:g} | {label} | – | " + " | ".join(cells) + " |")
+    return lines
+
+
+def mean_success(evals: list[dict], suite: str, variant: str = "") -> float | None:
+    values = [m["success"] for m in suite_metrics(evals, suite, variant)]
+    return statistics.fmean(values) if values else None
+
+
+def baseline_success(baselines: dict, suite: str, name: str) -> float | None:
+    return baselines.get("suites", {}).get(suite, {}).get(name, {}).get("success")
+
+
+def inference_lines(root: Path) -> tuple[list[str], float | None]:
+    bench = _json(root / "benchmarks" / "inference.json")
+    if bench is None:
+        return ["(no inference benchmark yet)"], None
+    lines = [f"`{bench['command']}` · {bench['machine']['cpu']} · {bench['machine']['torch_threads']} torch threads · "
+             f"{bench['machine']['date']}", "",
+             "| policy | one robot p50 (ms) | one robot p99 (ms) | p99 against the paper's 70 ms "
+             "| per robot at B = 1024 (µs) |", "| --- | ---: | ---: | ---: | ---: |"]  # fmt: skip
+    for name, row in bench["rows"].items():
+        ratio = PAPER_LIMIT_S * 1000 / row["one_robot_p99_ms"]
+        lines.append(f"| {name} | {row['one_robot_p50_ms']:.3f} | {row['one_robot_p99_ms']:.3f} | "
+                     f"{ratio:,.0f}× under | {row['per_robot_at_1024_us']:.2f} |")  # fmt: skip
+    learned = [r["one_robot_p99_ms"] for name, r in bench["rows"].items() if name.startswith("aenav.Policy")]
+    return lines, max(learned) if learned else None
+
+
+def performance_lines(root: Path) -> list[str]:
+    perf = root / "performance" / "side_by_side.md"
+    if not perf.is_file():
+        return ["(no side-by-side benchmark yet)"]
+    text = perf.read_text().splitlines()
+    body = [("#" + line) if line.startswith("## ") else line for line in text[1:]]  # demote its headings
+    payload = json.loads((root / "performance" / "side_by_side.json").read_text())
+    env = {(r["maps"], r["impl"].split(",")[0]): r["median"] for r in payload["env"]}
+    updates = payload["updates"]
+    lines = [*body, "Ratios (medians):"]
+    for maps in ("static", "moving"):
+        if (maps, "NavEnv.step") in env and (maps, "Gymnasium loop") in env:
+            ratio = env[maps, "NavEnv.step"] / env[maps, "Gymnasium loop"]
+            lines.append(f"- {maps}: `NavEnv.step` at B = 4096 is {ratio:,.0f}× the Gymnasium loop in robot-steps/s.")
+    if "pipeline" in updates and "bare torch" in updates:
+        ratio = updates["pipeline"]["median"] / updates["bare torch"]["median"]
+        lines.append(f"- DDPG updates: the pipeline runs at {ratio:.2f}× bare torch.")
+    learners = {r["learner"]: r for r in payload.get("learners", [])}
+    if len(learners) == 2:
+        ours, sb3 = learners.values()
+        ratio = ours["frames_per_s"] / sb3["frames_per_s"]
+        lines.append(f"- Training (updates and evaluations included): this pipeline at {ratio:.2f}× the frames/s "
+                     "of Stable-Baselines3 DDPG.")  # fmt: skip
+    return [*lines, ""]
+
+
+def ae_section(root: Path) -> list[str]:
+    out = []
+    for kind, what in (("paper", "the paper's autoencoder (Tables 2–3: 1600-100-10-100-1600)"),
+                       ("ego", "the egocentric variant (the window around the robot)")):  # fmt: skip
+        report = root / "autoencoder" / kind / "ae_quality.md"
+        if report.is_file():
+            lines = report.read_text().splitlines()
+            out += [f"### `ae={kind}`: {what}", "",
+                    f"`python -m aenav.encoders.train ae={kind} hydra.run.dir=sota_runs/autoencoder/{kind}`", "",
+                    *"\n".join(line for line in lines[1:] if not line.startswith("# ")).strip().splitlines(),
+                    ""]  # fmt: skip
+    return out or ["(no autoencoder reports yet)"]
+
+
+def verdicts(rows: list[dict], learned: dict, baselines: dict, p99_ms: float | None) -> list[str]:
+    """One line per claim: holds / does not hold / partly / not reproduced, and the evidence."""
+    by_group = {row["group"].rsplit("/", 1)[-1]: row for row in rows}
+
+    def converged(group: str) -> tuple[int, int, int] | None:
+        row = by_group.get(group)
+        if row is None:
+            return None
+        return sum(r["convergence"]["converged"] for r in row["runs"]), len(row["runs"]), row["runs"][0]["frames"]
+
+    out = ["| claim of the paper | verdict | evidence |", "| --- | --- | --- |"]
+    small = [(g, c) for g in ("ddpg_raw_grid10", "ddpg_raw_grid20") if (c := converged(g))]
+    if small:
+        ok = all(c[0] > 0 for _, c in small)
+        evidence = "; ".join(
+            f"{g[-6:]}: {c[0]} of {c[1]} seeds converged within {c[2]:,} frames (the paper converged after "
+            f"{PAPER_STEPS[g]:,}, {PAPER_STEPS[g] / c[2]:.0f}× more)"
+            for g, c in small
+        )
+        verdict = "holds" if ok else "not reproduced at this budget"
+        out.append(f"| Raw-grid DDPG converges at 10×10 and 20×20 | {verdict} | Table 1: {evidence} |")
+    if (c := converged("ddpg_raw_grid40")) is not None:
+        verdict = "holds (at this budget)" if c[0] == 0 else "does not hold"
+        out.append(f"| Raw-grid DDPG does not converge at 40×40 | {verdict} | Table 1: {c[0]} of {c[1]} seeds "
+                   f"converged within {c[2]:,} frames |")  # fmt: skip
+    if (c := converged("ddpg_ae_grid40")) is not None:
+        verdict = "holds" if c[0] == c[1] else ("partly" if c[0] else "does not hold (at this budget)")
+        out.append(f"| The AE state makes 40×40 converge | {verdict} | Table 1: {c[0]} of {c[1]} seeds converged "
+                   f"within {c[2]:,} frames, the same budget as the raw grid |")  # fmt: skip
+    paper = learned.get(DYNAMIC[0][0])
+    if paper:
+        ours, straight = mean_success(paper, speed_suite(0.0)), baseline_success(baselines, speed_suite(0.0), STRAIGHT)
+        if ours is not None and straight is not None:
+            verdict = "holds" if ours > straight else "does not hold"
+            out.append(f"| The AE features let the policy avoid obstacles | {verdict} | static maps (v_max 0): the "
+                       f"paper's configuration succeeds on {ours:.1%} of episodes, heading straight at the target on "
+                       f"{straight:.1%} |")  # fmt: skip
+        fast = mean_success(paper, speed_suite(1.0))
+        straight_fast = baseline_success(baselines, speed_suite(1.0), STRAIGHT)
+        if fast is not None and straight_fast is not None:
+            verdict = "holds" if fast > straight_fast else "does not hold"
+            out.append(f"| It handles moving obstacles (up to 1 m/s) | {verdict} | v_max 1 m/s: {fast:.1%} success "
+                       f"against the straight line's {straight_fast:.1%} |")  # fmt: skip
+    if p99_ms is not None:
+        verdict = "holds" if p99_ms < PAPER_LIMIT_S * 1000 else "does not hold"
+        out.append(f"| Inference under 0.07 s, fast enough for 1 m/s obstacles | {verdict} | slowest learned "
+                   f"planner: p99 {p99_ms:.2f} ms per decision for one robot on this CPU |")  # fmt: skip
+    best = learned.get(DYNAMIC[1][0])
+    for variant in ("", "+shield") if best else ():
+        cells = []
+        for speed in SPEEDS:
+            mine = mean_success(best, speed_suite(speed), variant)
+            astar = baseline_success(baselines, speed_suite(speed), "astar")
+            if mine is not None and astar is not None:
+                cells.append(f"{speed:g} m/s {mine:.1%} vs {astar:.1%}")
+        if cells:
+            what = "with a local view and TD3" + (" behind the safety shield" if variant else "")
+            out.append(f"| (beyond the paper) the same pipeline, {what}, navigates | see evidence | "
+                       f"success against replanning A* (mean of seeds): {'; '.join(cells)} |")  # fmt: skip
+    return out
+
+
+def pictures(root: Path, folder: str, names: list[str]) -> list[str]:
+    """Image links (and a blank line) for the PNGs that exist; nothing for none."""
+    found = [f"![{Path(n).stem}]({folder}/{n})" for n in names if (root / folder / n).is_file()]
+    return [*found, ""] if found else []
+
+
+def render(root: Path = ROOT) -> str:
+    rows = table1_rows(root)
+    learned, baselines = dynamic_results(root)
+    inference, p99 = inference_lines(root)
+    perf = _json(root / "performance" / "side_by_side.json")
+    facts = None if perf is None else perf["machine"]
+    hardware = "the project's CPU machine"
+    if facts is not None:
+        hardware = f"{facts['cpu']}, {facts['cores']} cores, torch {facts['torch']}"
+    script = (root / "run.sh").read_text().rstrip() if (root / "run.sh").is_file() else ""
+    curves = [f"curves_{row['group'].rsplit('/', 1)[-1]}.png" for row in rows]
+    out = [
+        "# sota_runs: the paper's experiments, reproduced side by side", "",
+        "Generated by `python -m aenav.reports.paper` from the run outputs in this folder (a test checks that it "
+        "regenerates this file exactly); every run was made by `bash sota_runs/run.sh` (listed at the end) on the "
+        f"code as committed, on {hardware}: one torch thread per training run, two runs at a time, the benchmarks "
+        "alone. The paper's figures are quoted from the paper.", "",
+        "## 1. Table 1: convergence against grid size", "",
+        "Converged = the first of 3 evaluations in a row at ≥ 90 % success on 200 held-out episodes (deterministic "
+        "policy), evaluated every so many frames (in brackets); time, steps and episodes are read there (mean, "
+        "min–max over the seeds that converged). Final success = the last of those evaluations. One gradient "
+        "update per env step, as in the paper; the frame budget is what this 2-core CPU allows (the paper's runs "
+        "took up to 5.8M steps). The paper's time column is printed in seconds; for 462,815 steps only hours are "
+        "plausible.", "",
+        "`python train.py -m experiment=table1 agent=ddpg_raw env=grid10,grid20,grid40 seed=0,1,2` and "
+        "`python train.py -m experiment=table1 agent=ddpg_ae env=grid40 seed=0,1,2` (the two local-view rows: "
+        "`sota_runs/navigation/run.sh final`).", "",
+        *table1(rows), "",
+        "## 2. Figures 3 and 4: convergence curves per grid", "",
+        "Evaluation success and steps per episode (200 held-out episodes) against training episodes, mean and "
+        "min–max over the seeds (`python -m aenav.plots curves <run dirs>`); the local-view curves are in "
+        "`navigation/`.", "",
+        *pictures(root, "table1", curves),
+        "## 3. The autoencoder", "",
+        *ae_section(root),
+        "## 4. Figure 7: paths on random maps", "",
+        "Six random static 40×40 maps; the paper's configuration, the best configuration and replanning A*, with "
+        "the A* reference path dashed.", "",
+        *pictures(root, "figures", ["fig7_paths.png"]),
+        "## 5. The dynamic environment", "",
+        "`python -m aenav.evaluate --suites speeds --episodes 1000`: the same 1000 episodes per speed for every "
+        "policy (obstacle speeds uniform in [0, v_max]); learned policies as mean (min–max) over 3 seeds.", "",
+        *dynamic_table(learned, baselines), "",
+        *pictures(root, "figures", ["dynamic_success.png"]),
+        "## 6. Inference time", "", *inference, "",
+        "## 7. Performance side by side", "", *performance_lines(root),
+        "## 8. Verdict", "", *verdicts(rows, learned, baselines, p99), "",
+        "## Other folders", "",
+        "- `benchmarks/`: env, autoencoder, DDPG-update and inference speed (`python -m aenav.bench.<name>`).",
+        "- `baselines/`: straight line, replanning A* and the potential field on the `static`, `moving` and "
+        "`movingai` suites (1000 episodes each).",
+        "- `navigation/`: the configuration that navigates, its ablation and final evaluation (its own generated "
+        "README), and the committed planners `final/<static|moving>/seed<k>/agent.pt`.",
+        "- `paper_ddpg_ae_48k/`: an earlier single-seed run of the paper's configuration at 48,000 frames.", "",
+    ]  # fmt: skip
+    if script:
+        out += ["## Commands (`sota_runs/run.sh`)", "", "```bash", script, "```", ""]
+    return "\n".join(out)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--root", type=Path, default=ROOT)
+    parser.add_argument("--check", action="store_true", help="fail if README.md is not what the runs give")
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    if not args.root.is_dir():
+        raise SystemExit(f"--root {args.root} is not a folder")
+    text, readme = render(args.root), args.root / "README.md"
+    if args.check:
+        if not readme.is_file() or readme.read_text() != text:
+            raise SystemExit(f"{readme} is not what the committed runs give: run python -m aenav.reports.paper")
+        print(f"{readme} is up to date")
+        return
+    readme.write_text(text)
+    print(f"wrote {readme}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,4 @@
+- experiment=table1
+- agent=ddpg_ae
+- env=grid40
+- seed=2

@@ -1,0 +1,4 @@
+- experiment=table1
+- agent=ddpg_raw
+- env=grid10
+- seed=0

@@ -1,0 +1,4 @@
+- experiment=table1
+- agent=ddpg_raw
+- env=grid20
+- seed=0

@@ -1,0 +1,4 @@
+- experiment=table1
+- agent=ddpg_raw
+- env=grid40
+- seed=2

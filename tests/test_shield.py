@@ -1,0 +1,84 @@
+"""SafetyShield: the task's own collision rule, asked before each step."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import torch
+
+from aenav.evaluate import main as evaluate_main
+from aenav.evaluation import rollout
+from aenav.evaluation.metrics import episode_metrics
+from aenav.planners import StraightLine
+from aenav.shield import SafetyShield
+from aenav.task import NavConfig, NavTask
+
+
+def test_no_collision_on_static_maps_where_the_straight_line_collides():
+    task = NavTask(NavConfig(), seed=3)
+    plain = episode_metrics(rollout(task, StraightLine(), 300, record_obstacles=False), task.config)
+    task = NavTask(NavConfig(), seed=3)  # the same episodes
+    shielded = episode_metrics(rollout(task, SafetyShield(StraightLine()), 300, record_obstacles=False), task.config)
+    assert plain["collision"] > 0.1
+    assert shielded["collision"] == 0.0 and shielded["out_of_map"] == 0.0
+    assert shielded["success"] > plain["success"]
+
+
+def test_safe_headings_pass_through_unchanged():
+    grid = torch.zeros(4, 40, 40)
+    position = torch.tensor([[1.0, 1.0], [2.0, 2.0], [3.0, 1.0], [0.5, 3.5]])
+    target = torch.tensor([[3.0, 3.0], [0.5, 2.0], [3.0, 3.5], [3.5, 0.5]])
+    policy = StraightLine()
+    assert torch.equal(SafetyShield(policy).act(grid, position, target), policy.act(grid, position, target))
+
+
+def test_the_turn_is_the_smallest_safe_one():
+    grid = torch.zeros(1, 40, 40)
+    grid[0, 10, 11] = 1.0  # the cell straight ahead (east) of a robot at (1.05, 1.05)
+    position, target = torch.tensor([[1.05, 1.05]]), torch.tensor([[3.05, 1.05]])
+    heading = SafetyShield(StraightLine(), candidates=36).act(grid, position, target)
+    # The segment clears the closed square only above 45° (at x = 1.1 it must be above y = 1.1): 50°.
+    assert heading.abs().item() == pytest.approx(2 * torch.pi / 36 * 5, abs=1e-5)
+
+
+def test_inflation_only_where_the_grid_moves():
+    """On a grid that never changes, margin makes no difference; after a change it keeps a distance."""
+    grid = torch.zeros(1, 40, 40)
+    grid[0, 12, 11] = 1.0  # diagonal-ahead of the robot: the plain step east is safe
+    position, target = torch.tensor([[1.05, 1.05]]), torch.tensor([[3.05, 1.05]])
+    shield = SafetyShield(StraightLine(), margin=1)
+    shield.reset(1)
+    assert shield.act(grid, position, target).item() == 0.0
+    assert shield.act(grid, position, target).item() == 0.0  # unchanged grid: not inflated
+    moved = torch.zeros(1, 40, 40)
+    moved[0, 11, 12] = 1.0  # the obstacle moved next to the path
+    assert shield.act(moved, position, target).item() != 0.0  # inflated: it steers away
+
+
+@pytest.mark.parametrize("kwargs, match", [({"candidates": 1}, "candidates"), ({"margin": -1}, "margin"),
+                                           ({"margin": True}, "margin")])  # fmt: skip
+def test_bad_settings_name_themselves(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        SafetyShield(StraightLine(), **kwargs)
+
+
+def test_evaluate_takes_shielded_policies(tmp_path):
+    evaluate_main(["--policy", "straight,shield:straight", "--suites", "static", "--episodes", "50",
+                   "--out", str(tmp_path)])  # fmt: skip
+    static = json.loads((tmp_path / "eval.json").read_text())["suites"]["static"]
+    assert set(static) == {"straight", "straight+shield"}
+    assert static["straight+shield"]["collision"] == 0.0
+
+
+def test_a_robot_next_to_a_moving_obstacle_steps_away_from_it():
+    """Inflation never covers the robot's own free cell, else every step would look unsafe."""
+    position, target = torch.tensor([[1.05, 1.05]]), torch.tensor([[3.05, 1.05]])
+    before, after = torch.zeros(1, 40, 40), torch.zeros(1, 40, 40)
+    before[0, 12, 10] = 1.0
+    after[0, 11, 10] = 1.0  # it came one cell closer, from the north
+    shield = SafetyShield(StraightLine(), margin=1)
+    shield.reset(1)
+    shield.act(before, position, target)
+    heading = shield.act(after, position, target).item()
+    assert heading < 0  # east would end next to it; it turns south-east, away from the obstacle
