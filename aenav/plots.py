@@ -124,7 +124,7 @@ def plot_success_vs_speed(series: dict[str, list[dict[float, float]]], path: str
     seeds' mean with a min–max band (one seed: a plain line)."""
     import numpy as np
 
-    fig, ax = plt.subplots(figsize=(6, 3.8))
+    fig, ax = plt.subplots(figsize=(9, 3.8))
     for label, seeds in series.items():
         speeds = sorted(set.intersection(*(set(s) for s in seeds)))
         values = np.array([[s[v] for v in speeds] for s in seeds])
@@ -135,7 +135,7 @@ def plot_success_vs_speed(series: dict[str, list[dict[float, float]]], path: str
     ax.set_ylabel("success rate")
     ax.set_ylim(0, 1)
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
     fig.tight_layout()
     return _save(fig, path)
 

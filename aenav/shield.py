@@ -7,9 +7,9 @@ robot observes, and if not turns to the nearest heading that is (candidates alte
 left and right of the policy's heading). Where no candidate is safe the policy's heading
 is kept. On moving maps the grid is the one before the obstacles move (TASK.md's step
 order), so the next step's obstacles are not in it; an obstacle moves at most v_max·dt per
-step, so where a robot's grid changed since the previous call the shield inflates the
-obstacles by ``margin`` cells, falling back to the plain grid where the inflated one
-leaves no way out. Static maps never change, so they are checked as they are.
+step, so where a robot's grid has changed the shield inflates the obstacles by ``margin``
+cells, then by fewer, and falls back to the plain grid where every inflated one leaves no
+way out. Static maps never change, so they are checked as they are.
 
     policy = SafetyShield(aenav.Policy.load("agent.pt"))
     heading = policy.act(grid, position, target)
@@ -76,18 +76,18 @@ class SafetyShield:
             self._moving = self._moving | (previous != grid).flatten(1).any(1)
         moving = self._moving
         if self.margin and moving.any():
-            size = 2 * self.margin + 1
-            inflated = F.max_pool2d(grid[:, None], size, stride=1, padding=self.margin)[:, 0]
-            inflated = torch.where(moving[:, None, None], inflated, grid)
-            # The robot's own cell keeps its true state: a robot next to an obstacle must be able to move away.
             n, rows = grid.shape[-1], torch.arange(grid.shape[0], device=grid.device)
             i, j = (position / task.config.cell_size).floor().long().clamp(0, n - 1).unbind(-1)[::-1]
-            inflated[rows, i, j] = grid[rows, i, j]
-            grids.insert(0, inflated)
+            for margin in range(1, self.margin + 1):  # the widest margin is tried first
+                inflated = F.max_pool2d(grid[:, None], 2 * margin + 1, stride=1, padding=margin)[:, 0]
+                inflated = torch.where(moving[:, None, None], inflated, grid)
+                # The robot's own cell keeps its true state: next to an obstacle it must be able to move away.
+                inflated[rows, i, j] = grid[rows, i, j]
+                grids.insert(0, inflated)
         heading = heading.clone()
         pending = torch.arange(heading.numel(), device=heading.device)
         k = self.offsets.numel()
-        for view in grids:  # the inflated grid first, then the plain one
+        for view in grids:  # the most inflated grid first, the plain one last
             if pending.numel() == 0:
                 break
             rows = pending[~self._safe(task, view[pending], position[pending], heading[pending])]

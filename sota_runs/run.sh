@@ -33,6 +33,7 @@ dynamic() {  # the navigating planners as trained and behind the safety shield (
 
 performance() {
   $PY -m aenav.bench.inference --policy "local_td3=$PLANNERS/static/seed0/agent.pt" \
+    --policy "local_td3+shield=shield:$PLANNERS/static/seed0/agent.pt" \
     --policy "local_td3_moving=$PLANNERS/moving/seed0/agent.pt"
   $PY -m aenav.bench.side_by_side
 }

@@ -6,6 +6,7 @@ import argparse
 import json
 import os
 import platform
+import shlex
 import statistics
 import sys
 import time
@@ -34,7 +35,7 @@ def bench_args(
     parser.add_argument("--out", default=None, help="output folder (default sota_runs/benchmarks)")
     args = parser.parse_args(argv)
     torch.set_num_threads(args.threads)
-    return args, " ".join(["python -m", module, *argv])
+    return args, " ".join(["python -m", module, shlex.join(argv)]).rstrip()
 
 
 def median_rate(run: Callable[[], None], items_per_call: int, calls: int, repeats: int, warmup: int = 3) -> dict:

@@ -5,13 +5,15 @@
 
 Wall time from observation tensors (grid, position, target) to headings, through the
 Policy API: one robot (p50, p99 over 500 calls) and a batch of 1024 robots (per-robot
-time and decisions/s). The Policy is built from the paper's configuration with freshly
-initialised weights: latency does not depend on the weights' values. ``--policy LABEL=PATH``
-adds trained planners (``agent.pt``).
+time and decisions/s), each the median over ``--repeats`` measurements. The Policy is
+built from the paper's configuration with freshly initialised weights: latency does not
+depend on the weights' values. ``--policy LABEL=PATH`` adds trained planners (``agent.pt``;
+``shield:agent.pt`` behind the safety shield).
 """
 
 from __future__ import annotations
 
+import statistics
 import tempfile
 from pathlib import Path
 
@@ -21,6 +23,7 @@ from aenav.encoders.checkpoint import AECheckpoint
 from aenav.encoders.config import AEConfig
 from aenav.encoders.training import build_model
 from aenav.envs.factory import make_env
+from aenav.evaluate import load_policy
 from aenav.evaluation.metrics import latency
 from aenav.planners import AStarPlanner, PotentialField, StraightLine
 from aenav.policy import Policy, save_policy
@@ -49,7 +52,7 @@ def main(argv: list[str] | None = None) -> None:
         label, sep, path = spec.partition("=")
         if not sep or not label or not path:
             raise SystemExit(f"--policy must be LABEL=PATH, got {spec!r}")
-        extra[f"aenav.Policy ({label})"] = Policy.load(path)
+        extra[f"aenav.Policy ({label})"] = load_policy(path)[1]
     calls = 50 if args.quick else 500
     with tempfile.TemporaryDirectory() as folder:
         policies = {
@@ -60,8 +63,12 @@ def main(argv: list[str] | None = None) -> None:
             **extra,
         }
         rows = {}
+        repeats = 1 if args.quick else args.repeats
         for name, policy in policies.items():
-            rows[name] = latency(policy, NavConfig(), calls=calls)
+            # Each figure is the median over repeated measurements: a shared machine's stalls
+            # land in single p99s.
+            runs = [latency(policy, NavConfig(), calls=calls) for _ in range(repeats)]
+            rows[name] = {key: statistics.median(run[key] for run in runs) for key in runs[0]}
             print(f"{name:24s} one robot p50 {rows[name]['one_robot_p50_ms']:.3f} ms, "
                   f"p99 {rows[name]['one_robot_p99_ms']:.3f} ms; "
                   f"{rows[name]['decisions_per_s_at_1024']:,.0f} decisions/s at B = 1024", flush=True)  # fmt: skip
@@ -72,8 +79,9 @@ def main(argv: list[str] | None = None) -> None:
         f"Command: `{command}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
         f"{facts['torch_threads']} torch threads · {facts['date']}",
         "",
-        f"One robot: {calls} calls (p50, p99). B = 1024: median of {max(calls // 10, 5)} calls. The paper claims "
-        "under 0.07 s per inference.",
+        f"One robot: {calls} calls (p50, p99). B = 1024: median of {max(calls // 10, 5)} calls. Each figure is the "
+        f"median over {1 if args.quick else args.repeats} such measurements. The paper claims under 0.07 s per "
+        "inference.",
         "",
         "| policy | one robot p50 (ms) | one robot p99 (ms) | per robot at B = 1024 (µs) | decisions/s at B = 1024 |",
         "| --- | ---: | ---: | ---: | ---: |",

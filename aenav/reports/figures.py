@@ -45,7 +45,7 @@ def make_figures(root: Path = ROOT) -> list[Path]:
     series = {}
     for label, evals in learned.items():
         for variant in sorted({variant_of(k) for e in evals for m in e["suites"].values() for k in m}):
-            series[label + (f" {variant}" if variant else "")] = speed_series(evals, variant)
+            series[label.replace("`", "") + (f" {variant}" if variant else "")] = speed_series(evals, variant)
     for name, label in BASELINE_LABELS.items():
         if any(name in m for m in baselines.get("suites", {}).values()):
             series[label] = speed_series([{"suites": {s: {name: m[name]} for s, m in baselines["suites"].items()}}])

@@ -170,12 +170,12 @@ def performance_lines(root: Path) -> list[str]:
     perf = root / "performance" / "side_by_side.md"
     if not perf.is_file():
         return ["(no side-by-side benchmark yet)"]
-    text = perf.read_text().splitlines()
-    body = [("#" + line) if line.startswith("## ") else line for line in text[1:]]  # demote its headings
+    text = perf.read_text().strip().splitlines()
+    body = [("#" + line) if line.startswith("## ") else line for line in text[2:]]  # demote its headings
     payload = json.loads((root / "performance" / "side_by_side.json").read_text())
     env = {(r["maps"], r["impl"].split(",")[0]): r["median"] for r in payload["env"]}
     updates = payload["updates"]
-    lines = [*body, "Ratios (medians):"]
+    lines = [*body, "", "Ratios (medians):"]
     for maps in ("static", "moving"):
         if (maps, "NavEnv.step") in env and (maps, "Gymnasium loop") in env:
             ratio = env[maps, "NavEnv.step"] / env[maps, "Gymnasium loop"]
@@ -260,11 +260,14 @@ def verdicts(rows: list[dict], learned: dict, baselines: dict, p99_ms: float | N
             mine = mean_success(best, speed_suite(speed), variant)
             astar = baseline_success(baselines, speed_suite(speed), "astar")
             if mine is not None and astar is not None:
-                cells.append(f"{speed:g} m/s {mine:.1%} vs {astar:.1%}")
+                cells.append((speed, mine, astar))
         if cells:
             what = "with a local view and TD3" + (" behind the safety shield" if variant else "")
-            out.append(f"| (beyond the paper) the same pipeline, {what}, navigates | see evidence | "
-                       f"success against replanning A* (mean of seeds): {'; '.join(cells)} |")  # fmt: skip
+            moving = [(m, a) for speed, m, a in cells if speed > 0]
+            verdict = "above A* on every moving suite" if all(m > a for m, a in moving) else "partly"
+            text = "; ".join(f"{speed:g} m/s {m:.1%} vs {a:.1%}" for speed, m, a in cells)
+            out.append(f"| (beyond the paper) the same pipeline, {what}, navigates | {verdict} | "
+                       f"success against replanning A* (mean of seeds): {text} |")  # fmt: skip
     return out
 
 
@@ -331,6 +334,10 @@ def render(root: Path = ROOT) -> str:
     ]  # fmt: skip
     if script:
         out += ["## Commands (`sota_runs/run.sh`)", "", "```bash", script, "```", ""]
+    table1_script = root / "table1" / "run.sh"
+    if table1_script.is_file():
+        out += ["`sota_runs/table1/run.sh` (the same multiruns, split in two to keep both cores busy):", "",
+                "```bash", table1_script.read_text().rstrip(), "```", ""]  # fmt: skip
     return "\n".join(out)
 
 

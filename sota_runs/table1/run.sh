@@ -17,3 +17,4 @@ $PY train.py -m experiment=table1 agent=ddpg_raw env=grid40 seed=0,1,2 > sota_ru
 } > sota_runs/table1/rest.log 2>&1 &
 wait
 rm -f "$OUT"/*/seed*/checkpoint.pt "$OUT"/ddpg_raw_*/seed*/agent.pt "$OUT"/multirun.yaml
+find "$OUT" -name train.log -size 0 -delete  # Hydra's empty job logs
