@@ -12,13 +12,13 @@ field and the straight line). ``--check`` fails if the README on disk differs.
 
 from __future__ import annotations
 
-import argparse
 import json
 import statistics
-import sys
 from pathlib import Path
 
 import yaml
+
+from aenav.reports.cli import report_main
 
 ROOT = Path(__file__).resolve().parents[2] / "sota_runs" / "navigation"
 BASELINES = ("astar", "apf", "straight")
@@ -210,19 +210,7 @@ def render(root: Path = ROOT, baselines_file: Path | None = None) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--root", type=Path, default=ROOT)
-    parser.add_argument("--check", action="store_true", help="fail if README.md is not what the runs give")
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    text = render(args.root)
-    readme = args.root / "README.md"
-    if args.check:
-        if not readme.is_file() or readme.read_text() != text:
-            raise SystemExit(f"{readme} is not what the committed runs give: run python -m aenav.reports.navigation")
-        print(f"{readme} is up to date")
-        return
-    readme.write_text(text)
-    print(f"wrote {readme}")
+    report_main("aenav.reports.navigation", __doc__, ROOT, render, argv)
 
 
 if __name__ == "__main__":

@@ -10,13 +10,12 @@ Every figure in the README is read from a file that a script in this repository 
 
 from __future__ import annotations
 
-import argparse
 import json
 import statistics
-import sys
 from pathlib import Path
 
 from aenav.evaluation.suites import SPEEDS
+from aenav.reports.cli import report_main
 from aenav.reports.navigation import spread
 
 ROOT = Path(__file__).resolve().parents[2] / "sota_runs"
@@ -342,20 +341,7 @@ def render(root: Path = ROOT) -> str:
 
 
 def main(argv: list[str] | None = None) -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--root", type=Path, default=ROOT)
-    parser.add_argument("--check", action="store_true", help="fail if README.md is not what the runs give")
-    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
-    if not args.root.is_dir():
-        raise SystemExit(f"--root {args.root} is not a folder")
-    text, readme = render(args.root), args.root / "README.md"
-    if args.check:
-        if not readme.is_file() or readme.read_text() != text:
-            raise SystemExit(f"{readme} is not what the committed runs give: run python -m aenav.reports.paper")
-        print(f"{readme} is up to date")
-        return
-    readme.write_text(text)
-    print(f"wrote {readme}")
+    report_main("aenav.reports.paper", __doc__, ROOT, render, argv)
 
 
 if __name__ == "__main__":
