@@ -16,7 +16,8 @@ from pathlib import Path
 
 from aenav.evaluate import load_policy
 from aenav.plots import plot_curves, plot_paths, plot_success_vs_speed
-from aenav.reports.paper import BASELINE_LABELS, ROOT, TABLE1, dynamic_results, seed_dirs, suite_metrics, variant_of
+from aenav.reports.common import suite_metrics, variants
+from aenav.reports.paper import BASELINE_LABELS, ROOT, TABLE1, dynamic_results, seed_dirs
 
 PAPER_AGENT = "table1/runs/ddpg_ae_grid40/seed0/agent.pt"
 BEST_AGENT = "navigation/final/static/seed0/agent.pt"
@@ -44,7 +45,7 @@ def make_figures(root: Path = ROOT) -> list[Path]:
     learned, baselines = dynamic_results(root)
     series = {}
     for label, evals in learned.items():
-        for variant in sorted({variant_of(k) for e in evals for m in e["suites"].values() for k in m}):
+        for variant in variants(evals):
             series[label.replace("`", "") + (f" {variant}" if variant else "")] = speed_series(evals, variant)
     for name, label in BASELINE_LABELS.items():
         if any(name in m for m in baselines.get("suites", {}).values()):

@@ -13,12 +13,12 @@ field and the straight line). ``--check`` fails if the README on disk differs.
 from __future__ import annotations
 
 import json
-import statistics
 from pathlib import Path
 
 import yaml
 
 from aenav.reports.cli import report_main
+from aenav.reports.common import spread, suite_metrics, variants
 
 ROOT = Path(__file__).resolve().parents[2] / "sota_runs" / "navigation"
 BASELINES = ("astar", "apf", "straight")
@@ -60,14 +60,6 @@ def time_to(runs_metrics: dict, level: float) -> float | None:
     return None
 
 
-def spread(values: list[float], fmt: str = "{:.1%}") -> str:
-    """Mean, and the min–max range over seeds when there are several."""
-    if not values:
-        return "–"
-    mean = fmt.format(statistics.fmean(values))
-    return mean if len(values) == 1 else f"{mean} ({fmt.format(min(values))}–{fmt.format(max(values))})"
-
-
 def minutes(seconds: list[float | None]) -> str:
     reached = [s for s in seconds if s is not None]
     if not reached:
@@ -94,25 +86,6 @@ def ablation_table(rows: dict[str, list[dict]]) -> list[str]:
     return lines
 
 
-def variants(runs: list[dict]) -> list[str]:
-    """How each seed's planner was evaluated: ``""`` (as trained) and suffixes such as
-    ``"+shield"`` (``python -m aenav.evaluate --policy shield:PATH``), from the eval keys."""
-    first = runs[0]
-    keys = next(iter(first["eval"]["suites"].values()))
-    return [key[len(first["dir"].name) :] for key in keys if key.startswith(first["dir"].name)] or [""]
-
-
-def per_seed(runs: list[dict], suite: str, variant: str) -> list[dict]:
-    """The suite's metrics of every seed, for one evaluation variant (seeds without it are left out)."""
-    out = []
-    for r in runs:
-        by_policy = r["eval"]["suites"].get(suite, {})
-        m = by_policy.get(r["dir"].name + variant) or (next(iter(by_policy.values()), None) if not variant else None)
-        if m is not None:
-            out.append(m)
-    return out
-
-
 def final_table(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
     evaluated = {name: [r for r in runs if r["eval"]] for name, runs in rows.items()}
     evaluated = {name: runs for name, runs in evaluated.items() if runs}
@@ -123,8 +96,9 @@ def final_table(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
              "| --- | --- | ---: | ---: | ---: | ---: | ---: | ---: |"]  # fmt: skip
     for suite in suites:
         for name, runs in evaluated.items():
-            for variant in variants(runs):
-                metrics = per_seed(runs, suite, variant)
+            evals = [r["eval"] for r in runs]
+            for variant in variants(evals):
+                metrics = suite_metrics(evals, suite, variant)
                 if not metrics:
                     continue
                 ratios = [m["path_ratio_median"] for m in metrics if m["path_ratio_median"] is not None]
@@ -143,9 +117,10 @@ def goal_lines(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
     lines = []
     for name, runs in rows.items():
         runs = [r for r in runs if r["eval"]]
-        for variant in variants(runs) if runs else []:
+        evals = [r["eval"] for r in runs]
+        for variant in variants(evals):
             for suite, level in GOALS.items():
-                metrics = per_seed(runs, suite, variant)
+                metrics = suite_metrics(evals, suite, variant)
                 if not metrics:
                     continue
                 success = [m["success"] for m in metrics]

@@ -14,9 +14,11 @@ import json
 import statistics
 from pathlib import Path
 
+import yaml
+
 from aenav.evaluation.suites import SPEEDS
 from aenav.reports.cli import report_main
-from aenav.reports.navigation import spread
+from aenav.reports.common import spread, suite_metrics, variants
 
 ROOT = Path(__file__).resolve().parents[2] / "sota_runs"
 PAPER_LIMIT_S = 0.07
@@ -36,8 +38,6 @@ def seed_dirs(group: Path) -> list[Path]:
 
 def eval_every(run_dir: Path) -> int | None:
     """``train.eval_every`` of a run, from the config Hydra saved beside it."""
-    import yaml
-
     config = run_dir / ".hydra" / "config.yaml"
     return yaml.safe_load(config.read_text())["train"]["eval_every"] if config.is_file() else None
 
@@ -106,20 +106,6 @@ def speed_suite(speed: float) -> str:
     return f"speed_{speed:g}"
 
 
-def variant_of(key: str) -> str:
-    """``"+shield"`` for ``seed0+shield`` (``--policy shield:PATH``), ``""`` for ``seed0``."""
-    return key[key.index("+") :] if "+" in key else ""
-
-
-def suite_metrics(evals: list[dict], suite: str, variant: str = "") -> list[dict]:
-    """One seed's metrics per ``eval.json`` that has the suite and the variant."""
-    out = []
-    for e in evals:
-        found = [m for key, m in e["suites"].get(suite, {}).items() if variant_of(key) == variant]
-        out += found[:1]
-    return out
-
-
 def dynamic_table(learned: dict, baselines: dict) -> list[str]:
     lines = ["| v_max (m/s) | policy | seeds | success | collision | out of map | timeout |",
              "| ---: | --- | ---: | ---: | ---: | ---: | ---: |"]  # fmt: skip
@@ -127,7 +113,7 @@ def dynamic_table(learned: dict, baselines: dict) -> list[str]:
     for speed in SPEEDS:
         suite = speed_suite(speed)
         for label, evals in learned.items():
-            for variant in sorted({variant_of(k) for e in evals for k in e["suites"].get(suite, {})}):
+            for variant in variants(evals, suite):
                 per_seed = suite_metrics(evals, suite, variant)
                 cells = [spread([m[k] for m in per_seed]) for k in rates]
                 shown = label + (f" {variant}" if variant else "")
