@@ -40,3 +40,13 @@ def test_side_by_side_writes_every_part(tmp_path):
         assert [e["frames"] for e in row["evaluations"]][-1] >= 640
         assert 0.0 <= row["best_success"] <= 1.0
     assert "## Time to 5% success" in (tmp_path / "side_by_side.md").read_text()
+
+
+@pytest.mark.parametrize("flags, match", [(["--frames", "0"], "--frames"), (["--success", "1.5"], "--success"),
+                                          (["--eval-every", "-1"], "--eval-every")])  # fmt: skip
+def test_side_by_side_names_a_bad_flag_before_running(tmp_path, flags, match):
+    from aenav.bench import side_by_side
+
+    with pytest.raises(SystemExit, match=match):
+        side_by_side.main(["--quick", "--out", str(tmp_path), *flags])
+    assert not (tmp_path / "side_by_side.json").exists()

@@ -93,6 +93,11 @@ def markdown(payload: dict) -> str:
 
 def main(argv: list[str] | None = None) -> None:
     args, command = bench_args("aenav.bench.side_by_side", __doc__, argv, extra=_flags)
+    for flag, value in (("--frames", args.frames), ("--eval-every", args.eval_every)):
+        if value < 1:
+            raise SystemExit(f"{flag} must be ≥ 1, got {value}")
+    if not 0 < args.success <= 1:
+        raise SystemExit(f"--success must be in (0, 1], got {args.success}")
     repeats = 1 if args.quick else args.repeats
     env = env_rows(repeats, args.quick)
     cfg = AgentConfig()
