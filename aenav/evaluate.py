@@ -32,22 +32,25 @@ COLUMNS = ("success", "collision", "out_of_map", "truncated", "unreachable", "pa
 
 
 SHIELD = "shield:"
+SHIELD_ONE_STEP = "shield1:"  # the shield without its lookahead (an ablation)
 
 
 def load_policy(spec: str):
     """``(name, policy)`` for a baseline name or an ``agent.pt`` / run dir (named after its
     folder); ``shield:SPEC`` wraps it in :class:`~aenav.shield.SafetyShield` (named
-    ``<name>+shield``); ``LABEL=SPEC`` names it."""
+    ``<name>+shield``; ``shield1:SPEC``, ``<name>+shield1``, without the lookahead);
+    ``LABEL=SPEC`` names it."""
     label, sep, rest = spec.partition("=")
     if sep:
         if not label or not rest:
             raise ValueError(f"a named policy is LABEL=SPEC, got {spec!r}")
         return label, load_policy(rest)[1]
-    if spec.startswith(SHIELD):
-        from aenav.shield import SafetyShield
+    for prefix, lookahead in ((SHIELD, True), (SHIELD_ONE_STEP, False)):
+        if spec.startswith(prefix):
+            from aenav.shield import SafetyShield
 
-        name, policy = load_policy(spec[len(SHIELD) :])
-        return f"{name}+shield", SafetyShield(policy)
+            name, policy = load_policy(spec[len(prefix) :])
+            return f"{name}+{prefix[:-1]}", SafetyShield(policy, lookahead=lookahead)
     if spec in BASELINES:
         return spec, BASELINES[spec]()
     from aenav.policy import Policy

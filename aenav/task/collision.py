@@ -26,13 +26,16 @@ def segment_hits_grid(
     cell_size: float,
     window: int,
     tolerance: float = 0.0,
+    grid_index: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """Whether segment ``start → end`` (``[B, 2]``, metres) meets an occupied cell of ``grid``.
 
     ``grid`` is ``[B, N, N]`` with row i ↔ y and column j ↔ x; cells outside the grid
     are free here (leaving the map is a rule of its own). ``window`` must cover the
     segment's extent (see :func:`window_size`). Computed in float64 so that the only
-    slack is ``tolerance`` (metres), by which every square is inflated.
+    slack is ``tolerance`` (metres), by which every square is inflated. ``grid_index`` ``[S]``
+    tests segment s against ``grid[grid_index[s]]``, so that many candidate segments share
+    one grid without copies of it (a safety filter's lookahead).
     """
     n = grid.shape[-1]
     p = start.double()
@@ -59,7 +62,10 @@ def segment_hits_grid(
     rows, cols = index[:, 1], index[:, 0]
     inside = ((rows >= 0) & (rows < n))[:, :, None] & ((cols >= 0) & (cols < n))[:, None, :]
     flat = rows.clamp(0, n - 1)[:, :, None] * n + cols.clamp(0, n - 1)[:, None, :]
-    occupied = grid.reshape(grid.shape[0], -1).gather(1, flat.reshape(flat.shape[0], -1))
+    if grid_index is None:
+        occupied = grid.reshape(grid.shape[0], -1).gather(1, flat.reshape(flat.shape[0], -1))
+    else:
+        occupied = grid.reshape(-1)[grid_index[:, None, None] * (n * n) + flat]
     occupied = (occupied.reshape(flat.shape) > 0.5) & inside
     hit = occupied & straddles & overlap[:, 1, :, None] & overlap[:, 0, None, :]
     return hit.flatten(1).any(1)

@@ -274,16 +274,23 @@ class NavTask:
         )
 
     def move_robot(
-        self, position: torch.Tensor, heading: torch.Tensor, grid: torch.Tensor
+        self,
+        position: torch.Tensor,
+        heading: torch.Tensor,
+        grid: torch.Tensor,
+        grid_index: torch.Tensor | None = None,
     ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """Step rules 2–4 for headings ``[B]`` from ``position`` on ``grid``: the new position,
         out of map, and collision (a segment that meets an occupied cell, inside the map).
-        :meth:`step` applies it; a safety filter can ask it about candidate headings."""
+        :meth:`step` applies it; a safety filter can ask it about candidate headings, each
+        against ``grid[grid_index[b]]`` where ``grid_index`` is given."""
         cfg = self.config
         heading = wrap_angle(heading.to(position.dtype))
         end = position + torch.stack((heading.cos(), heading.sin()), dim=-1) * cfg.step_size
         out = ((end < 0) | (end > cfg.map_size)).any(-1)
-        hits = segment_hits_grid(position, end, grid, cfg.cell_size, self._window, cfg.contact_tolerance)
+        hits = segment_hits_grid(
+            position, end, grid, cfg.cell_size, self._window, cfg.contact_tolerance, grid_index=grid_index
+        )
         return end, out, hits & ~out
 
     @staticmethod

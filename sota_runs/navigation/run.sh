@@ -57,7 +57,10 @@ LIST
 
 evaluate() {  # every suite, 1000 episodes (the episodes of sota_runs/baselines/), as trained and shielded
   for dir in "$OUT"/final/*/seed*; do
-    $PY -m aenav.evaluate --policy "$dir/agent.pt,shield:$dir/agent.pt" --suites static,moving,movingai \
+    local policies="$dir/agent.pt,shield:$dir/agent.pt"
+    # The static planner also without the shield's lookahead: the ablation of aenav.shield.
+    [[ $dir == */static/* ]] && policies="$policies,shield1:$dir/agent.pt"
+    $PY -m aenav.evaluate --policy "$policies" --suites static,moving,movingai \
       --episodes 1000 --threads 1 --out "$dir" > /dev/null &
     [ "$(jobs -r | wc -l)" -lt 2 ] || wait -n
   done

@@ -69,3 +69,15 @@ def test_cells_outside_the_grid_are_free():
     p = torch.tensor([[0.05, 0.05]])
     q = torch.tensor([[-0.05, 0.05]])  # leaves through the left border
     assert not segment_hits_grid(p, q, grid, 0.1, window_size(0.1, 0.1))[0]
+
+
+def test_grid_index_reads_the_named_grid_without_copies():
+    """Many candidate segments share one batch of grids: the answers match copies of those grids."""
+    gen = torch.Generator().manual_seed(0)
+    grids = (torch.rand(3, 12, 12, generator=gen) < 0.3).float()
+    index = torch.tensor([2, 0, 0, 1, 2, 1, 0])
+    p = torch.rand(7, 2, generator=gen) * 1.2
+    angle = torch.rand(7, generator=gen) * 2 * math.pi
+    q = p + 0.1 * torch.stack((angle.cos(), angle.sin()), -1)
+    shared = segment_hits_grid(p, q, grids, 0.1, window_size(0.1, 0.1), grid_index=index)
+    assert torch.equal(shared, segment_hits_grid(p, q, grids[index], 0.1, window_size(0.1, 0.1)))

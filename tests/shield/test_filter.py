@@ -37,30 +37,56 @@ def test_the_turn_is_the_smallest_safe_one():
     grid = torch.zeros(1, 40, 40)
     grid[0, 10, 11] = 1.0  # the cell straight ahead (east) of a robot at (1.05, 1.05)
     position, target = torch.tensor([[1.05, 1.05]]), torch.tensor([[3.05, 1.05]])
-    heading = SafetyShield(StraightLine(), candidates=36).act(grid, position, target)
+    shield = SafetyShield(StraightLine(), candidates=36)
+    shield.act(grid, position, target)  # the first look allows for moving obstacles
+    heading = shield.act(grid, position, target)  # the grid stayed: a static map
     # The segment clears the closed square only above 45° (at x = 1.1 it must be above y = 1.1): 50°.
     assert heading.abs().item() == pytest.approx(2 * torch.pi / 36 * 5, abs=1e-5)
 
 
-def test_inflation_only_where_the_grid_moves():
-    """On a grid that never changes, margin makes no difference; after a change it keeps a distance."""
+def test_an_unchanged_grid_is_checked_as_it_is():
+    """Until the grid is seen to stay, obstacles may move; once it stays, only real cells count."""
     grid = torch.zeros(1, 40, 40)
-    grid[0, 12, 11] = 1.0  # diagonal-ahead of the robot: the plain step east is safe
+    grid[0, 12, 11] = 1.0  # two rows up, one column ahead: the plain step east is safe
     position, target = torch.tensor([[1.05, 1.05]]), torch.tensor([[3.05, 1.05]])
-    shield = SafetyShield(StraightLine(), margin=1)
+    shield = SafetyShield(StraightLine())
     shield.reset(1)
-    assert shield.act(grid, position, target).item() == 0.0
-    assert shield.act(grid, position, target).item() == 0.0  # unchanged grid: not inflated
-    moved = torch.zeros(1, 40, 40)
-    moved[0, 11, 12] = 1.0  # the obstacle moved next to the path
-    assert shield.act(moved, position, target).item() != 0.0  # inflated: it steers away
+    assert shield.act(grid, position, target).item() != 0.0  # first look: it might move next to the path
+    assert shield.act(grid, position, target).item() == 0.0  # it stayed: a static map
 
 
-@pytest.mark.parametrize("kwargs, match", [({"candidates": 1}, "candidates"), ({"margin": -1}, "margin"),
-                                           ({"margin": True}, "margin")])  # fmt: skip
+def _approach(lookahead: bool) -> float:
+    """An obstacle coming west along the robot's row, two cells beyond the end of its step east."""
+    position, target = torch.tensor([[1.05, 1.05]]), torch.tensor([[3.05, 1.05]])
+    frames = [torch.zeros(1, 40, 40) for _ in range(3)]
+    for frame, column in zip(frames, (15, 14, 13), strict=True):
+        frame[0, 10, column] = 1.0
+    shield = SafetyShield(StraightLine(), lookahead=lookahead)
+    shield.reset(1)
+    for frame in frames:
+        heading = shield.act(frame, position, target).item()
+    return heading
+
+
+def test_lookahead_keeps_the_robot_from_ending_where_an_obstacle_can_arrive():
+    assert _approach(lookahead=False) == 0.0  # the step itself is safe
+    assert _approach(lookahead=True) != 0.0  # but the obstacle may enter its end cell next
+
+
+@pytest.mark.parametrize("kwargs, match", [({"candidates": 1}, "candidates"), ({"lookahead": 1}, "lookahead"),
+                                           ({"candidates": True}, "candidates")])  # fmt: skip
 def test_bad_settings_name_themselves(kwargs, match):
     with pytest.raises(ValueError, match=match):
         SafetyShield(StraightLine(), **kwargs)
+
+
+def test_moving_obstacles_collide_less_with_the_lookahead():
+    rates = {}
+    for lookahead in (False, True):
+        task = NavTask(NavConfig(moving=True, v_max=1.0), seed=11)
+        done = rollout(task, SafetyShield(StraightLine(), lookahead=lookahead), 200, record_obstacles=False)
+        rates[lookahead] = episode_metrics(done, task.config)["collision"]
+    assert rates[True] < rates[False]
 
 
 def test_evaluate_takes_shielded_policies(tmp_path):
@@ -72,12 +98,12 @@ def test_evaluate_takes_shielded_policies(tmp_path):
 
 
 def test_a_robot_next_to_a_moving_obstacle_steps_away_from_it():
-    """Inflation never covers the robot's own free cell, else every step would look unsafe."""
+    """The bound never covers the robot's own free cell, else every step would look unsafe."""
     position, target = torch.tensor([[1.05, 1.05]]), torch.tensor([[3.05, 1.05]])
     before, after = torch.zeros(1, 40, 40), torch.zeros(1, 40, 40)
     before[0, 12, 10] = 1.0
     after[0, 11, 10] = 1.0  # it came one cell closer, from the north
-    shield = SafetyShield(StraightLine(), margin=1)
+    shield = SafetyShield(StraightLine())
     shield.reset(1)
     shield.act(before, position, target)
     heading = shield.act(after, position, target).item()

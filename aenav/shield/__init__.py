@@ -1,0 +1,3 @@
+from aenav.shield.filter import SafetyShield
+
+__all__ = ["SafetyShield"]

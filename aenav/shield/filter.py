@@ -1,0 +1,163 @@
+"""``SafetyShield``: a heading filter around any policy of the Policy API.
+
+A learned policy's few failures on static maps are mostly steps into an obstacle cell it
+can see. The shield asks the task's own rule (:meth:`NavTask.move_robot`: out of map,
+exact segment-versus-cell collision) whether the policy's step is safe, and if not turns to
+the nearest heading that is (candidates alternate left and right of the policy's heading).
+
+Static maps never change, so they are checked as they are. Where a robot's grid has changed,
+obstacles move, and the grid it sees is the one before they move (TASK.md's step order). The
+shield then checks the step against every cell an obstacle can reach by the time the robot
+moves (:func:`~aenav.shield.reachable.reachable`, from the last three grids), and with
+``lookahead`` also asks that from the step's end some next step avoids where obstacles can
+be one step later: a robot that ends a step where an obstacle can move in next cannot avoid
+it. The robot's own cell is exempt (it is where the robot already is). Where no heading
+passes, the shield relaxes: without the lookahead, then the plain grid, then the policy's
+own heading.
+
+    policy = SafetyShield(aenav.Policy.load("agent.pt"))
+    heading = policy.act(grid, position, target)
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+
+from aenav.evaluation.rollout import HeadingPolicy
+from aenav.shield.reachable import reachable
+from aenav.task import NavConfig, NavTask
+from aenav.task.window import window_around
+
+_CHUNK = 1 << 18  # candidate segments tested at once (bounds the lookahead's memory)
+
+
+class SafetyShield:
+    """``policy`` with unsafe steps turned to the nearest safe heading (``candidates`` of them
+    spread evenly over the circle); ``lookahead`` adds the one-step-later check on moving maps."""
+
+    def __init__(self, policy: HeadingPolicy, *, candidates: int = 36, lookahead: bool = True) -> None:
+        if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 2:
+            raise ValueError(f"candidates must be an integer ≥ 2, got {candidates!r}")
+        if not isinstance(lookahead, bool):
+            raise ValueError(f"lookahead must be true or false, got {lookahead!r}")
+        self.policy, self.lookahead = policy, lookahead
+        if hasattr(policy, "grid_size"):  # a trained Policy's grid, for callers that ask (evaluation)
+            self.grid_size = policy.grid_size
+        self.map_size = getattr(policy, "map_size", NavConfig.map_size)
+        self.step_size = getattr(policy, "step_size", NavConfig.step_size)
+        k = torch.arange(1, candidates)
+        # 0, +δ, −δ, +2δ, −2δ, …: the first safe one is the smallest turn.
+        self.offsets = torch.cat([torch.zeros(1), ((k + 1) // 2) * torch.where(k % 2 == 1, 1.0, -1.0)])
+        self.offsets = self.offsets * (2 * math.pi / candidates)
+        self._tasks: dict[int, NavTask] = {}
+        self._frames: list[torch.Tensor] = []
+        self._moving: torch.Tensor | None = None
+
+    def reset(self, batch_size: int | None = None) -> None:
+        """New episodes: forget the previous grids (and reset the wrapped policy)."""
+        self.policy.reset(batch_size)
+        self._frames, self._moving = [], None
+
+    def _task(self, grid_size: int) -> NavTask:
+        if grid_size not in self._tasks:
+            config = NavConfig(grid_size=grid_size, map_size=self.map_size, step_size=self.step_size)
+            self._tasks[grid_size] = NavTask(config, device="cpu")
+        return self._tasks[grid_size]
+
+    def _remember(self, grid: torch.Tensor) -> torch.Tensor:
+        """Keep the last three grids; per robot, whether its obstacles may move: until its grid
+        is seen to stay the same, and for the whole episode once it has changed."""
+        if not self._frames or self._frames[-1].shape != grid.shape:  # a new batch of episodes
+            self._frames, self._moving = [], torch.ones(grid.shape[0], dtype=torch.bool, device=grid.device)
+        elif len(self._frames) == 1:
+            self._moving = (self._frames[-1] != grid).flatten(1).any(1)
+        else:
+            self._moving = self._moving | (self._frames[-1] != grid).flatten(1).any(1)
+        self._frames = [*self._frames[-2:], grid.clone()]
+        return self._moving
+
+    @torch.no_grad()
+    def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        heading = self.policy.act(grid, position, target)
+        grid, position = grid.float().to(heading.device), position.float().to(heading.device)
+        task = self._task(grid.shape[-1])
+        moving = self._remember(grid)
+        levels: list[tuple[torch.Tensor, torch.Tensor | None]] = []
+        if moving.any():
+            near, later = self._bounds(task, position)
+            near = torch.where(moving[:, None, None], near, grid > 0.5).float()
+            if self.lookahead:
+                later = torch.where(moving[:, None, None], later, grid > 0.5).float()
+                levels.append((near, later))
+            levels.append((near, None))
+        levels.append((grid, None))
+        heading = heading.clone()
+        pending = torch.arange(heading.numel(), device=heading.device)
+        # Which check passed each robot's heading (len(levels): none did), for diagnostics.
+        self.level = torch.full_like(pending, len(levels))
+        for level, (view, then) in enumerate(levels):  # the strictest check first, the plain grid last
+            if pending.numel() == 0:
+                break
+            own = self._safe(task, view, then, position, pending, heading[pending])
+            self.level[pending[own]] = level
+            rows = pending[~own]
+            if rows.numel() == 0:  # every pending step passes this check
+                break
+            k = self.offsets.numel()
+            candidates = heading[rows, None] + self.offsets.to(heading.device)[None]  # [R, K]
+            ok = self._safe(task, view, then, position, rows.repeat_interleave(k), candidates.reshape(-1))
+            ok = ok.view(-1, k)
+            found = ok.any(1)
+            heading[rows[found]] = candidates[found, ok[found].float().argmax(1)]
+            self.level[rows[found]] = level
+            pending = rows[~found]  # nothing passes: the next, looser check decides
+        return heading
+
+    def _bounds(self, task: NavTask, position: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Where obstacles can be when the robot moves, and one step later, around each robot
+        (:func:`reachable` on windows of the last grids; free elsewhere, where no step can reach)."""
+        n, cell = task.config.grid_size, task.config.cell_size
+        reach = math.ceil(2 * self.step_size / cell) + 1  # cells that two steps can touch
+        size = 2 * (reach + 4) + 1  # plus the two steps of history and the two of prediction
+        windows = [window_around(f, position, size, cell, outside=0.0) for f in self._frames]
+        centre = (position / cell).floor().long().flip(-1)  # (row, column)
+        near, later = reachable(windows, (1, 2), origin=centre - size // 2, grid_size=n)
+        near[:, size // 2, size // 2] = False  # the robot is already there: it must be free to leave
+        return _paste(near, centre, reach, n), _paste(later, centre, reach, n)
+
+    def _safe(self, task: NavTask, view: torch.Tensor, then: torch.Tensor | None,
+              position: torch.Tensor, rows: torch.Tensor, heading: torch.Tensor) -> torch.Tensor:  # fmt: skip
+        """Whether robot ``rows[s]`` may take ``heading[s]``: the step avoids ``view`` and stays
+        on the map, and (with ``then``) some next step from its end avoids ``then``."""
+        end, out, collision = task.move_robot(position[rows], heading, view, grid_index=rows)
+        ok = ~out & ~collision
+        if then is None or not ok.any():
+            return ok
+        which = ok.nonzero().squeeze(1)
+        k = self.offsets.numel()
+        angles = self.offsets.to(heading.device)  # any direction will do for the next step
+        escape = torch.zeros(which.numel(), dtype=torch.bool, device=heading.device)
+        for part in torch.arange(which.numel(), device=heading.device).split(max(1, _CHUNK // k)):
+            s = which[part]
+            _, out2, hit2 = task.move_robot(
+                end[s].repeat_interleave(k, 0), angles.repeat(s.numel()), then, grid_index=rows[s].repeat_interleave(k)
+            )
+            escape[part] = (~out2 & ~hit2).view(-1, k).any(1)
+        ok[which] = escape
+        return ok
+
+
+def _paste(window: torch.Tensor, centre: torch.Tensor, radius: int, n: int) -> torch.Tensor:
+    """An ``[B, N, N]`` grid holding the ``radius`` cells around each window's centre
+    (window cell S//2 sits on map cell ``centre``), False elsewhere."""
+    batch, half = window.shape[0], window.shape[-1] // 2
+    offsets = torch.arange(-radius, radius + 1, device=window.device)
+    part = window[:, half - radius : half + radius + 1, half - radius : half + radius + 1]
+    rows = centre[:, 0, None] + offsets + radius  # in a grid padded by radius on every side
+    cols = centre[:, 1, None] + offsets + radius
+    padded = torch.zeros(batch, n + 2 * radius, n + 2 * radius, dtype=torch.bool, device=window.device)
+    flat = (rows[:, :, None] * (n + 2 * radius) + cols[:, None, :]).flatten(1)
+    padded.view(batch, -1).scatter_(1, flat, part.flatten(1))
+    return padded[:, radius : radius + n, radius : radius + n]

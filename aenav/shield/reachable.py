@@ -1,0 +1,157 @@
+"""Where moving obstacles can be k steps ahead, from the last few grids alone.
+
+TASK.md's obstacles move in straight lines, at most one cell per step (v_max·dt ≤ the cell
+size at the defaults), and reflect off the border; a robot sees only occupancy. Each
+obstacle's cell came from one of the 3×3 cells occupied the frame before, so the last three
+grids bound its motion per axis: a change of cell gives the sign of its velocity (a
+reflection never changes the cell, so the sign is not a reflection's), two steps in one cell
+bound its speed below half a cell per step, and no history leaves the speed limit alone. The
+union over every chain of cells that the frames allow is a superset of where obstacles can
+be (sound, tested against the task's own dynamics), and much smaller than inflating every
+obstacle by k cells. Future reflections are exact by unfolding: cells beyond the border fold
+back onto the map. An obstacle that stayed on a border cell may have just reflected, so
+along that axis it keeps the plain k-cell bound.
+
+The frames may be windows of the map (``origin``: the map cell of window cell (0, 0)), so
+that a shield computes the bound only around each robot; cells near a window's own edge
+then lack the obstacles beyond it, and only the centre is exact.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+
+import torch
+import torch.nn.functional as F
+
+_MOVES = tuple(itertools.product((-1, 0, 1), repeat=2))  # (rows, columns): one step's cell change
+
+
+def reachable(
+    frames: Sequence[torch.Tensor],
+    steps: int | tuple[int, ...],
+    *,
+    origin: torch.Tensor | None = None,
+    grid_size: int | None = None,
+) -> torch.Tensor | tuple[torch.Tensor, ...]:
+    """``[B, S, S]`` bool: the cells that an obstacle may occupy ``steps`` steps after the
+    newest of ``frames`` (one to three grids ``[B, S, S]``, oldest first); a tuple of
+    ``steps`` gives one bound each. ``origin`` ``[B, 2]`` (row, column) places windows of
+    an N×N map (``grid_size``); without it the frames are the whole map."""
+    many = isinstance(steps, tuple)
+    for k in steps if many else (steps,):
+        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+            raise ValueError(f"steps must be positive integers, got {steps!r}")
+    if not 1 <= len(frames) <= 3:
+        raise ValueError(f"reachable takes one to three grids, got {len(frames)}")
+    frames = [f > 0.5 for f in frames[-3:]]
+    now = frames[-1]
+    size = now.shape[-1]
+    if origin is None:
+        origin = torch.zeros(now.shape[0], 2, dtype=torch.long, device=now.device)
+    n = size if grid_size is None else grid_size
+    index = origin[:, :, None] + torch.arange(size, device=now.device)  # [B, 2, S]: map rows, map columns
+    sources = _sources(frames, (index == 0) | (index == n - 1))
+    bounds = tuple(_spread(sources, k, index, n) for k in (steps if many else (steps,)))
+    return bounds if many else bounds[0]
+
+
+def _sources(frames: list[torch.Tensor], edge: torch.Tensor) -> dict[tuple[str, str], torch.Tensor]:
+    """Occupied cells by how each axis may move: ``+``/``-`` (that sign), ``s`` (under half a
+    cell per step) or ``u`` (unknown), from every chain of cells the frames allow."""
+    now = frames[-1]
+    if len(frames) == 1:
+        chains = [((None, None), (None, None), now)]
+    elif len(frames) == 2:
+        chains = [(d, (None, None), now & _shift(frames[0], d)) for d in _MOVES]
+    else:
+        chains = [
+            (d, p, now & _shift(frames[1], d) & _shift(frames[0], (d[0] + p[0], d[1] + p[1])))
+            for d in _MOVES
+            for p in _MOVES
+        ]
+    on_edge = (edge[:, 0, :, None], edge[:, 1, None, :])  # [B, S, 1] rows, [B, 1, S] columns
+    sources: dict[tuple[str, str], torch.Tensor] = {}
+
+    def add(key: tuple[str, str], cells: torch.Tensor) -> None:
+        sources[key] = sources[key] | cells if key in sources else cells
+
+    for last, before, cells in chains:
+        kinds = tuple(_kind(a, b) for a, b in zip(last, before, strict=True))
+        stayed = [a == 0 for a in last]  # on a border cell, a reflection may hide there
+        if not any(stayed):
+            add(kinds, cells)
+            continue
+        row_edge = on_edge[0] if stayed[0] else torch.zeros_like(on_edge[0])
+        col_edge = on_edge[1] if stayed[1] else torch.zeros_like(on_edge[1])
+        add(kinds, cells & ~row_edge & ~col_edge)
+        add(("u", kinds[1]), cells & row_edge & ~col_edge)
+        add((kinds[0], "u"), cells & ~row_edge & col_edge)
+        add(("u", "u"), cells & row_edge & col_edge)
+    return sources
+
+
+def _kind(last: int | None, before: int | None) -> str:
+    """How one axis may move, given its last cell change and the one before (None: no frame)."""
+    sign = last if last else before if last == 0 and before else None
+    if sign is not None:
+        return "+" if sign > 0 else "-"
+    return "s" if last == 0 and before == 0 else "u"
+
+
+def _spread(sources: dict[tuple[str, str], torch.Tensor], k: int, index: torch.Tensor, n: int) -> torch.Tensor:
+    """Dilate each kind of source by its ``k``-step window, then fold beyond-border cells back."""
+    s = math.ceil(k / 2)
+    windows = {"+": (0, k), "-": (-k, 0), "s": (-s, s), "u": (-k, k)}
+    merged: dict[tuple[tuple[int, int], tuple[int, int]], torch.Tensor] = {}
+    for (row_kind, col_kind), cells in sources.items():
+        key = (windows[row_kind], windows[col_kind])
+        merged[key] = merged[key] | cells if key in merged else cells
+    first = next(iter(merged.values()))
+    canvas = torch.zeros(first.shape[0], 1, first.shape[1] + 2 * k, first.shape[2] + 2 * k, device=first.device)
+    for ((lo_i, hi_i), (lo_j, hi_j)), cells in merged.items():
+        padded = F.pad(cells[:, None].float(), (k + hi_j, k - lo_j, k + hi_i, k - lo_i))
+        # out[c] = any source in [c − hi, c − lo]: a max-pool over a window shifted by the padding.
+        canvas = torch.maximum(canvas, F.max_pool2d(padded, (hi_i - lo_i + 1, hi_j - lo_j + 1), 1))
+    return _fold(canvas[:, 0] > 0.5, k, index, n)
+
+
+def _shift(grid: torch.Tensor, move: tuple[int, int]) -> torch.Tensor:
+    """``out[i, j] = grid[i − di, j − dj]`` (False outside): where each cell's content goes by ``move``."""
+    di, dj = move
+    n = grid.shape[-1]
+    out = torch.zeros_like(grid)
+    out[:, max(di, 0) : n + min(di, 0), max(dj, 0) : n + min(dj, 0)] = grid[
+        :, max(-di, 0) : n + min(-di, 0), max(-dj, 0) : n + min(-dj, 0)
+    ]
+    return out
+
+
+def _fold(canvas: torch.Tensor, k: int, index: torch.Tensor, n: int) -> torch.Tensor:
+    """Each map cell of the window ORs in its mirror images beyond the border (the reflection
+    off it), read from the canvas padded by ``k``; cells off the map are False."""
+    size = index.shape[-1]
+    for axis in (0, 1):
+        cell = index[:, axis]  # [B, S] map index of each window cell
+        origin = cell[:, :1]
+        out = torch.zeros(canvas.shape[0], *((size, canvas.shape[2]) if axis == 0 else (canvas.shape[1], size)),
+                          dtype=torch.bool, device=canvas.device)  # fmt: skip
+        for image in (cell, -1 - cell, 2 * n - 1 - cell):  # itself, beyond the low border, beyond the high one
+            local = image - origin + k  # position in the padded canvas
+            valid = (local >= 0) & (local < canvas.shape[axis + 1])
+            gathered = _take(canvas, local.clamp(0, canvas.shape[axis + 1] - 1), axis)
+            mask = valid[:, :, None] if axis == 0 else valid[:, None, :]
+            out |= gathered & mask
+        inside = (cell >= 0) & (cell < n)
+        out &= inside[:, :, None] if axis == 0 else inside[:, None, :]
+        canvas = out
+    return canvas
+
+
+def _take(canvas: torch.Tensor, local: torch.Tensor, axis: int) -> torch.Tensor:
+    """Rows (``axis`` 0) or columns (1) ``local`` ``[B, S]`` of each canvas ``[B, H, W]``."""
+    if axis == 0:
+        return canvas.gather(1, local[:, :, None].expand(-1, -1, canvas.shape[2]))
+    return canvas.gather(2, local[:, None, :].expand(-1, canvas.shape[1], -1))

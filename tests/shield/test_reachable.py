@@ -1,0 +1,61 @@
+"""reachable(): a sound and tight bound on where moving obstacles can be, from the last grids."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+import torch.nn.functional as F
+
+from aenav.shield.reachable import reachable
+from aenav.task import NavConfig, NavTask
+
+
+def _grids(v_max: float, batch: int = 32, steps: int = 25, seed: int = 5) -> list[torch.Tensor]:
+    task = NavTask(NavConfig(moving=True, v_max=v_max), seed=seed)
+    state = task.reset(batch)
+    grids = [state.grid]
+    for _ in range(steps):
+        state, _ = task.step(state, torch.zeros(batch))
+        grids.append(state.grid)
+    return grids
+
+
+@pytest.mark.parametrize("v_max", [0.25, 1.0])
+@pytest.mark.parametrize("steps", [1, 2, 3])
+def test_every_obstacle_stays_inside_the_bound(v_max, steps):
+    """The task's own dynamics (straight lines, reflections, passing through each other)."""
+    grids = _grids(v_max)
+    for t in range(len(grids) - steps):
+        bound = reachable(grids[max(0, t - 2) : t + 1], steps)
+        assert not ((grids[t + steps] > 0.5) & ~bound).any(), f"an obstacle left the bound at t={t}"
+
+
+def test_history_makes_the_bound_smaller_than_plain_inflation():
+    grids = _grids(1.0)
+    bound = reachable(grids[10:13], 2).float().mean()
+    inflated = F.max_pool2d(grids[12][:, None], 5, stride=1, padding=2).mean()
+    assert bound < 0.8 * inflated
+
+
+def test_a_cell_change_gives_the_direction():
+    before, now = torch.zeros(1, 10, 10), torch.zeros(1, 10, 10)
+    before[0, 5, 4], now[0, 5, 5] = 1.0, 1.0  # one cell to the east (+x, a column)
+    bound = reachable([before, now], 1)[0]
+    assert bound[5, 6] and bound[5, 5] and not bound[5, 4]  # east or stay, never back west
+    assert bound[4:7, 5:7].all() and bound.sum() == 6  # north/south unknown: three rows
+
+
+def test_reflections_off_the_border():
+    before, now = torch.zeros(1, 10, 10), torch.zeros(1, 10, 10)
+    before[0, 5, 1], now[0, 5, 0] = 1.0, 1.0  # reached the west border moving west
+    assert reachable([before, now], 1)[0, 5].nonzero().squeeze(1).tolist() == [0]  # a reflection stays in the cell
+    assert reachable([before, now], 2)[0, 5].nonzero().squeeze(1).tolist() == [0, 1]  # then it comes back
+    still = torch.zeros(1, 10, 10)
+    still[0, 5, 0] = 1.0  # stayed on the border: it may have just turned round
+    assert reachable([still, still, still], 1)[0, 5].nonzero().squeeze(1).tolist() == [0, 1]
+
+
+@pytest.mark.parametrize("frames, steps, match", [(1, 0, "steps"), (1, True, "steps"), (4, 1, "one to three")])
+def test_bad_arguments_name_themselves(frames, steps, match):
+    with pytest.raises(ValueError, match=match):
+        reachable([torch.zeros(1, 5, 5)] * frames, steps)
