@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # Every run behind sota_runs/README.md, from the repository root, on a 2-core CPU:
-#   bash sota_runs/run.sh [table1|dynamic|performance|figures|report|all]
+#   bash sota_runs/run.sh [table1|dynamic|planners|performance|figures|report|all]
 #   table1       the Table 1 trainings (two Hydra multiruns side by side, ~75 min): sota_runs/table1/run.sh
 #   dynamic      the speeds suite (v_max 0, 0.25, 0.5, 0.75, 1 m/s; 1000 episodes each) for the baselines and
 #                every seed of the paper's configuration and of the two navigating ones
+#   planners     the same, for the navigating planners alone (after a change to them or to aenav.shield)
 #   performance  inference latency and the side-by-side benchmark; run alone (they time things)
 #   figures      Figures 3-4 per grid, Figure 7, success against speed
 #   report       sota_runs/README.md from all of the above
@@ -18,10 +19,16 @@ speeds() {  # two evaluations at a time, one thread each
   [ "$(jobs -r | wc -l)" -lt 2 ] || wait -n
 }
 
-dynamic() {  # the navigating planners as trained and behind the safety shield (aenav.shield)
+dynamic() {  # the baselines, the paper's configuration, then the navigating planners
   speeds --policy straight,astar,apf --out sota_runs/dynamic/baselines
   for k in 0 1 2; do
     speeds --policy sota_runs/table1/runs/ddpg_ae_grid40/seed$k/agent.pt --out sota_runs/dynamic/paper/seed$k
+  done
+  planners
+}
+
+planners() {  # the navigating planners as trained and behind the safety shield (aenav.shield)
+  for k in 0 1 2; do
     for config in static moving; do
       local planner=$PLANNERS/$config/seed$k/agent.pt out=sota_runs/dynamic/local_td3
       [ $config = static ] || out=${out}_moving
@@ -34,16 +41,18 @@ dynamic() {  # the navigating planners as trained and behind the safety shield (
 performance() {
   $PY -m aenav.bench.inference --policy "local_td3=$PLANNERS/static/seed0/agent.pt" \
     --policy "local_td3+shield=shield:$PLANNERS/static/seed0/agent.pt" \
-    --policy "local_td3_moving=$PLANNERS/moving/seed0/agent.pt"
+    --policy "local_td3_moving=$PLANNERS/moving/seed0/agent.pt" \
+    --moving "local_td3+shield=shield:$PLANNERS/static/seed0/agent.pt"
   $PY -m aenav.bench.side_by_side
 }
 
 case "${1:-all}" in
   table1) bash sota_runs/table1/run.sh ;;
   dynamic) dynamic ;;
+  planners) planners ;;
   performance) performance ;;
   figures) $PY -m aenav.reports.figures ;;
   report) $PY -m aenav.reports.paper ;;
   all) bash sota_runs/table1/run.sh; dynamic; performance; $PY -m aenav.reports.figures; $PY -m aenav.reports.paper ;;
-  *) echo "usage: $0 [table1|dynamic|performance|figures|report|all]" >&2; exit 2 ;;
+  *) echo "usage: $0 [table1|dynamic|planners|performance|figures|report|all]" >&2; exit 2 ;;
 esac

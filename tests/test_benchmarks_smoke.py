@@ -17,11 +17,12 @@ def test_benchmark_writes_table_and_json(tmp_path, module, name):
     assert (tmp_path / f"{name}.md").read_text().startswith("# ")
 
 
-def test_inference_refuses_a_policy_without_a_label(tmp_path):
+@pytest.mark.parametrize("flag", ["--policy", "--moving"])
+def test_inference_refuses_a_policy_without_a_label(tmp_path, flag):
     from aenav.bench import inference
 
-    with pytest.raises(SystemExit, match="LABEL=PATH"):
-        inference.main(["--quick", "--out", str(tmp_path), "--policy", "agent.pt"])
+    with pytest.raises(SystemExit, match=f"{flag} must be LABEL=PATH"):
+        inference.main(["--quick", "--out", str(tmp_path), flag, "agent.pt"])
 
 
 def test_side_by_side_writes_every_part(tmp_path):

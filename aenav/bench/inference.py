@@ -8,7 +8,9 @@ Policy API: one robot (p50, p99 over 500 calls) and a batch of 1024 robots (per-
 time and decisions/s), each the median over ``--repeats`` measurements. The Policy is
 built from the paper's configuration with freshly initialised weights: latency does not
 depend on the weights' values. ``--policy LABEL=PATH`` adds trained planners (``agent.pt``;
-``shield:agent.pt`` behind the safety shield).
+``shield:agent.pt`` behind the safety shield); ``--moving LABEL=PATH`` times one on moving
+maps (v_max 1 m/s, the episodes advancing between calls), where the shield bounds the
+obstacles' motion and looks ahead.
 """
 
 from __future__ import annotations
@@ -43,16 +45,20 @@ def paper_policy(folder: Path) -> Policy:
 def _flags(parser) -> None:
     parser.add_argument("--policy", action="append", default=[], metavar="LABEL=PATH",
                         help="also time this agent.pt under LABEL (repeatable)")  # fmt: skip
+    parser.add_argument("--moving", action="append", default=[], metavar="LABEL=PATH",
+                        help="also time this policy on moving maps (v_max 1 m/s): the shield does more")  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> None:
     args, command = bench_args("aenav.bench.inference", __doc__, argv, extra=_flags)
-    extra = {}
-    for spec in args.policy:
-        label, sep, path = spec.partition("=")
-        if not sep or not label or not path:
-            raise SystemExit(f"--policy must be LABEL=PATH, got {spec!r}")
-        extra[f"aenav.Policy ({label})"] = load_policy(path)[1]
+    extra, moving = {}, {}
+    flags = (("--policy", args.policy, extra, ""), ("--moving", args.moving, moving, ", moving maps"))
+    for flag, specs, into, suffix in flags:
+        for spec in specs:
+            label, sep, path = spec.partition("=")
+            if not sep or not label or not path:
+                raise SystemExit(f"{flag} must be LABEL=PATH, got {spec!r}")
+            into[f"aenav.Policy ({label}{suffix})"] = load_policy(path)[1]
     calls = 50 if args.quick else 500
     with tempfile.TemporaryDirectory() as folder:
         policies = {
@@ -61,13 +67,15 @@ def main(argv: list[str] | None = None) -> None:
             "astar (replanning)": AStarPlanner(),
             "apf": PotentialField(),
             **extra,
+            **moving,
         }
         rows = {}
         repeats = 1 if args.quick else args.repeats
         for name, policy in policies.items():
             # Each figure is the median over repeated measurements: a shared machine's stalls
             # land in single p99s.
-            runs = [latency(policy, NavConfig(), calls=calls) for _ in range(repeats)]
+            config = NavConfig(moving=name in moving)
+            runs = [latency(policy, config, calls=calls) for _ in range(repeats)]
             rows[name] = {key: statistics.median(run[key] for run in runs) for key in runs[0]}
             print(f"{name:24s} one robot p50 {rows[name]['one_robot_p50_ms']:.3f} ms, "
                   f"p99 {rows[name]['one_robot_p99_ms']:.3f} ms; "

@@ -35,18 +35,20 @@ def episode_metrics(episodes: Episodes, config: NavConfig) -> dict:
 @torch.no_grad()
 def latency(policy, config: NavConfig, *, calls: int = 200, batch: int = 1024, device="cpu") -> dict:
     """Wall time from observation tensors to heading: one robot (p50, p99 in ms) and per
-    robot in a batch of ``batch`` (µs, median)."""
+    robot in a batch of ``batch`` (µs, median). On a moving ``config`` the episodes advance
+    between calls, so that a policy that remembers grids sees them change."""
     task = NavTask(config, device=device, seed=0)
 
     def timings(state, repeats):
         policy.reset(state.batch_size)
-        for _ in range(5):
-            policy.act(state.grid, state.position, state.target)
         out = []
-        for _ in range(repeats):
+        for call in range(5 + repeats):  # five warm-up calls
             start = time.perf_counter()
-            policy.act(state.grid, state.position, state.target)
-            out.append(time.perf_counter() - start)
+            heading = policy.act(state.grid, state.position, state.target)
+            if call >= 5:
+                out.append(time.perf_counter() - start)
+            if config.moving:  # untimed: obstacles move between calls, as a filter with memory meets them
+                state, _ = task.step(state, heading)
         return torch.tensor(out)
 
     one = timings(task.reset(1), calls)

@@ -169,7 +169,10 @@ def render(root: Path = ROOT, baselines_file: Path | None = None) -> str:
         rows = load_rows(final)
         out += ["## Final evaluation", "",
                 "`python -m aenav.evaluate` on each seed's `agent.pt` (1000 episodes per suite, the episodes of "
-                "`sota_runs/baselines/`), mean (min–max) over seeds; baselines from `sota_runs/baselines/eval.json`.",
+                "`sota_runs/baselines/`), mean (min–max) over seeds; baselines from `sota_runs/baselines/eval.json`. "
+                "`+shield`: behind `aenav.shield.SafetyShield` (`--policy shield:PATH`: the bound on where moving "
+                "obstacles can be, and its one-step lookahead); `+shield1`: the same without the lookahead "
+                "(`shield1:PATH`), the shield's ablation.",
                 "", *final_table(rows, baselines), ""]  # fmt: skip
         out += ["### Against the goals", "", *goal_lines(rows, baselines), ""]
         out += ["### Training budget", "", *(budget_line(name, runs) for name, runs in rows.items()), ""]

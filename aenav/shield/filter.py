@@ -121,8 +121,9 @@ class SafetyShield:
         n, cell = task.config.grid_size, task.config.cell_size
         reach = math.ceil(2 * self.step_size / cell) + 1  # cells that two steps can touch
         size = 2 * (reach + 4) + 1  # plus the two steps of history and the two of prediction
-        windows = [window_around(f, position, size, cell, outside=0.0) for f in self._frames]
-        centre = (position / cell).floor().long().flip(-1)  # (row, column)
+        centre = (position / cell).floor().long().clamp(0, n - 1).flip(-1)  # (row, column); a robot off the map
+        middle = (centre.flip(-1) + 0.5) * cell  # (its episode over) is looked at from the nearest cell
+        windows = [window_around(f, middle, size, cell, outside=0.0) for f in self._frames]
         near, later = reachable(windows, (1, 2), origin=centre - size // 2, grid_size=n)
         near[:, size // 2, size // 2] = False  # the robot is already there: it must be free to leave
         return _paste(near, centre, reach, n), _paste(later, centre, reach, n)

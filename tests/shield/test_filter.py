@@ -9,7 +9,7 @@ import torch
 
 from aenav.evaluate import main as evaluate_main
 from aenav.evaluation import rollout
-from aenav.evaluation.metrics import episode_metrics
+from aenav.evaluation.metrics import episode_metrics, latency
 from aenav.planners import StraightLine
 from aenav.shield import SafetyShield
 from aenav.task import NavConfig, NavTask
@@ -108,3 +108,24 @@ def test_a_robot_next_to_a_moving_obstacle_steps_away_from_it():
     shield.act(before, position, target)
     heading = shield.act(after, position, target).item()
     assert heading < 0  # east would end next to it; it turns south-east, away from the obstacle
+
+
+def test_robots_off_the_map_are_looked_at_from_the_nearest_cell():
+    """A rollout keeps stepping finished episodes; one that left the map must not break the batch."""
+    shield = SafetyShield(StraightLine())
+    shield.reset(2)
+    grid = torch.zeros(2, 40, 40)
+    position, target = torch.tensor([[-0.3, 4.2], [2.0, 2.0]]), torch.tensor([[1.0, 1.0], [3.0, 3.0]])
+    for column in (5, 6, 7):  # an obstacle moving east, far from both robots
+        grid = torch.zeros(2, 40, 40)
+        grid[:, 30, column] = 1.0
+        heading = shield.act(grid, position, target)
+    assert torch.isfinite(heading).all()
+    assert heading[1].item() == pytest.approx(torch.pi / 4)  # the robot on the map keeps its safe heading
+
+
+def test_latency_on_moving_maps_meets_changing_grids():
+    shield = SafetyShield(StraightLine())
+    timing = latency(shield, NavConfig(moving=True), calls=8, batch=8)
+    assert timing["one_robot_p99_ms"] > 0
+    assert shield._moving.all()  # the grids it was timed on moved: the moving path was timed
