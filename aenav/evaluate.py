@@ -5,7 +5,8 @@
 
 ``--policy`` takes baseline names (straight, astar, apf) and ``agent.pt`` files (or run
 dirs) of trained policies, comma-separated, each optionally named as ``LABEL=SPEC``;
-``shield:SPEC`` puts the safety filter of ``aenav.shield`` around a policy.
+``shield:SPEC`` puts the safety filter of ``aenav.shield`` around a policy (``shield1:SPEC``: without
+its lookahead).
 Suites: ``static`` (the paper's maps), ``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``speeds`` (v_max 0, 0.25, 0.5, 0.75, 1.0
 m/s: the dynamic-environment sweep of ``sota_runs/``), ``movingai`` (the four MovingAI maps of
 ``aenav/evaluation/maps``, copied from the project's shared maps, padded). Every
