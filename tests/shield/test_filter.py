@@ -90,10 +90,10 @@ def test_moving_obstacles_collide_less_with_the_lookahead():
 
 
 def test_evaluate_takes_shielded_policies(tmp_path):
-    evaluate_main(["--policy", "straight,shield:straight", "--suites", "static", "--episodes", "50",
+    evaluate_main(["--policy", "straight,shield:straight,shield1:straight", "--suites", "static", "--episodes", "50",
                    "--out", str(tmp_path)])  # fmt: skip
     static = json.loads((tmp_path / "eval.json").read_text())["suites"]["static"]
-    assert set(static) == {"straight", "straight+shield"}
+    assert set(static) == {"straight", "straight+shield", "straight+shield1"}
     assert static["straight+shield"]["collision"] == 0.0
 
 
