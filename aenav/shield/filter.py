@@ -35,7 +35,9 @@ _CHUNK = 1 << 18  # candidate segments tested at once (bounds the lookahead's me
 
 class SafetyShield:
     """``policy`` with unsafe steps turned to the nearest safe heading (``candidates`` of them
-    spread evenly over the circle); ``lookahead`` adds the one-step-later check on moving maps."""
+    spread evenly over the circle); ``lookahead`` adds the one-step-later check on moving maps.
+    After each call, ``level[b]`` says which check passed robot b's heading (0 = the
+    strictest; the number of checks = none, the policy's own heading was kept)."""
 
     def __init__(self, policy: HeadingPolicy, *, candidates: int = 36, lookahead: bool = True) -> None:
         if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 2:
