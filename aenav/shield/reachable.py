@@ -41,7 +41,8 @@ def reachable(
     ``steps`` gives one bound each. ``origin`` ``[B, 2]`` (row, column) places windows of
     an N×N map (``grid_size``); without it the frames are the whole map."""
     many = isinstance(steps, tuple)
-    for k in steps if many else (steps,):
+    horizons = steps if many else (steps,)
+    for k in horizons:
         if isinstance(k, bool) or not isinstance(k, int) or k < 1:
             raise ValueError(f"steps must be positive integers, got {steps!r}")
     if not 1 <= len(frames) <= 3:
@@ -54,7 +55,7 @@ def reachable(
     n = size if grid_size is None else grid_size
     index = origin[:, :, None] + torch.arange(size, device=now.device)  # [B, 2, S]: map rows, map columns
     sources = _sources(frames, (index == 0) | (index == n - 1))
-    bounds = tuple(_spread(sources, k, index, n) for k in (steps if many else (steps,)))
+    bounds = tuple(_spread(sources, k, index, n) for k in horizons)
     return bounds if many else bounds[0]
 
 
@@ -74,23 +75,24 @@ def _sources(frames: list[torch.Tensor], edge: torch.Tensor) -> dict[tuple[str, 
         ]
     on_edge = (edge[:, 0, :, None], edge[:, 1, None, :])  # [B, S, 1] rows, [B, 1, S] columns
     sources: dict[tuple[str, str], torch.Tensor] = {}
-
-    def add(key: tuple[str, str], cells: torch.Tensor) -> None:
-        sources[key] = sources[key] | cells if key in sources else cells
-
     for last, before, cells in chains:
         kinds = tuple(_kind(a, b) for a, b in zip(last, before, strict=True))
         stayed = [a == 0 for a in last]  # on a border cell, a reflection may hide there
         if not any(stayed):
-            add(kinds, cells)
+            _merge(sources, kinds, cells)
             continue
         row_edge = on_edge[0] if stayed[0] else torch.zeros_like(on_edge[0])
         col_edge = on_edge[1] if stayed[1] else torch.zeros_like(on_edge[1])
-        add(kinds, cells & ~row_edge & ~col_edge)
-        add(("u", kinds[1]), cells & row_edge & ~col_edge)
-        add((kinds[0], "u"), cells & ~row_edge & col_edge)
-        add(("u", "u"), cells & row_edge & col_edge)
+        _merge(sources, kinds, cells & ~row_edge & ~col_edge)
+        _merge(sources, ("u", kinds[1]), cells & row_edge & ~col_edge)
+        _merge(sources, (kinds[0], "u"), cells & ~row_edge & col_edge)
+        _merge(sources, ("u", "u"), cells & row_edge & col_edge)
     return sources
+
+
+def _merge(into: dict, key, cells: torch.Tensor) -> None:
+    """OR ``cells`` into ``into[key]``."""
+    into[key] = into[key] | cells if key in into else cells
 
 
 def _kind(last: int | None, before: int | None) -> str:
@@ -107,8 +109,7 @@ def _spread(sources: dict[tuple[str, str], torch.Tensor], k: int, index: torch.T
     windows = {"+": (0, k), "-": (-k, 0), "s": (-s, s), "u": (-k, k)}
     merged: dict[tuple[tuple[int, int], tuple[int, int]], torch.Tensor] = {}
     for (row_kind, col_kind), cells in sources.items():
-        key = (windows[row_kind], windows[col_kind])
-        merged[key] = merged[key] | cells if key in merged else cells
+        _merge(merged, (windows[row_kind], windows[col_kind]), cells)
     first = next(iter(merged.values()))
     canvas = torch.zeros(first.shape[0], 1, first.shape[1] + 2 * k, first.shape[2] + 2 * k, device=first.device)
     for ((lo_i, hi_i), (lo_j, hi_j)), cells in merged.items():
@@ -132,26 +133,16 @@ def _shift(grid: torch.Tensor, move: tuple[int, int]) -> torch.Tensor:
 def _fold(canvas: torch.Tensor, k: int, index: torch.Tensor, n: int) -> torch.Tensor:
     """Each map cell of the window ORs in its mirror images beyond the border (the reflection
     off it), read from the canvas padded by ``k``; cells off the map are False."""
-    size = index.shape[-1]
-    for axis in (0, 1):
-        cell = index[:, axis]  # [B, S] map index of each window cell
-        origin = cell[:, :1]
-        out = torch.zeros(canvas.shape[0], *((size, canvas.shape[2]) if axis == 0 else (canvas.shape[1], size)),
-                          dtype=torch.bool, device=canvas.device)  # fmt: skip
-        for image in (cell, -1 - cell, 2 * n - 1 - cell):  # itself, beyond the low border, beyond the high one
-            local = image - origin + k  # position in the padded canvas
-            valid = (local >= 0) & (local < canvas.shape[axis + 1])
-            gathered = _take(canvas, local.clamp(0, canvas.shape[axis + 1] - 1), axis)
-            mask = valid[:, :, None] if axis == 0 else valid[:, None, :]
-            out |= gathered & mask
-        inside = (cell >= 0) & (cell < n)
-        out &= inside[:, :, None] if axis == 0 else inside[:, None, :]
-        canvas = out
-    return canvas
+    rows = _fold_rows(canvas, index[:, 0], k, n)
+    return _fold_rows(rows.transpose(1, 2), index[:, 1], k, n).transpose(1, 2)
 
 
-def _take(canvas: torch.Tensor, local: torch.Tensor, axis: int) -> torch.Tensor:
-    """Rows (``axis`` 0) or columns (1) ``local`` ``[B, S]`` of each canvas ``[B, H, W]``."""
-    if axis == 0:
-        return canvas.gather(1, local[:, :, None].expand(-1, -1, canvas.shape[2]))
-    return canvas.gather(2, local[:, None, :].expand(-1, canvas.shape[1], -1))
+def _fold_rows(canvas: torch.Tensor, cell: torch.Tensor, k: int, n: int) -> torch.Tensor:
+    """:func:`_fold` along rows: ``cell`` ``[B, S]`` is the map row of each window row."""
+    out = torch.zeros(canvas.shape[0], cell.shape[1], canvas.shape[2], dtype=torch.bool, device=canvas.device)
+    for image in (cell, -1 - cell, 2 * n - 1 - cell):  # itself, beyond the low border, beyond the high one
+        local = image - cell[:, :1] + k  # its row in the padded canvas
+        valid = (local >= 0) & (local < canvas.shape[1])
+        rows = canvas.gather(1, local.clamp(0, canvas.shape[1] - 1)[:, :, None].expand(-1, -1, canvas.shape[2]))
+        out |= rows & valid[:, :, None]
+    return out & ((cell >= 0) & (cell < n))[:, :, None]
