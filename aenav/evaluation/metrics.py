@@ -6,7 +6,7 @@ import time
 
 import torch
 
-from aenav.evaluation.rollout import OUTCOMES, Episodes
+from aenav.evaluation.rollout import OUTCOMES, Episodes, decide
 from aenav.planners.octile import reference_length
 from aenav.task import NavConfig, NavTask
 
@@ -44,7 +44,7 @@ def latency(policy, config: NavConfig, *, calls: int = 200, batch: int = 1024, d
         out = []
         for call in range(5 + repeats):  # five warm-up calls
             start = time.perf_counter()
-            heading = policy.act(state.grid, state.position, state.target)
+            heading = decide(policy, state, config)
             if call >= 5:
                 out.append(time.perf_counter() - start)
             if config.moving:  # untimed: obstacles move between calls, as a filter with memory meets them

@@ -7,7 +7,7 @@ from typing import Protocol
 
 import torch
 
-from aenav.task import NavState, NavTask
+from aenav.task import NavConfig, NavState, NavTask
 
 OUTCOMES = ("success", "collision", "out_of_map", "truncated")
 
@@ -15,6 +15,40 @@ OUTCOMES = ("success", "collision", "out_of_map", "truncated")
 class HeadingPolicy(Protocol):
     def reset(self, batch_size: int | None = None) -> None: ...
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor: ...
+
+
+class PrivilegedPolicy(Protocol):
+    """A planner that is handed the true episode state (obstacle centres and velocities), not just
+    the observation: an upper bound for evaluation, never a policy to deploy. It says so with
+    ``privileged = True``; only :func:`decide` hands it the state."""
+
+    privileged: bool
+
+    def reset(self, batch_size: int | None = None) -> None: ...
+    def act_privileged(self, state: NavState, config: NavConfig) -> torch.Tensor: ...
+
+
+def is_privileged(policy: object) -> bool:
+    return getattr(policy, "privileged", False) is True
+
+
+def act_with_state(policy: PrivilegedPolicy, state: NavState, config: NavConfig) -> torch.Tensor:
+    """The privileged hook: headings from the true state. Refused for every other policy, so that
+    no ordinary policy (``aenav.Policy``, the baselines) can be given more than it observes."""
+    if not is_privileged(policy):
+        raise TypeError(
+            f"{type(policy).__name__} is not a privileged planner: it acts on the observation "
+            "(grid, position, target) alone and is never handed the episode state"
+        )
+    return policy.act_privileged(state, config)
+
+
+def decide(policy: HeadingPolicy | PrivilegedPolicy, state: NavState, config: NavConfig) -> torch.Tensor:
+    """A policy's headings for ``state``: the observation for ordinary policies, the state for
+    privileged ones (the one place where evaluation tells the two apart)."""
+    if is_privileged(policy):
+        return act_with_state(policy, state, config)
+    return policy.act(state.grid, state.position, state.target)
 
 
 @dataclass
@@ -40,7 +74,7 @@ class Episodes:
 @torch.no_grad()
 def rollout(
     task: NavTask,
-    policy: HeadingPolicy,
+    policy: HeadingPolicy | PrivilegedPolicy,
     batch_size: int | None = None,
     *,
     state: NavState | None = None,
@@ -61,7 +95,7 @@ def rollout(
     returns = torch.zeros(batch_size, device=task.device)
     steps = torch.zeros(batch_size, dtype=torch.long, device=task.device)
     for _ in range(task.config.max_steps):
-        heading = policy.act(state.grid, state.position, state.target)
+        heading = decide(policy, state, task.config)
         state, result = task.step(state, heading)
         events = torch.stack((result.success, result.collision, result.out_of_map, result.truncated), -1)
         ended = alive & events.any(-1)

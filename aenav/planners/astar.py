@@ -15,19 +15,20 @@ from aenav.planners.octile import cell_centre, cell_of, descend, distance_field
 from aenav.task.collision import segment_hits_grid, window_size
 
 
-class AStarPlanner:
-    """Policy-API baseline: ``act(grid, position, target) -> heading``."""
+class FieldCache:
+    """The octile distance field of the last (grids, targets) asked for: on maps that do not move it
+    is computed once per batch of episodes."""
 
-    name = "astar"
-
-    def __init__(self, map_size: float = 4.0, lookahead: int = 12) -> None:
-        self.map_size, self.lookahead = map_size, lookahead
+    def __init__(self) -> None:
         self._cache: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None
 
-    def reset(self, batch_size: int | None = None) -> None:
+    def clear(self) -> None:
         self._cache = None
 
-    def _field(self, grid: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
+    def get(self, grid: torch.Tensor, target: torch.Tensor, cell_size: float) -> torch.Tensor:
+        return self.get_cells(grid, cell_of(target, cell_size, grid.shape[-1]))
+
+    def get_cells(self, grid: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
         if self._cache is not None:
             cached_grid, cached_goal, field = self._cache
             if cached_grid.shape == grid.shape and torch.equal(cached_grid, grid) and torch.equal(cached_goal, goal):
@@ -36,13 +37,26 @@ class AStarPlanner:
         self._cache = (grid.clone(), goal.clone(), field)
         return field
 
+
+class AStarPlanner:
+    """Policy-API baseline: ``act(grid, position, target) -> heading``."""
+
+    name = "astar"
+
+    def __init__(self, map_size: float = 4.0, lookahead: int = 12) -> None:
+        self.map_size, self.lookahead = map_size, lookahead
+        self._fields = FieldCache()
+
+    def reset(self, batch_size: int | None = None) -> None:
+        self._fields.clear()
+
     @torch.no_grad()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         batch, n = grid.shape[0], grid.shape[-1]
         cell = self.map_size / n
         goal = cell_of(target, cell, n)
         here = cell_of(position, cell, n)
-        field = self._field(grid, goal)
+        field = self._fields.get_cells(grid, goal)
         path = descend(field, grid, here, self.lookahead)  # [B, K]
         points = cell_centre(path.flatten(), cell, n).view(batch, self.lookahead, 2)
         at_goal_cell = path == goal[:, None]

@@ -2,9 +2,9 @@
 
 8-connected moves between cell centres, octile costs (1 straight, √2 diagonal), no
 corner cutting (a diagonal move needs both side cells free). The distance field from a
-goal cell is relaxed Bellman–Ford style with whole-grid tensor shifts, so a batch of
-maps is solved at once, with no loop over maps, cells or a priority queue; it converges
-to exactly what A* finds for every start at once.
+goal cell is relaxed Bellman–Ford style with tensor ops over a whole batch of maps (whole-grid
+shifts, or raster sweeps over lines of cells for large batches), with no loop over maps or a
+priority queue; it converges to exactly what A* finds for every start at once.
 """
 
 from __future__ import annotations
@@ -32,7 +32,10 @@ def _shift(x: torch.Tensor, di: int, dj: int, fill: float) -> torch.Tensor:
 
 def distance_field(grid: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
     """Octile path length (in cells) from every cell to ``goal`` ``[B]`` (flat cell index i·N + j);
-    ``inf`` where the goal cannot be reached or the cell is occupied. ``grid`` is ``[B, N, N]``."""
+    ``inf`` where the goal cannot be reached or the cell is occupied. ``grid`` is ``[B, N, N]``.
+
+    Both solvers below relax the same equations with the same float32 additions and stop at their
+    unique fixed point, so they return the same bits; which is faster depends on the batch."""
     batch, n = grid.shape[0], grid.shape[-1]
     free = grid < 0.5
     dist = torch.full(grid.shape, math.inf, device=grid.device)
@@ -43,6 +46,20 @@ def distance_field(grid: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
         (di, dj): _shift(free, di, 0, False) & _shift(free, 0, dj, False) & _shift(free, di, dj, False) & free
         for di, dj in DIAGONAL
     }
+    if batch * n >= SWEEP_FROM:
+        return _sweeping(dist, free, diagonal_ok)
+    return _jacobi(dist, free, diagonal_ok)
+
+
+SWEEP_FROM = 1280
+"""Rows × columns from which raster sweeps beat whole-grid sweeps (measured on this CPU: at
+B = 1000 40×40 maps the sweeps take about a seventh of the time; at B = 1 three times as long)."""
+
+
+def _jacobi(dist: torch.Tensor, free: torch.Tensor, diagonal_ok: dict) -> torch.Tensor:
+    """Whole-grid Bellman–Ford sweeps: every cell from its 8 neighbours at once, one cell of
+    progress per sweep (few, large tensor ops: best for small batches)."""
+    n = dist.shape[-1]
     for sweep in range(n * n):
         best = dist
         for di, dj in STRAIGHT:
@@ -55,6 +72,52 @@ def distance_field(grid: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
             return best
         dist = best
     return dist
+
+
+def _sweeping(dist: torch.Tensor, free: torch.Tensor, diagonal_ok: dict) -> torch.Tensor:
+    """Raster sweeps (fast sweeping): each column from the one before, left to right and back,
+    then each row, up and down, until nothing changes. A path monotone along an axis is found in
+    one pass, so a few rounds replace the ~path-length whole-grid sweeps of :func:`_jacobi`."""
+    batch, n = dist.shape[0], dist.shape[-1]
+
+    def lines(x: torch.Tensor, dims: tuple[int, int, int]) -> torch.Tensor:
+        return x.permute(*dims).contiguous()
+
+    blocked = {"col": lines(~free, (2, 0, 1)), "row": lines(~free, (1, 0, 2))}
+    no = {(kind, move): lines(~ok, (2, 0, 1) if kind == "col" else (1, 0, 2))
+          for move, ok in diagonal_ok.items() for kind in ("col", "row")}  # fmt: skip
+    # [line, B, cells + 2]: the sweep runs over lines; one inf cell pads each end of a line.
+    cols = torch.full((n, batch, n + 2), math.inf, device=dist.device)
+    rows = torch.full_like(cols, math.inf)
+    cols[:, :, 1:-1] = dist.permute(2, 0, 1)
+    for _ in range(n * n):
+        before = cols[:, :, 1:-1].clone()
+        # Column j from column j - 1 (moves with dj = -1), then from j + 1 (dj = +1).
+        _raster_pass(cols, blocked["col"], no["col", (1, -1)], no["col", (-1, -1)], reverse=False)
+        _raster_pass(cols, blocked["col"], no["col", (1, 1)], no["col", (-1, 1)], reverse=True)
+        rows[:, :, 1:-1] = cols[:, :, 1:-1].permute(2, 1, 0)
+        # Row i from row i - 1 (di = -1), then from i + 1 (di = +1).
+        _raster_pass(rows, blocked["row"], no["row", (-1, 1)], no["row", (-1, -1)], reverse=False)
+        _raster_pass(rows, blocked["row"], no["row", (1, 1)], no["row", (1, -1)], reverse=True)
+        cols[:, :, 1:-1] = rows[:, :, 1:-1].permute(2, 1, 0)
+        if torch.equal(cols[:, :, 1:-1], before):
+            break
+    return cols[:, :, 1:-1].permute(1, 2, 0).contiguous()
+
+
+def _raster_pass(x: torch.Tensor, blocked: torch.Tensor, no_up: torch.Tensor, no_down: torch.Tensor,
+                 *, reverse: bool) -> None:  # fmt: skip
+    """Relax each line of ``x`` ``[L, B, M + 2]`` in place from the line before it in the sweep's
+    direction: the straight move, and the diagonals to its cell + 1 (unless ``no_up``) and - 1
+    (unless ``no_down``)."""
+    length = x.shape[0]
+    order, back = (range(length - 2, -1, -1), 1) if reverse else (range(1, length), -1)
+    for t in order:
+        prev, cur = x[t + back], x[t, :, 1:-1]
+        best = torch.minimum(cur, prev[:, 1:-1] + 1.0)
+        best = torch.minimum(best, (prev[:, 2:] + math.sqrt(2.0)).masked_fill_(no_up[t], math.inf))
+        best = torch.minimum(best, (prev[:, :-2] + math.sqrt(2.0)).masked_fill_(no_down[t], math.inf))
+        cur.copy_(best.masked_fill_(blocked[t], math.inf))
 
 
 def cell_of(point: torch.Tensor, cell_size: float, grid_size: int) -> torch.Tensor:

@@ -25,10 +25,9 @@ import math
 
 import torch
 
-from aenav.evaluation.rollout import HeadingPolicy
-from aenav.shield.reachable import reachable
-from aenav.task import NavConfig, NavTask
-from aenav.task.window import window_around
+from aenav.evaluation.rollout import HeadingPolicy, act_with_state, is_privileged
+from aenav.shield.history import GridHistory, reach_in_cells
+from aenav.task import NavConfig, NavState, NavTask
 
 _CHUNK = 1 << 18  # candidate segments tested at once (bounds the lookahead's memory)
 
@@ -54,13 +53,12 @@ class SafetyShield:
         self.offsets = torch.cat([torch.zeros(1), ((k + 1) // 2) * torch.where(k % 2 == 1, 1.0, -1.0)])
         self.offsets = self.offsets * (2 * math.pi / candidates)
         self._tasks: dict[int, NavTask] = {}
-        self._frames: list[torch.Tensor] = []
-        self._moving: torch.Tensor | None = None
+        self.history = GridHistory()
 
     def reset(self, batch_size: int | None = None) -> None:
         """New episodes: forget the previous grids (and reset the wrapped policy)."""
         self.policy.reset(batch_size)
-        self._frames, self._moving = [], None
+        self.history.reset()
 
     def _task(self, grid_size: int) -> NavTask:
         if grid_size not in self._tasks:
@@ -68,24 +66,24 @@ class SafetyShield:
             self._tasks[grid_size] = NavTask(config, device="cpu")
         return self._tasks[grid_size]
 
-    def _remember(self, grid: torch.Tensor) -> torch.Tensor:
-        """Keep the last three grids; per robot, whether its obstacles may move: until its grid
-        is seen to stay the same, and for the whole episode once it has changed."""
-        if not self._frames or self._frames[-1].shape != grid.shape:  # a new batch of episodes
-            self._frames, self._moving = [], torch.ones(grid.shape[0], dtype=torch.bool, device=grid.device)
-        elif len(self._frames) == 1:
-            self._moving = (self._frames[-1] != grid).flatten(1).any(1)
-        else:
-            self._moving = self._moving | (self._frames[-1] != grid).flatten(1).any(1)
-        self._frames = [*self._frames[-2:], grid.clone()]
-        return self._moving
+    @property
+    def privileged(self) -> bool:
+        """A shield around a privileged planner (the oracle) is privileged too: it hands on the state."""
+        return is_privileged(self.policy)
 
     @torch.no_grad()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-        heading = self.policy.act(grid, position, target)
+        return self._filter(self.policy.act(grid, position, target), grid, position)
+
+    @torch.no_grad()
+    def act_privileged(self, state: NavState, config: NavConfig) -> torch.Tensor:
+        """The privileged planner's heading, filtered as any other (the shield itself sees only the grid)."""
+        return self._filter(act_with_state(self.policy, state, config), state.grid, state.position)
+
+    def _filter(self, heading: torch.Tensor, grid: torch.Tensor, position: torch.Tensor) -> torch.Tensor:
         grid, position = grid.float().to(heading.device), position.float().to(heading.device)
         task = self._task(grid.shape[-1])
-        moving = self._remember(grid)
+        moving = self.history.update(grid)
         levels: list[tuple[torch.Tensor, torch.Tensor | None]] = []
         if moving.any():
             near, later = self._bounds(task, position)
@@ -117,18 +115,10 @@ class SafetyShield:
             pending = rows[~found]  # nothing passes: the next, looser check decides
         return heading
 
-    def _bounds(self, task: NavTask, position: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """Where obstacles can be when the robot moves, and one step later, around each robot
-        (:func:`reachable` on windows of the last grids; free elsewhere, where no step can reach)."""
-        n, cell = task.config.grid_size, task.config.cell_size
-        reach = math.ceil(2 * self.step_size / cell) + 1  # cells that two steps can touch
-        size = 2 * (reach + 4) + 1  # plus the two steps of history and the two of prediction
-        centre = (position / cell).floor().long().clamp(0, n - 1).flip(-1)  # (row, column); a robot off the map
-        middle = (centre.flip(-1) + 0.5) * cell  # (its episode over) is looked at from the nearest cell
-        windows = [window_around(f, middle, size, cell, outside=0.0) for f in self._frames]
-        near, later = reachable(windows, (1, 2), origin=centre - size // 2, grid_size=n)
-        near[:, size // 2, size // 2] = False  # the robot is already there: it must be free to leave
-        return _paste(near, centre, reach, n), _paste(later, centre, reach, n)
+    def _bounds(self, task: NavTask, position: torch.Tensor) -> list[torch.Tensor]:
+        """Where obstacles can be when the robot moves, and one step later, around each robot."""
+        reach = reach_in_cells(2, self.step_size, task.config.cell_size)  # cells that two steps can touch
+        return self.history.bounds_around(position, (1, 2), cell_size=task.config.cell_size, reach=reach)
 
     def _safe(self, task: NavTask, view: torch.Tensor, then: torch.Tensor | None,
               position: torch.Tensor, rows: torch.Tensor, heading: torch.Tensor) -> torch.Tensor:  # fmt: skip
@@ -150,17 +140,3 @@ class SafetyShield:
             escape[part] = (~out2 & ~hit2).view(-1, k).any(1)
         ok[which] = escape
         return ok
-
-
-def _paste(window: torch.Tensor, centre: torch.Tensor, radius: int, n: int) -> torch.Tensor:
-    """An ``[B, N, N]`` grid holding the ``radius`` cells around each window's centre
-    (window cell S//2 sits on map cell ``centre``), False elsewhere."""
-    batch, half = window.shape[0], window.shape[-1] // 2
-    offsets = torch.arange(-radius, radius + 1, device=window.device)
-    part = window[:, half - radius : half + radius + 1, half - radius : half + radius + 1]
-    rows = centre[:, 0, None] + offsets + radius  # in a grid padded by radius on every side
-    cols = centre[:, 1, None] + offsets + radius
-    padded = torch.zeros(batch, n + 2 * radius, n + 2 * radius, dtype=torch.bool, device=window.device)
-    flat = (rows[:, :, None] * (n + 2 * radius) + cols[:, None, :]).flatten(1)
-    padded.view(batch, -1).scatter_(1, flat, part.flatten(1))
-    return padded[:, radius : radius + n, radius : radius + n]

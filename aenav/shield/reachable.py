@@ -111,12 +111,23 @@ def _spread(sources: dict[tuple[str, str], torch.Tensor], k: int, index: torch.T
     for (row_kind, col_kind), cells in sources.items():
         _merge(merged, (windows[row_kind], windows[col_kind]), cells)
     first = next(iter(merged.values()))
-    canvas = torch.zeros(first.shape[0], 1, first.shape[1] + 2 * k, first.shape[2] + 2 * k, device=first.device)
+    canvas = torch.zeros(first.shape[0], first.shape[1] + 2 * k, first.shape[2] + 2 * k, dtype=torch.bool,
+                         device=first.device)  # fmt: skip
     for ((lo_i, hi_i), (lo_j, hi_j)), cells in merged.items():
-        padded = F.pad(cells[:, None].float(), (k + hi_j, k - lo_j, k + hi_i, k - lo_i))
-        # out[c] = any source in [c − hi, c − lo]: a max-pool over a window shifted by the padding.
-        canvas = torch.maximum(canvas, F.max_pool2d(padded, (hi_i - lo_i + 1, hi_j - lo_j + 1), 1))
-    return _fold(canvas[:, 0] > 0.5, k, index, n)
+        padded = F.pad(cells, (k + hi_j, k - lo_j, k + hi_i, k - lo_i))
+        # out[c] = any source in [c − hi, c − lo]: an OR over a window shifted by the padding
+        # (separable: along rows, then along columns).
+        canvas |= _window_any(_window_any(padded, hi_i - lo_i + 1, 1), hi_j - lo_j + 1, 2)
+    return _fold(canvas, k, index, n)
+
+
+def _window_any(x: torch.Tensor, size: int, dim: int) -> torch.Tensor:
+    """``out[i] = x[i] | … | x[i + size − 1]`` along ``dim`` (a stride-1 max-pool of bools)."""
+    length = x.shape[dim] - size + 1
+    out = x.narrow(dim, 0, length).clone()
+    for offset in range(1, size):
+        out |= x.narrow(dim, offset, length)
+    return out
 
 
 def _shift(grid: torch.Tensor, move: tuple[int, int]) -> torch.Tensor:

@@ -49,15 +49,6 @@ def segment_hits_grid(
     edge_hi = (index + 1).double() * cell_size + tolerance
     # Overlap on x (columns) and on y (rows).
     overlap = (lo[:, :, None] <= edge_hi) & (hi[:, :, None] >= edge_lo)  # [B, 2, W]
-    # Overlap on the segment's normal: s(c) = dx·(c_y − p_y) − dy·(c_x − p_x) is
-    # separable into a row term minus a column term, so its min / max over a
-    # cell's four corners come from per-row and per-column extremes.
-    d = q - p
-    row_terms = d[:, 0, None, None] * (torch.stack((edge_lo[:, 1], edge_hi[:, 1]), -1) - p[:, 1, None, None])
-    col_terms = d[:, 1, None, None] * (torch.stack((edge_lo[:, 0], edge_hi[:, 0]), -1) - p[:, 0, None, None])
-    s_min = row_terms.amin(-1)[:, :, None] - col_terms.amax(-1)[:, None, :]  # [B, W(rows), W(cols)]
-    s_max = row_terms.amax(-1)[:, :, None] - col_terms.amin(-1)[:, None, :]
-    straddles = (s_min <= 0) & (s_max >= 0)
     # Occupancy of the candidate cells (cells outside the grid are free).
     rows, cols = index[:, 1], index[:, 0]
     inside = ((rows >= 0) & (rows < n))[:, :, None] & ((cols >= 0) & (cols < n))[:, None, :]
@@ -66,6 +57,16 @@ def segment_hits_grid(
         occupied = grid.reshape(grid.shape[0], -1).gather(1, flat.reshape(flat.shape[0], -1))
     else:
         occupied = grid.reshape(-1)[grid_index[:, None, None] * (n * n) + flat]
-    occupied = (occupied.reshape(flat.shape) > 0.5) & inside
-    hit = occupied & straddles & overlap[:, 1, :, None] & overlap[:, 0, None, :]
-    return hit.flatten(1).any(1)
+    candidate = (occupied.reshape(flat.shape) > 0.5) & inside & overlap[:, 1, :, None] & overlap[:, 0, None, :]
+    # Overlap on the segment's normal, for the occupied cells that overlap the segment's box only:
+    # s(c) = dx·(c_y − p_y) − dy·(c_x − p_x) is separable into a row term minus a column term, so
+    # its min / max over a cell's four corners come from per-row and per-column extremes.
+    seg, r, c = candidate.nonzero().unbind(1)
+    p = p[seg]
+    d = q[seg] - p
+    row_terms = d[:, 0, None] * (torch.stack((edge_lo[seg, 1, r], edge_hi[seg, 1, r]), -1) - p[:, 1, None])
+    col_terms = d[:, 1, None] * (torch.stack((edge_lo[seg, 0, c], edge_hi[seg, 0, c]), -1) - p[:, 0, None])
+    s_min = row_terms.amin(-1) - col_terms.amax(-1)
+    s_max = row_terms.amax(-1) - col_terms.amin(-1)
+    hit = (s_min <= 0) & (s_max >= 0)
+    return torch.zeros(start.shape[0], dtype=torch.bool, device=grid.device).index_put_((seg[hit],), hit[hit])

@@ -64,3 +64,25 @@ def test_unreachable_and_reference_length():
     length = reference_length(grid, start, target, 0.1)
     assert math.isclose(length[0].item(), 0.9, abs_tol=1e-5)
     assert math.isinf(length[1].item())
+
+
+def test_both_solvers_give_the_same_bits():
+    """The raster sweeps (large batches) and the whole-grid sweeps (small ones) reach the same
+    fixed point with the same float32 additions: bit-identical fields, on random and walled maps."""
+    from aenav.planners.octile import DIAGONAL, _jacobi, _shift, _sweeping
+
+    gen = torch.Generator().manual_seed(1)
+    grids = (torch.rand(24, 20, 20, generator=gen) < torch.linspace(0.05, 0.45, 24)[:, None, None]).float()
+    grids[::3, 10, :17] = 1.0  # walls with a gap: paths that turn back
+    grids[1::3, :, 7] = 1.0
+    grids[1::3, 15, 7] = 0.0
+    goals = torch.randint(0, 400, (24,), generator=gen)
+    grids.view(24, -1)[torch.arange(24), goals] = 0.0
+    free = grids < 0.5
+    dist = torch.full(grids.shape, math.inf)
+    dist.view(24, -1)[torch.arange(24), goals] = 0.0
+    ok = {m: _shift(free, m[0], 0, False) & _shift(free, 0, m[1], False) & _shift(free, *m, False) & free
+          for m in DIAGONAL}  # fmt: skip
+    a, b = _jacobi(dist, free, ok), _sweeping(dist, free, ok)
+    assert torch.equal(a, b)
+    assert torch.isfinite(a).sum() > 24 * 100

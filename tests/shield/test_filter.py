@@ -128,4 +128,4 @@ def test_latency_on_moving_maps_meets_changing_grids():
     shield = SafetyShield(StraightLine())
     timing = latency(shield, NavConfig(moving=True), calls=8, batch=8)
     assert timing["one_robot_p99_ms"] > 0
-    assert shield._moving.all()  # the grids it was timed on moved: the moving path was timed
+    assert shield.history.moving.all()  # the grids it was timed on moved: the moving path was timed

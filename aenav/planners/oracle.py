@@ -1,0 +1,64 @@
+"""``oracle``: a privileged upper bound, not a planner to deploy.
+
+It is handed the true episode state (obstacle centres and velocities) through the rollout's
+privileged hook (:func:`aenav.evaluation.rollout.decide`) and plans against the true future,
+which TASK.md's dynamics make deterministic: the obstacles are moved ``horizon`` steps ahead by
+the task's own motion and rasterisation, and a heading tree search (:mod:`aenav.planners.search`)
+checks every step against the grid of its own time by the task's own collision rule. Cost-to-go:
+the octile distance field on maps that do not move, the straight-line distance where they do.
+Its success on a suite estimates the share of episodes that any planner can solve there.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from aenav.planners.astar import FieldCache
+from aenav.planners.search import check_search, euclidean_cost, field_cost, search_headings
+from aenav.task import NavConfig, NavState, NavTask
+from aenav.task.obstacles import move_obstacles, rasterise
+
+
+class OraclePlanner:
+    """``act_privileged(state, config) -> heading``; ``act`` (the observation alone) is refused."""
+
+    name = "oracle"
+    privileged = True
+
+    def __init__(self, horizon: int = 3, branching: int = 8, beam: int = 16) -> None:
+        check_search(horizon=horizon, branching=branching, beam=beam)
+        self.horizon, self.branching, self.beam = horizon, branching, beam
+        self._fields = FieldCache()
+        self._tasks: dict[tuple, NavTask] = {}
+
+    def reset(self, batch_size: int | None = None) -> None:
+        self._fields.clear()
+
+    def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        raise TypeError(
+            "the oracle is privileged: it plans on the true obstacle state, which the observation "
+            "(grid, position, target) does not hold; evaluate it with aenav.evaluate, whose rollout hands it the state"
+        )
+
+    @torch.no_grad()
+    def act_privileged(self, state: NavState, config: NavConfig) -> torch.Tensor:
+        task = self._task(config)
+        if config.moving:
+            grids, obstacles, velocities = [], state.obstacles, state.velocities
+            for _ in range(self.horizon):  # step d + 1 meets the grid after d + 1 obstacle moves
+                obstacles, velocities = move_obstacles(obstacles, velocities, config.dt, config.map_size)
+                grids.append(rasterise(obstacles, state.active, config.grid_size, config.cell_size))
+            cost = euclidean_cost(state.target)
+        else:
+            grids = [state.grid] * self.horizon
+            field = self._fields.get(state.grid, state.target, config.cell_size)
+            cost = field_cost(field, state.grid, state.target, config.cell_size)
+        heading, _ = search_headings(task, state.position, state.target, grids, cost, branching=self.branching,
+                                     beam=self.beam)  # fmt: skip
+        return heading
+
+    def _task(self, config: NavConfig) -> NavTask:
+        key = tuple(sorted(vars(config).items()))
+        if key not in self._tasks:
+            self._tasks[key] = NavTask(config, device="cpu")
+        return self._tasks[key]

@@ -1,0 +1,108 @@
+"""``predictive``: the classical planner for moving obstacles that uses no privileged information.
+
+It sees what every policy sees (grid, position, target) and estimates each obstacle's motion
+from the last three grids: the bound of :mod:`aenav.shield.reachable` (the sign of each
+obstacle's velocity from its change of cell, a speed under half a cell per step where it stayed,
+reflections off the border) gives, ``k`` steps ahead, every cell an obstacle can occupy. It then
+plans in space-time against that predicted occupancy: a heading tree search
+(:mod:`aenav.planners.search`) ``horizon`` steps deep, step ``k`` checked against the bound ``k``
+steps ahead, replanned every step. Where no branch survives the whole horizon, the one that
+survives longest wins. A grid counts as moving until it is seen to stay (the shield's rule,
+:class:`~aenav.shield.history.GridHistory`); on a grid that stays, the bound is the grid itself
+and the cost-to-go is the octile distance field (replanning A*'s), else the straight-line distance.
+"""
+
+from __future__ import annotations
+
+import torch
+
+from aenav.planners.astar import FieldCache
+from aenav.planners.search import check_search, euclidean_cost, field_cost, search_headings
+from aenav.shield.history import GridHistory, reach_in_cells
+from aenav.task import NavConfig, NavTask
+
+
+class PredictivePlanner:
+    """Policy-API planner: ``act(grid, position, target) -> heading``, remembering the last grids."""
+
+    name = "predictive"
+
+    def __init__(self, horizon: int = 3, branching: int = 16, beam: int = 16, settle: int = 5,
+                 map_size: float = 4.0, step_size: float = 0.1) -> None:  # fmt: skip
+        check_search(horizon=horizon, branching=branching, beam=beam)
+        self.horizon, self.branching, self.beam = horizon, branching, beam
+        self.map_size, self.step_size = map_size, step_size
+        self.history = GridHistory(settle)
+        self._fields = FieldCache()
+        self._tasks: dict[int, NavTask] = {}
+
+    def reset(self, batch_size: int | None = None) -> None:
+        self.history.reset()
+        self._fields.clear()
+
+    @torch.no_grad()
+    def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        grid, position, target = grid.float(), position.float(), target.float()
+        task = self._task(grid.shape[-1])
+        cell = task.config.cell_size
+        moving = self.history.update(grid)
+        steps = tuple(range(1, self.horizon + 1))
+        if moving.any():
+            reach = reach_in_cells(self.horizon, self.step_size, cell)
+            bounds = self.history.bounds_around(position, steps, cell_size=cell, reach=reach)
+            blocked = [torch.where(moving[:, None, None], b, grid > 0.5).float() for b in bounds]
+        else:
+            blocked = [grid] * self.horizon
+        cost = self._cost_to_go(grid, target, moving, cell)
+        heading, survived = search_headings(task, position, target, blocked, cost, branching=self.branching,
+                                            beam=self.beam)  # fmt: skip
+        stuck = (survived == 0).nonzero().squeeze(1)
+        if stuck.numel():  # no first step avoids the bound: plan on the grid as it is (the shield's last resort)
+            retry, _ = search_headings(task, position[stuck], target[stuck], [grid[stuck]] * self.horizon,
+                                       _rows(cost, stuck), branching=self.branching, beam=self.beam)  # fmt: skip
+            heading[stuck] = retry
+        return heading
+
+    def _cost_to_go(self, grid: torch.Tensor, target: torch.Tensor, moving: torch.Tensor, cell: float):
+        """The distance field (cached) for robots whose grid stays, the straight line for the others."""
+        straight = euclidean_cost(target)
+        still = (~moving).nonzero().squeeze(1)
+        if still.numel() == 0:
+            return straight
+        field = field_cost(self._fields.get(grid[still], target[still], cell), grid[still], target[still], cell)
+        slot = torch.full_like(moving, -1, dtype=torch.long)
+        slot[still] = torch.arange(still.numel(), device=grid.device)
+
+        def on_field(points: torch.Tensor, rows: torch.Tensor, of_field, otherwise) -> torch.Tensor:
+            out = otherwise(points, rows)
+            use = (slot[rows] >= 0).nonzero().squeeze(1)
+            if use.numel():
+                out[use] = of_field(points[use], slot[rows[use]])
+            return out
+
+        def cost(points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
+            return on_field(points, rows, field, straight)
+
+        def guide(points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
+            way = target[rows] - points  # where the map moves: straight at the target, as the search already tries
+            return on_field(points, rows, field.guide, lambda p, r: torch.atan2(way[:, 1], way[:, 0]))
+
+        cost.guide = guide  # type: ignore[attr-defined]
+        return cost
+
+    def _task(self, grid_size: int) -> NavTask:
+        if grid_size not in self._tasks:
+            config = NavConfig(grid_size=grid_size, map_size=self.map_size, step_size=self.step_size)
+            self._tasks[grid_size] = NavTask(config, device="cpu")
+        return self._tasks[grid_size]
+
+
+def _rows(cost, rows: torch.Tensor):
+    """A cost-to-go (and its guide) over a subset ``rows`` of the batch, indexed by position in the subset."""
+
+    def sub(points: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
+        return cost(points, rows[index])
+
+    if hasattr(cost, "guide"):
+        sub.guide = lambda points, index: cost.guide(points, rows[index])  # type: ignore[attr-defined]
+    return sub

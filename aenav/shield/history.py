@@ -1,0 +1,81 @@
+"""What a planner that only sees grids remembers of them: the last three, and whether each
+robot's obstacles may move. The shield and the predictive planner share it, so both read a
+grid's motion by the same rule."""
+
+from __future__ import annotations
+
+import math
+
+import torch
+
+from aenav.shield.reachable import reachable
+from aenav.task.window import window_around
+
+
+class GridHistory:
+    """The last three grids of a batch of episodes (oldest first), and per robot whether its
+    obstacles may move: until its grid is seen to stay the same for ``settle`` steps in a row, and
+    for the whole episode once it has changed. A grid of another shape starts a new batch. (A slow
+    obstacle can stay in its cell for several steps, so ``settle = 1``, the shield's rule, can take
+    a moving map for a still one.)"""
+
+    def __init__(self, settle: int = 1) -> None:
+        if isinstance(settle, bool) or not isinstance(settle, int) or settle < 1:
+            raise ValueError(f"settle must be an integer ≥ 1, got {settle!r}")
+        self.settle = settle
+        self.frames: list[torch.Tensor] = []
+        self.moving: torch.Tensor | None = None
+        self._changed: torch.Tensor | None = None
+        self._seen = 0
+
+    def reset(self) -> None:
+        self.frames, self.moving, self._changed, self._seen = [], None, None, 0
+
+    def update(self, grid: torch.Tensor) -> torch.Tensor:
+        """Remember ``grid`` ``[B, N, N]``; returns ``moving`` ``[B]``."""
+        if not self.frames or self.frames[-1].shape != grid.shape:  # a new batch of episodes
+            self.frames, self.moving = [], torch.ones(grid.shape[0], dtype=torch.bool, device=grid.device)
+            self._seen = 0
+            self._changed = torch.zeros(grid.shape[0], dtype=torch.bool, device=grid.device)
+        else:
+            self._changed = self._changed | (self.frames[-1] != grid).flatten(1).any(1)
+            self.moving = self._changed | (self._seen < self.settle)
+        self._seen += 1
+        self.frames = [*self.frames[-2:], grid.clone()]
+        return self.moving
+
+    def bounds_around(self, position: torch.Tensor, steps: tuple[int, ...], *, cell_size: float, reach: int,
+                      exempt_own_cell: bool = True) -> list[torch.Tensor]:  # fmt: skip
+        """``[B, N, N]`` bool per entry of ``steps``: where obstacles can be that many steps after
+        the newest grid (:func:`reachable`), within ``reach`` cells of each robot (False beyond,
+        where no planned step goes). Computed on windows around the robots, wide enough for the
+        history and the prediction; ``exempt_own_cell`` frees the robot's cell in the first bound
+        (it is already there: it must be free to leave)."""
+        n = self.frames[-1].shape[-1]
+        size = 2 * (reach + 2 + max(steps)) + 1  # plus the two steps of history and those of prediction
+        centre = (position / cell_size).floor().long().clamp(0, n - 1).flip(-1)  # (row, column); a robot off
+        middle = (centre.flip(-1) + 0.5) * cell_size  # the map (its episode over) is seen from the nearest cell
+        windows = [window_around(f, middle, size, cell_size, outside=0.0) for f in self.frames]
+        bounds = list(reachable(windows, steps, origin=centre - size // 2, grid_size=n))
+        if exempt_own_cell:
+            bounds[0][:, size // 2, size // 2] = False
+        return [_paste(b, centre, reach, n) for b in bounds]
+
+
+def reach_in_cells(steps: int, step_size: float, cell_size: float) -> int:
+    """Cells from its own that a robot's ``steps`` steps can touch."""
+    return math.ceil(steps * step_size / cell_size) + 1
+
+
+def _paste(window: torch.Tensor, centre: torch.Tensor, radius: int, n: int) -> torch.Tensor:
+    """An ``[B, N, N]`` grid holding the ``radius`` cells around each window's centre
+    (window cell S//2 sits on map cell ``centre``), False elsewhere."""
+    batch, half = window.shape[0], window.shape[-1] // 2
+    offsets = torch.arange(-radius, radius + 1, device=window.device)
+    part = window[:, half - radius : half + radius + 1, half - radius : half + radius + 1]
+    rows = centre[:, 0, None] + offsets + radius  # in a grid padded by radius on every side
+    cols = centre[:, 1, None] + offsets + radius
+    padded = torch.zeros(batch, n + 2 * radius, n + 2 * radius, dtype=torch.bool, device=window.device)
+    flat = (rows[:, :, None] * (n + 2 * radius) + cols[:, None, :]).flatten(1)
+    padded.view(batch, -1).scatter_(1, flat, part.flatten(1))
+    return padded[:, radius : radius + n, radius : radius + n]
