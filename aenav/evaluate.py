@@ -32,8 +32,7 @@ from aenav.evaluation.suites import make_suites
 from aenav.planners import BASELINES
 from aenav.task import NavConfig
 
-DEFAULT_POLICIES = ("straight,astar,apf,predictive,shield:straight,shield:astar,shield:apf,shield:predictive,"
-                    "oracle")
+DEFAULT_POLICIES = "straight,astar,apf,predictive,shield:straight,shield:astar,shield:apf,shield:predictive,oracle"
 """Every classical planner bare and behind the same shield, and the privileged upper bound."""
 COLUMNS = ("success", "collision", "out_of_map", "truncated", "unreachable", "path_ratio_median", "steps_mean")
 

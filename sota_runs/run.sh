@@ -2,8 +2,9 @@
 # Every run behind sota_runs/README.md, from the repository root, on a 2-core CPU:
 #   bash sota_runs/run.sh [table1|dynamic|planners|performance|figures|report|all]
 #   table1       the Table 1 trainings (two Hydra multiruns side by side, ~75 min): sota_runs/table1/run.sh
-#   dynamic      the speeds suite (v_max 0, 0.25, 0.5, 0.75, 1 m/s; 1000 episodes each) for the baselines and
-#                every seed of the paper's configuration and of the two navigating ones
+#   dynamic      the speeds suite (v_max 0, 0.25, 0.5, 0.75, 1 m/s; 1000 episodes each) for every seed of the
+#                paper's configuration and of the two navigating ones, then the classical planners, bare and
+#                shielded, and the oracle (sota_runs/baselines/run.sh: the speeds suite and the navigation suites)
 #   planners     the same, for the navigating planners alone (after a change to them or to aenav.shield)
 #   performance  inference latency and the side-by-side benchmark; run alone (they time things)
 #   figures      Figures 3-4 per grid, Figure 7, success against speed
@@ -19,12 +20,12 @@ speeds() {  # two evaluations at a time, one thread each
   [ "$(jobs -r | wc -l)" -lt 2 ] || wait -n
 }
 
-dynamic() {  # the baselines, the paper's configuration, then the navigating planners
-  speeds --policy straight,astar,apf --out sota_runs/dynamic/baselines
+dynamic() {  # the paper's configuration, the navigating planners, then the classical planners and the oracle
   for k in 0 1 2; do
     speeds --policy sota_runs/table1/runs/ddpg_ae_grid40/seed$k/agent.pt --out sota_runs/dynamic/paper/seed$k
   done
   planners
+  bash sota_runs/baselines/run.sh
 }
 
 planners() {  # the navigating planners as trained and behind the safety shield (aenav.shield)

@@ -1,4 +1,4 @@
-"""Planner inference latency: ``aenav.Policy`` (the paper's networks) and the baselines.
+"""Planner inference latency: ``aenav.Policy`` (the paper's networks) and the classical planners.
 
     python -m aenav.bench.inference          # -> sota_runs/benchmarks/inference.{md,json}
     python -m aenav.bench.inference --policy "local TD3=sota_runs/navigation/final/static/seed0/agent.pt"
@@ -10,7 +10,9 @@ built from the paper's configuration with freshly initialised weights: latency d
 depend on the weights' values. ``--policy LABEL=PATH`` adds trained planners (``agent.pt``;
 ``shield:agent.pt`` behind the safety shield); ``--moving LABEL=PATH`` times one on moving
 maps (v_max 1 m/s, the episodes advancing between calls), where the shield bounds the
-obstacles' motion and looks ahead.
+obstacles' motion and looks ahead. The space-time planners (``predictive``, and the privileged
+``oracle``, handed the true obstacle state) are timed on static and on moving maps: on moving maps
+they predict (or, for the oracle, roll forward) the obstacles at every call.
 """
 
 from __future__ import annotations
@@ -27,7 +29,7 @@ from aenav.encoders.training import build_model
 from aenav.envs.factory import make_env
 from aenav.evaluate import load_policy
 from aenav.evaluation.metrics import latency
-from aenav.planners import AStarPlanner, PotentialField, StraightLine
+from aenav.planners import AStarPlanner, OraclePlanner, PotentialField, PredictivePlanner, StraightLine
 from aenav.policy import Policy, save_policy
 from aenav.task import NavConfig
 
@@ -66,9 +68,13 @@ def main(argv: list[str] | None = None) -> None:
             "straight": StraightLine(),
             "astar (replanning)": AStarPlanner(),
             "apf": PotentialField(),
+            "predictive": PredictivePlanner(),
+            "oracle (privileged)": OraclePlanner(),
             **extra,
-            **moving,
         }
+        moving = {"predictive, moving maps": PredictivePlanner(), "oracle (privileged), moving maps": OraclePlanner(),
+                  **moving}  # fmt: skip
+        policies.update(moving)
         rows = {}
         repeats = 1 if args.quick else args.repeats
         for name, policy in policies.items():

@@ -17,5 +17,12 @@ BASELINES = {
 }
 PRIVILEGED = frozenset(name for name, planner in BASELINES.items() if getattr(planner, "privileged", False))
 
-__all__ = ["BASELINES", "PRIVILEGED", "AStarPlanner", "OraclePlanner", "PotentialField", "PredictivePlanner",
-           "StraightLine"]
+__all__ = [
+    "BASELINES",
+    "PRIVILEGED",
+    "AStarPlanner",
+    "OraclePlanner",
+    "PotentialField",
+    "PredictivePlanner",
+    "StraightLine",
+]

@@ -19,6 +19,7 @@ import torch
 from aenav.planners.astar import FieldCache
 from aenav.planners.search import check_search, euclidean_cost, field_cost, search_headings
 from aenav.shield.history import GridHistory, reach_in_cells
+from aenav.shield.reachable import velocity_signs
 from aenav.task import NavConfig, NavTask
 
 
@@ -27,7 +28,7 @@ class PredictivePlanner:
 
     name = "predictive"
 
-    def __init__(self, horizon: int = 3, branching: int = 16, beam: int = 16, settle: int = 5,
+    def __init__(self, horizon: int = 3, branching: int = 8, beam: int = 16, settle: int = 5,
                  map_size: float = 4.0, step_size: float = 0.1) -> None:  # fmt: skip
         check_search(horizon=horizon, branching=branching, beam=beam)
         self.horizon, self.branching, self.beam = horizon, branching, beam
@@ -62,6 +63,13 @@ class PredictivePlanner:
                                        _rows(cost, stuck), branching=self.branching, beam=self.beam)  # fmt: skip
             heading[stuck] = retry
         return heading
+
+    def motion(self) -> torch.Tensor:
+        """Its motion estimate from the grids seen so far (:func:`~aenav.shield.reachable.velocity_signs`):
+        per occupied cell, the sign of the obstacle's velocity along rows and columns (0: unknown)."""
+        if len(self.history.frames) < 2:
+            raise ValueError("the motion estimate needs at least two grids: call act on two steps first")
+        return velocity_signs(self.history.frames)
 
     def _cost_to_go(self, grid: torch.Tensor, target: torch.Tensor, moving: torch.Tensor, cell: float):
         """The distance field (cached) for robots whose grid stays, the straight line for the others."""

@@ -4,10 +4,12 @@
 
 Reads every ``<root>/<group>/<row>/seed<k>/`` run dir (``metrics.json`` from ``train.py``,
 ``.hydra/overrides.yaml``, ``eval.json`` from ``aenav.evaluate`` where present) and the
-committed baselines (``sota_runs/baselines/eval.json``, the same episodes), and writes the
-ablation table (success at the row's frame budget and time to 90 %, per seed) and the
-final table (every suite, mean and spread over seeds, next to replanning A*, the potential
-field and the straight line). ``--check`` fails if the README on disk differs.
+committed baselines (``sota_runs/baselines/<planner>/eval.json``, the same episodes), and writes
+the ablation table (success at the row's frame budget and time to 90 %, per seed), the final
+table (every suite, mean and spread over seeds, next to every classical planner bare and behind
+the same shield, and the privileged oracle), and the goals, each compared like with like: the
+network alone against the best bare classical planner, the network behind the shield against the
+best shielded one. ``--check`` fails if the README on disk differs.
 """
 
 from __future__ import annotations
@@ -18,13 +20,21 @@ from pathlib import Path
 import yaml
 
 from aenav.reports.cli import report_main
-from aenav.reports.common import spread, suite_metrics, variants
+from aenav.reports.common import (
+    BASELINE_ORDER,
+    best_classical,
+    load_evals,
+    oracle_success,
+    shown,
+    spread,
+    suite_metrics,
+    variants,
+)
 
 ROOT = Path(__file__).resolve().parents[2] / "sota_runs" / "navigation"
-BASELINES = ("astar", "apf", "straight")
 RATES = ("success", "collision", "out_of_map", "truncated")
 GOALS = {"static": 0.98, "moving_0.5": 0.95, "moving_1": 0.90}
-"""Issue 6's success targets per suite (A* must also be beaten on the moving suites)."""
+"""Issue 6's success targets per suite."""
 
 
 def load_run(run_dir: Path) -> dict:
@@ -104,16 +114,19 @@ def final_table(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
                 ratios = [m["path_ratio_median"] for m in metrics if m["path_ratio_median"] is not None]
                 cells = [spread([m[k] for m in metrics]) for k in RATES] + [spread(ratios, "{:.3f}")]
                 lines.append(f"| {suite} | **{name}{variant}** | {len(metrics)} | " + " | ".join(cells) + " |")
-        for base in BASELINES:
+        for base in BASELINE_ORDER:
             m = baselines.get("suites", {}).get(suite, {}).get(base)
             if m is not None:
                 ratio = "–" if m["path_ratio_median"] is None else f"{m['path_ratio_median']:.3f}"
-                lines.append(f"| {suite} | {base} | – | " + " | ".join(f"{m[k]:.1%}" for k in RATES) + f" | {ratio} |")
+                cells = " | ".join(f"{m[k]:.1%}" for k in RATES)
+                lines.append(f"| {suite} | {shown(base, baselines.get('privileged', []))} | – | {cells} | {ratio} |")
     return lines
 
 
 def goal_lines(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
-    """Issue 6's targets, checked on the worst seed; the seeds' spread; A* on the same episodes."""
+    """Issue 6's targets, checked on the worst seed, with the seeds' spread; each against the best
+    classical planner given the same help (none for ``+shield1``, the shield's ablation) and the
+    privileged oracle's ceiling, all on the same episodes."""
     lines = []
     for name, runs in rows.items():
         runs = [r for r in runs if r["eval"]]
@@ -127,16 +140,51 @@ def goal_lines(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
                 verdict = "met" if min(success) >= level else "**not met**"
                 line = f"- {name}{variant}, {suite}: worst seed {min(success):.1%} against ≥ {level:.0%}: {verdict}"
                 line += f"; seeds span {100 * (max(success) - min(success)):.1f} points (≤ 3 asked)"
-                astar = baselines.get("suites", {}).get(suite, {}).get("astar", {}).get("success")
-                if astar is not None and suite != "static":
-                    above = "above" if min(success) > astar else "**not above**"
-                    line += f"; {above} replanning A* ({astar:.1%})"
+                best = best_classical(baselines, suite, variant) if variant in ("", "+shield") else None
+                if best is not None:
+                    above = "above" if min(success) > best[1] else "**not above**"
+                    line += f"; {above} the best classical planner with the same help, {shown(best[0])} ({best[1]:.1%})"
+                ceiling = oracle_success(baselines, suite)
+                if ceiling is not None:
+                    line += f"; oracle *(privileged)* {ceiling:.1%}"
                 if suite == "static":
                     ratios = [m["path_ratio_median"] for m in metrics if m["path_ratio_median"] is not None]
                     if ratios:
                         ok = "met" if max(ratios) <= 1.05 else "**not met**"
                         line += f"; median path ratio ≤ {max(ratios):.3f} against ≤ 1.05: {ok}"
                 lines.append(line)
+    return lines
+
+
+def contribution_lines(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
+    """What the shield and what learning contribute, suite by suite (mean over seeds): the straight
+    line alone and behind the shield (the shield's share), each learned planner alone and behind it
+    (learning's share is its gain over the straight line with the same help), the best classical
+    planner with each help, and the oracle."""
+    suites = [s for s in baselines.get("suites", {}) if baselines["suites"][s].get("straight")]
+    learned = {name: [r["eval"] for r in runs if r["eval"]] for name, runs in rows.items()}
+    head = ["suite", "straight line", "+ shield"]
+    for name in learned:
+        head += [f"{name}", f"{name} + shield"]
+    head += ["best classical", "best classical + shield", "oracle *(privileged)*"]
+    lines = ["| " + " | ".join(head) + " |", "| --- |" + " ---: |" * (len(head) - 1)]
+
+    def rate(value: float | None) -> str:
+        return "–" if value is None else f"{value:.1%}"
+
+    for suite in suites:
+        by_policy = baselines["suites"][suite]
+        cells = [rate(by_policy.get("straight", {}).get("success")),
+                 rate(by_policy.get("straight+shield", {}).get("success"))]  # fmt: skip
+        for evals in learned.values():
+            for variant in ("", "+shield"):
+                values = [m["success"] for m in suite_metrics(evals, suite, variant)]
+                cells.append(rate(sum(values) / len(values) if values else None))
+        for variant in ("", "+shield"):
+            best = best_classical(baselines, suite, variant)
+            cells.append("–" if best is None else f"{best[1]:.1%} ({shown(best[0])})")
+        cells.append(rate(oracle_success(baselines, suite)))
+        lines.append(f"| {suite} | " + " | ".join(cells) + " |")
     return lines
 
 
@@ -149,9 +197,8 @@ def budget_line(name: str, runs: list[dict]) -> str:
     return f"- {name}: " + "; ".join(seeds)
 
 
-def render(root: Path = ROOT, baselines_file: Path | None = None) -> str:
-    baselines_file = baselines_file or root.parent / "baselines" / "eval.json"
-    baselines = json.loads(baselines_file.read_text()) if baselines_file.is_file() else {}
+def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
+    baselines = load_evals(baselines_dir or root.parent / "baselines")
     commands = (root / "run.sh").read_text() if (root / "run.sh").is_file() else ""
     out = ["# Making the learned planner navigate", "",
            "Generated by `python -m aenav.reports.navigation` from the run dirs below; every run was made by "
@@ -169,12 +216,24 @@ def render(root: Path = ROOT, baselines_file: Path | None = None) -> str:
         rows = load_rows(final)
         out += ["## Final evaluation", "",
                 "`python -m aenav.evaluate` on each seed's `agent.pt` (1000 episodes per suite, the episodes of "
-                "`sota_runs/baselines/`), mean (min–max) over seeds; baselines from `sota_runs/baselines/eval.json`. "
-                "`+shield`: behind `aenav.shield.SafetyShield` (`--policy shield:PATH`: the bound on where moving "
-                "obstacles can be, and its one-step lookahead); `+shield1`: the same without the lookahead "
-                "(`shield1:PATH`), the shield's ablation.",
+                "`sota_runs/baselines/`), mean (min–max) over seeds; the classical planners from "
+                "`sota_runs/baselines/<planner>/eval.json` (`bash sota_runs/baselines/run.sh`), each bare and "
+                "behind the same shield. `+shield`: behind `aenav.shield.SafetyShield` (`--policy shield:PATH`: "
+                "the bound on where moving obstacles can be, and its one-step lookahead); `+shield1`: the same "
+                "without the lookahead (`shield1:PATH`), the shield's ablation. *(privileged)*: the oracle is "
+                "handed the true obstacle state (an upper bound, not a policy to deploy).",
                 "", *final_table(rows, baselines), ""]  # fmt: skip
-        out += ["### Against the goals", "", *goal_lines(rows, baselines), ""]
+        out += ["### Against the goals", "",
+                "Like with like: a learned planner as trained against the best bare classical planner, behind the "
+                "shield against the best classical planner behind the same shield; the oracle's success is the "
+                "share of these episodes that can be solved at all.", "",
+                *goal_lines(rows, baselines), ""]  # fmt: skip
+        out += ["### What the shield and learning contribute", "",
+                "Success (mean over seeds) on the same episodes. The shield's share is the straight line's gain "
+                "behind it; learning's share is a learned planner's gain over the straight line with the same help. "
+                "Learning earns its place only where the learned planner beats the best classical planner given "
+                "the same help.", "",
+                *contribution_lines(rows, baselines), ""]  # fmt: skip
         out += ["### Training budget", "", *(budget_line(name, runs) for name, runs in rows.items()), ""]
         pictures = [f"![{p.stem}]({p.name})" for p in sorted(root.glob("*.png"))]
         if pictures:

@@ -18,7 +18,16 @@ import yaml
 
 from aenav.evaluation.suites import SPEEDS
 from aenav.reports.cli import report_main
-from aenav.reports.common import spread, suite_metrics, variants
+from aenav.reports.common import (
+    BASELINE_ORDER,
+    best_classical,
+    load_evals,
+    oracle_success,
+    shown,
+    spread,
+    suite_metrics,
+    variants,
+)
 
 ROOT = Path(__file__).resolve().parents[2] / "sota_runs"
 PAPER_LIMIT_S = 0.07
@@ -57,7 +66,6 @@ DYNAMIC = (
     ("best static (`experiment=local_td3`)", "dynamic/local_td3"),
     ("best moving (`experiment=local_td3_moving`)", "dynamic/local_td3_moving"),
 )
-BASELINE_LABELS = {"astar": "replanning A*", "apf": "potential field", "straight": "straight line"}
 
 
 def table1_rows(root: Path) -> list[dict]:
@@ -99,7 +107,7 @@ def dynamic_results(root: Path) -> tuple[dict, dict]:
         evals = [e for d in seed_dirs(root / group) if (e := _json(d / "eval.json"))]
         if evals:
             learned[label] = evals
-    return learned, _json(root / "dynamic" / "baselines" / "eval.json") or {}
+    return learned, load_evals(root / "dynamic" / "baselines")
 
 
 def speed_suite(speed: float) -> str:
@@ -118,10 +126,11 @@ def dynamic_table(learned: dict, baselines: dict) -> list[str]:
                 cells = [spread([m[k] for m in per_seed]) for k in rates]
                 shown = label + (f" {variant}" if variant else "")
                 lines.append(f"| {speed:g} | **{shown}** | {len(per_seed)} | " + " | ".join(cells) + " |")
-        for name, label in BASELINE_LABELS.items():
+        for name in BASELINE_ORDER:
             m = baselines.get("suites", {}).get(suite, {}).get(name)
             if m is not None:
                 cells = [f"{m[k]:.1%}" for k in rates]
+                label = shown(name, baselines.get("privileged", []))
                 lines.append(f"| {speed:g} | {label} | – | " + " | ".join(cells) + " |")
     return lines
 
@@ -238,21 +247,27 @@ def verdicts(rows: list[dict], learned: dict, baselines: dict, p99_ms: float | N
         verdict = "holds" if p99_ms < PAPER_LIMIT_S * 1000 else "does not hold"
         out.append(f"| Inference under 0.07 s, fast enough for 1 m/s obstacles | {verdict} | slowest learned "
                    f"planner: p99 {p99_ms:.2f} ms per decision for one robot on this CPU |")  # fmt: skip
-    best = learned.get(DYNAMIC[1][0])
-    for variant in ("", "+shield") if best else ():
-        cells = []
-        for speed in SPEEDS:
-            mine = mean_success(best, speed_suite(speed), variant)
-            astar = baseline_success(baselines, speed_suite(speed), "astar")
-            if mine is not None and astar is not None:
-                cells.append((speed, mine, astar))
-        if cells:
-            what = "with a local view and TD3" + (" behind the safety shield" if variant else "")
-            moving = [(m, a) for speed, m, a in cells if speed > 0]
-            verdict = "above A* on every moving suite" if all(m > a for m, a in moving) else "partly"
-            text = "; ".join(f"{speed:g} m/s {m:.1%} vs {a:.1%}" for speed, m, a in cells)
-            out.append(f"| (beyond the paper) the same pipeline, {what}, navigates | {verdict} | "
-                       f"success against replanning A* (mean of seeds): {text} |")  # fmt: skip
+    for label, _ in DYNAMIC[1:]:
+        runs = learned.get(label)
+        for variant in ("", "+shield") if runs else ():
+            cells = []
+            for speed in SPEEDS:
+                mine = mean_success(runs, speed_suite(speed), variant)
+                best = best_classical(baselines, speed_suite(speed), variant)
+                if mine is not None and best is not None:
+                    cells.append((speed, mine, best, oracle_success(baselines, speed_suite(speed))))
+            if not cells:
+                continue
+            what = label + (" behind the safety shield" if variant else ", the network alone")
+            moving = [(m, b[1]) for speed, m, b, _ in cells if speed > 0]
+            above = sum(m > b for m, b in moving)
+            verdict = ("above the best classical planner with the same help at every speed" if above == len(moving)
+                       else f"not above the best classical planner with the same help ({above} of {len(moving)} "
+                       "moving speeds)")  # fmt: skip
+            text = "; ".join(f"{speed:g} m/s {m:.1%} vs {b[1]:.1%} ({shown(b[0])})" + ("" if o is None else
+                             f", oracle {o:.1%}") for speed, m, b, o in cells)  # fmt: skip
+            out.append(f"| (beyond the paper) {what}: does learning beat the best classical planner given the same "
+                       f"help? | {verdict} | success, mean of seeds, on the same episodes: {text} |")  # fmt: skip
     return out
 
 
@@ -303,7 +318,9 @@ def render(root: Path = ROOT) -> str:
         *pictures(root, "figures", ["fig7_paths.png"]),
         "## 5. The dynamic environment", "",
         "`python -m aenav.evaluate --suites speeds --episodes 1000`: the same 1000 episodes per speed for every "
-        "policy (obstacle speeds uniform in [0, v_max]); learned policies as mean (min–max) over 3 seeds.", "",
+        "policy (obstacle speeds uniform in [0, v_max]); learned policies as mean (min–max) over 3 seeds. Every "
+        "classical planner appears bare and behind the same shield (`+ shield`); the oracle *(privileged)* is "
+        "handed the true obstacle tracks, so its success is the share of episodes any planner can solve.", "",
         *dynamic_table(learned, baselines), "",
         *pictures(root, "figures", ["dynamic_success.png"]),
         "## 6. Inference time", "", *inference, "",
@@ -311,8 +328,10 @@ def render(root: Path = ROOT) -> str:
         "## 8. Verdict", "", *verdicts(rows, learned, baselines, p99), "",
         "## Other folders", "",
         "- `benchmarks/`: env, autoencoder, DDPG-update and inference speed (`python -m aenav.bench.<name>`).",
-        "- `baselines/`: straight line, replanning A* and the potential field on the `static`, `moving` and "
-        "`movingai` suites (1000 episodes each).",
+        "- `baselines/<planner>/`: every classical planner (straight line, replanning A*, the potential field, the "
+        "predictive space-time planner), bare and behind the same shield, and the privileged oracle, on the "
+        "`static`, `moving` and `movingai` suites (1000 episodes each; `bash baselines/run.sh`); "
+        "`dynamic/baselines/<planner>/`: the same on the `speeds` suites.",
         "- `navigation/`: the configuration that navigates, its ablation and final evaluation (its own generated "
         "README), and the committed planners `final/<static|moving>/seed<k>/agent.pt`.",
         "- `paper_ddpg_ae_48k/`: an earlier single-seed run of the paper's configuration at 48,000 frames.", "",

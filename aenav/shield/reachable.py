@@ -59,6 +59,38 @@ def reachable(
     return bounds if many else bounds[0]
 
 
+def velocity_signs(frames: Sequence[torch.Tensor]) -> torch.Tensor:
+    """The motion estimate behind the bound, per occupied cell of the newest of ``frames`` (two or
+    three whole grids ``[B, N, N]``): ``[B, 2, N, N]`` int8, the sign of the velocity along rows (y)
+    and along columns (x) where every chain of cells the frames allow agrees on it, else 0 (slow,
+    unknown, ambiguous, or a free cell)."""
+    if not 2 <= len(frames) <= 3:
+        raise ValueError(f"velocity_signs takes two or three grids, got {len(frames)}")
+    grids = [f > 0.5 for f in frames[-3:]]
+    n = grids[-1].shape[-1]
+    index = torch.arange(n, device=grids[-1].device).expand(grids[-1].shape[0], 2, n)
+    sources = _sources(grids, (index == 0) | (index == n - 1))
+    signs = []
+    for axis in range(2):
+        plus = torch.zeros_like(grids[-1])
+        other = torch.zeros_like(grids[-1])
+        for kinds, cells in sources.items():
+            if kinds[axis] == "+":
+                plus |= cells
+            elif kinds[axis] == "-":
+                other |= cells  # a negative chain
+        minus = other.clone()
+        rest = torch.zeros_like(grids[-1])
+        for kinds, cells in sources.items():
+            if kinds[axis] not in "+-":
+                rest |= cells
+        sign = torch.zeros(grids[-1].shape, dtype=torch.int8, device=grids[-1].device)
+        sign[plus & ~minus & ~rest] = 1
+        sign[minus & ~plus & ~rest] = -1
+        signs.append(sign)
+    return torch.stack(signs, 1)
+
+
 def _sources(frames: list[torch.Tensor], edge: torch.Tensor) -> dict[tuple[str, str], torch.Tensor]:
     """Occupied cells by how each axis may move: ``+``/``-`` (that sign), ``s`` (under half a
     cell per step) or ``u`` (unknown), from every chain of cells the frames allow."""

@@ -1,0 +1,108 @@
+"""The space-time planners: the privileged oracle's bound and hook, the predictive planner's
+motion estimate, and their argument checks."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from aenav.evaluation.rollout import act_with_state, decide, rollout
+from aenav.planners import BASELINES, PRIVILEGED, OraclePlanner, PredictivePlanner, StraightLine
+from aenav.shield import SafetyShield
+from aenav.shield.history import GridHistory
+from aenav.task import NavConfig, NavState, NavTask
+from aenav.task.obstacles import rasterise
+
+
+def crossing_episode(task: NavTask) -> NavState:
+    """A robot heading east along y = 2 and one obstacle moving north at 1 m/s that reaches
+    y = 2 when the robot reaches x = 2: the straight line meets it, mid-way."""
+    cfg = task.config
+    obstacles = torch.tensor([[[2.05, 1.05]]])
+    velocities = torch.tensor([[[0.0, 1.0]]])
+    active = torch.ones(1, 1, dtype=torch.bool)
+    return NavState(
+        grid=rasterise(obstacles, active, cfg.grid_size, cfg.cell_size),
+        position=torch.tensor([[1.03, 2.02]]),
+        target=torch.tensor([[3.03, 2.02]]),
+        steps=torch.zeros(1, dtype=torch.long),
+        obstacles=obstacles,
+        velocities=velocities,
+        active=active,
+    )
+
+
+def test_oracle_avoids_an_obstacle_that_crosses_the_straight_path():
+    task = NavTask(NavConfig(moving=True), seed=0)
+    straight = rollout(task, StraightLine(), state=crossing_episode(task))
+    oracle = rollout(task, OraclePlanner(), state=crossing_episode(task))
+    assert straight.rates()["collision"] == 1.0  # the episode is a real crossing
+    assert oracle.rates()["success"] == 1.0
+
+
+def test_oracle_never_collides_on_maps_that_do_not_move():
+    task = NavTask(NavConfig(), seed=3)
+    done = rollout(task, OraclePlanner(), 64)
+    assert done.rates()["collision"] == 0.0 and done.rates()["out_of_map"] == 0.0
+    assert done.rates()["success"] > 0.9
+
+
+def test_privileged_hook_is_refused_by_ordinary_policies():
+    from aenav.policy import Policy
+
+    task = NavTask(NavConfig(moving=True), seed=1)
+    state = task.reset(4)
+    ordinary = [StraightLine(), PredictivePlanner(), Policy.load("sota_runs/navigation/final/static/seed0/agent.pt")]
+    for policy in ordinary:
+        with pytest.raises(TypeError, match="not a privileged planner"):
+            act_with_state(policy, state, task.config)
+        assert decide(policy, state, task.config).shape == (4,)  # they get the observation only
+    with pytest.raises(TypeError, match="privileged"):
+        OraclePlanner().act(state.grid, state.position, state.target)
+    assert set(PRIVILEGED) == {"oracle"}
+    shielded = SafetyShield(OraclePlanner())  # a shield around the oracle hands the state on, and is privileged
+    assert shielded.privileged and decide(shielded, state, task.config).shape == (4,)
+
+
+def test_motion_estimate_matches_the_true_velocity_signs():
+    """Synthetic tracks, well apart and off the border, at 0.5–1 cell per step on each axis: after
+    three grids, the sign of each obstacle's velocity along both axes is known and right."""
+    cfg = NavConfig(moving=True)
+    task = NavTask(cfg, seed=0)
+    centres = torch.tensor([[[0.85, 0.85], [2.05, 0.95], [3.05, 2.95], [0.95, 3.05], [2.05, 2.05]]])
+    velocities = torch.tensor([[[0.8, 0.6], [-0.7, 0.9], [-0.6, -0.55], [0.9, -0.75], [0.65, -0.95]]])
+    active = torch.ones(1, 5, dtype=torch.bool)
+    state = NavState(grid=rasterise(centres, active, cfg.grid_size, cfg.cell_size),
+                     position=torch.tensor([[0.25, 2.05]]), target=torch.tensor([[3.75, 2.05]]),
+                     steps=torch.zeros(1, dtype=torch.long), obstacles=centres, velocities=velocities,
+                     active=active)  # fmt: skip
+    planner = PredictivePlanner()
+    planner.reset(1)
+    for _ in range(3):
+        heading = planner.act(state.grid, state.position, state.target)
+        state, _ = task.step(state, heading)
+    signs = planner.motion()  # from the three grids the planner saw
+    # The obstacles' cells in the newest grid it saw: one step before the current state.
+    seen = state.obstacles - state.velocities * cfg.dt
+    cells = torch.floor(seen[0] / cfg.cell_size).long()
+    for (j, i), v in zip(cells.tolist(), state.velocities[0], strict=True):
+        assert signs[0, 0, i, j].item() == int(torch.sign(v[1]))  # rows: y
+        assert signs[0, 1, i, j].item() == int(torch.sign(v[0]))  # columns: x
+
+
+@pytest.mark.parametrize("planner", [OraclePlanner, PredictivePlanner])
+@pytest.mark.parametrize("name, bad", [("horizon", 0), ("horizon", 1.5), ("branching", 1), ("beam", True)])
+def test_bad_search_arguments_are_named(planner, name, bad):
+    with pytest.raises(ValueError, match=name):
+        planner(**{name: bad})
+
+
+def test_bad_settle_is_named():
+    with pytest.raises(ValueError, match="settle"):
+        GridHistory(settle=0)
+
+
+def test_planners_are_registered_with_the_policy_api():
+    for name in ("predictive", "oracle"):
+        assert BASELINES[name].name == name
+        assert callable(BASELINES[name]().reset)
