@@ -32,16 +32,22 @@ def test_report_tables_come_from_the_run_dirs(tmp_path):
     fake_run(tmp_path / "ablation" / "1_row" / "seed1", [0.7, 0.85], [60, 120])
     fake_run(tmp_path / "final" / "static" / "seed0", [0.9, 0.99], [60, 120], eval_success=0.99)
     fake_run(tmp_path / "final" / "static" / "seed1", [0.8, 0.97], [60, 120], eval_success=0.97)
-    baselines = {"suites": {"static": {"astar": {"success": 0.999, "collision": 0.001, "out_of_map": 0.0,
-                                                  "truncated": 0.0, "path_ratio_median": 1.0}}}}  # fmt: skip
-    (tmp_path / "baselines.json").write_text(json.dumps(baselines))
-    text = navigation.render(tmp_path, tmp_path / "baselines.json")
+    for name, success in (("astar", 0.999), ("straight+shield", 0.985), ("oracle", 1.0)):
+        m = {"success": success, "collision": 1 - success, "out_of_map": 0.0, "truncated": 0.0,
+             "path_ratio_median": 1.0}  # fmt: skip
+        (tmp_path / "baselines" / name).mkdir(parents=True)
+        (tmp_path / "baselines" / name / "eval.json").write_text(json.dumps({"suites": {"static": {name: m}}}))
+    text = navigation.render(tmp_path, tmp_path / "baselines")
     assert "| 1_row | `agent.gamma=0.9` | 2 | 2,000 |" in text
     assert "90.0% (85.0%–95.0%)" in text  # final success, mean (min–max) over seeds
     assert "2.0, – min" in text  # time to 90 %: seed 0 at 120 s, seed 1 never
     assert "| static | **static** | 2 | 98.0% (97.0%–99.0%)" in text
-    assert "| static | astar | – | 99.9%" in text
+    assert "| static | replanning A* | – | 99.9%" in text
+    assert "| static | oracle *(privileged)* | – | 100.0%" in text
     assert "worst seed 97.0% against ≥ 98%: **not met**" in text
+    # Like with like: the network alone against the best bare classical planner (A*, not the shielded line).
+    assert "**not above** the best classical planner with the same help, replanning A* (99.9%)" in text
+    assert "| static | – | 98.5% |" in text  # what the shield contributes: the line bare (not run here) and shielded
 
 
 def test_committed_navigation_report_is_what_the_runs_give():
@@ -80,14 +86,8 @@ def test_paper_report_fills_every_section_from_run_files(tmp_path):
         _metrics(tmp_path / "navigation/final/static" / f"seed{k}", [0.9, 0.95, 0.97], converged_at=0)
         _speeds_eval(tmp_path / "dynamic/paper" / f"seed{k}", f"seed{k}", {f"seed{k}": 0.3})
         _speeds_eval(tmp_path / "dynamic/local_td3" / f"seed{k}", f"seed{k}", {f"seed{k}": 0.95})
-    for name, success in (("straight", 0.6), ("astar", 0.99), ("apf", 0.5)):
-        base = tmp_path / "dynamic/baselines/eval.json"
-        _speeds_eval(tmp_path / "dynamic/tmp", name, {name: success})
-        merged = json.loads(base.read_text()) if base.is_file() else {"suites": {}}
-        for suite, m in json.loads((tmp_path / "dynamic/tmp/eval.json").read_text())["suites"].items():
-            merged["suites"].setdefault(suite, {}).update(m)
-        base.parent.mkdir(parents=True, exist_ok=True)
-        base.write_text(json.dumps(merged))
+    for name, success in (("straight", 0.6), ("astar", 0.99), ("apf", 0.5), ("astar+shield", 0.97), ("oracle", 1.0)):
+        _speeds_eval(tmp_path / "dynamic/baselines" / name, name, {name: success})
     text = paper.render(tmp_path)
     assert "| raw grid, `agent=ddpg_raw` | 10×10 | 2 | 2,000 (1,000) |" in text
     assert "no: 0 of 2 within 2,000 frames" in text and "0.14 / 462,815 / 2,437" in text
@@ -95,6 +95,10 @@ def test_paper_report_fills_every_section_from_run_files(tmp_path):
     assert "| 2 of 2 | 0.02 (0.02–0.02) | 1,000 (1,000–1,000) | 10 (10–10) |" in text
     assert "| 0.5 | **paper (`agent=ddpg_ae`)** | 2 | 25.0% (25.0%–25.0%) |" in text
     assert "| 1 | replanning A* | – | 89.0% |" in text
+    assert "| 1 | replanning A* + shield | – | 87.0% |" in text and "| 1 | oracle *(privileged)* | – | 90.0% |" in text
+    # Learned + shield is never set against the bare planners: local_td3 has no shielded run here, and the
+    # network alone (95 % - v/10) meets the best bare classical planner, A* (99 % - v/10).
+    assert "local_td3`), the network alone: does learning beat" in text and "+ shield" not in text.split("## 8.")[1]
     assert "| The AE features let the policy avoid obstacles | does not hold |" in text  # 30 % < straight 60 %
     assert "| The AE state makes 40×40 converge | does not hold (at this budget) |" in text
     assert "not reproduced at this budget" in text

@@ -64,8 +64,9 @@ class AStarPlanner:
         # Farthest visible path point; the exact test of the env, on every candidate at once.
         starts = position[:, None].expand_as(points).reshape(-1, 2)
         reach = self.lookahead * 1.5 * cell
+        rows = torch.arange(batch, device=grid.device).repeat_interleave(self.lookahead)  # shares grids, no copies
         blocked = segment_hits_grid(
-            starts, points.reshape(-1, 2), grid.repeat_interleave(self.lookahead, 0), cell, window_size(reach, cell)
+            starts, points.reshape(-1, 2), grid, cell, window_size(reach, cell), grid_index=rows
         ).view(batch, self.lookahead)
         visible = ~blocked
         last = torch.arange(self.lookahead, device=grid.device).expand(batch, -1)

@@ -16,8 +16,8 @@ from pathlib import Path
 
 from aenav.evaluate import load_policy
 from aenav.plots import plot_curves, plot_paths, plot_success_vs_speed
-from aenav.reports.common import suite_metrics, variants
-from aenav.reports.paper import BASELINE_LABELS, ROOT, TABLE1, dynamic_results, seed_dirs
+from aenav.reports.common import BASELINE_ORDER, shown, suite_metrics, variant_of, variants
+from aenav.reports.paper import ROOT, TABLE1, dynamic_results, seed_dirs
 
 PAPER_AGENT = "table1/runs/ddpg_ae_grid40/seed0/agent.pt"
 BEST_AGENT = "navigation/final/static/seed0/agent.pt"
@@ -47,9 +47,10 @@ def make_figures(root: Path = ROOT) -> list[Path]:
     for label, evals in learned.items():
         for variant in variants(evals):
             series[label.replace("`", "") + (f" {variant}" if variant else "")] = speed_series(evals, variant)
-    for name, label in BASELINE_LABELS.items():
+    for name in BASELINE_ORDER:
         if any(name in m for m in baselines.get("suites", {}).values()):
-            series[label] = speed_series([{"suites": {s: {name: m[name]} for s, m in baselines["suites"].items()}}])
+            only = {"suites": {s: {name: m[name]} for s, m in baselines["suites"].items() if name in m}}
+            series[shown(name).replace("*", "")] = speed_series([only], variant_of(name))
     if series:
         written.append(plot_success_vs_speed(series, root / "figures" / "dynamic_success.png"))
     return written

@@ -161,7 +161,7 @@ def contribution_lines(rows: dict[str, list[dict]], baselines: dict) -> list[str
     line alone and behind the shield (the shield's share), each learned planner alone and behind it
     (learning's share is its gain over the straight line with the same help), the best classical
     planner with each help, and the oracle."""
-    suites = [s for s in baselines.get("suites", {}) if baselines["suites"][s].get("straight")]
+    suites = list(baselines.get("suites", {}))
     learned = {name: [r["eval"] for r in runs if r["eval"]] for name, runs in rows.items()}
     head = ["suite", "straight line", "+ shield"]
     for name in learned:

@@ -124,8 +124,8 @@ def dynamic_table(learned: dict, baselines: dict) -> list[str]:
             for variant in variants(evals, suite):
                 per_seed = suite_metrics(evals, suite, variant)
                 cells = [spread([m[k] for m in per_seed]) for k in rates]
-                shown = label + (f" {variant}" if variant else "")
-                lines.append(f"| {speed:g} | **{shown}** | {len(per_seed)} | " + " | ".join(cells) + " |")
+                row = label + (f" {variant}" if variant else "")
+                lines.append(f"| {speed:g} | **{row}** | {len(per_seed)} | " + " | ".join(cells) + " |")
         for name in BASELINE_ORDER:
             m = baselines.get("suites", {}).get(suite, {}).get(name)
             if m is not None:
