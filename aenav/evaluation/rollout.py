@@ -87,6 +87,12 @@ def rollout(
         state = task.reset(batch_size)
     batch_size = state.batch_size
     policy.reset(batch_size)
+    # A policy with ``keep(mask)`` follows only the robots still running: it is asked for their
+    # headings alone and told to forget the others (finished robots step on with heading 0, their
+    # episode already over). Per-robot policies decide the same either way; it saves the work of
+    # planning for finished robots. Policies without it see the whole batch every step.
+    keep = getattr(policy, "keep", None)
+    following = torch.arange(batch_size, device=task.device)
     start_grid = end_grid = state.grid
     path = [state.position]
     tracks = [state.obstacles] if task.config.moving and record_obstacles else None
@@ -95,7 +101,11 @@ def rollout(
     returns = torch.zeros(batch_size, device=task.device)
     steps = torch.zeros(batch_size, dtype=torch.long, device=task.device)
     for _ in range(task.config.max_steps):
-        heading = decide(policy, state, task.config)
+        if callable(keep):
+            heading = torch.zeros(batch_size, device=task.device)
+            heading[following] = decide(policy, state.rows(following), task.config).to(heading)
+        else:
+            heading = decide(policy, state, task.config)
         state, result = task.step(state, heading)
         events = torch.stack((result.success, result.collision, result.out_of_map, result.truncated), -1)
         ended = alive & events.any(-1)
@@ -109,6 +119,9 @@ def rollout(
         alive = alive & ~ended
         if not alive.any():
             break
+        if callable(keep) and ended.any():
+            keep(alive[following])
+            following = alive.nonzero().squeeze(1)
     return Episodes(
         grid=start_grid,
         end_grid=end_grid,

@@ -26,6 +26,9 @@ class PotentialField:
     def reset(self, batch_size: int | None = None) -> None:
         """Stateless."""
 
+    def keep(self, mask: torch.Tensor) -> None:
+        """Stateless: nothing to drop when finished robots leave the batch."""
+
     @torch.no_grad()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         n = grid.shape[-1]

@@ -9,6 +9,8 @@ maps reuse the distance field while the grid and the target stay the same.
 
 from __future__ import annotations
 
+import math
+
 import torch
 
 from aenav.planners.octile import cell_centre, cell_of, descend, distance_field
@@ -16,25 +18,38 @@ from aenav.task.collision import segment_hits_grid, window_size
 
 
 class FieldCache:
-    """The octile distance field of the last (grids, targets) asked for: on maps that do not move it
-    is computed once per batch of episodes."""
+    """Octile distance fields per robot, recomputed only for robots whose grid or target changed:
+    on maps that do not move, each robot's field is computed once per episode."""
 
     def __init__(self) -> None:
-        self._cache: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None
+        self._cache: tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor] | None = None
 
     def clear(self) -> None:
         self._cache = None
 
-    def get(self, grid: torch.Tensor, target: torch.Tensor, cell_size: float) -> torch.Tensor:
-        return self.get_cells(grid, cell_of(target, cell_size, grid.shape[-1]))
-
-    def get_cells(self, grid: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
+    def keep(self, mask: torch.Tensor) -> None:
+        """Go on with the rows of ``mask`` only: their fields stay valid."""
         if self._cache is not None:
-            cached_grid, cached_goal, field = self._cache
-            if cached_grid.shape == grid.shape and torch.equal(cached_grid, grid) and torch.equal(cached_goal, goal):
-                return field
-        field = distance_field(grid, goal)
-        self._cache = (grid.clone(), goal.clone(), field)
+            self._cache = tuple(t[mask] for t in self._cache)
+
+    def get(self, grid: torch.Tensor, target: torch.Tensor, cell_size: float,
+            wanted: torch.Tensor | None = None) -> torch.Tensor:  # fmt: skip
+        """Fields ``[B, N, N]`` towards each target's cell; only the rows of ``wanted`` (bool ``[B]``,
+        default all) are brought up to date, the others may be stale."""
+        return self.get_cells(grid, cell_of(target, cell_size, grid.shape[-1]), wanted)
+
+    def get_cells(self, grid: torch.Tensor, goal: torch.Tensor, wanted: torch.Tensor | None = None) -> torch.Tensor:
+        if self._cache is None or self._cache[0].shape != grid.shape:
+            self._cache = (grid.clone(), goal.clone(), torch.full(grid.shape, math.inf, device=grid.device),
+                           torch.zeros(grid.shape[0], dtype=torch.bool, device=grid.device))  # fmt: skip
+        cached_grid, cached_goal, field, valid = self._cache
+        stale = ~(valid & (cached_grid == grid).flatten(1).all(1) & (cached_goal == goal))
+        if wanted is not None:
+            stale &= wanted
+        rows = stale.nonzero().squeeze(1)
+        if rows.numel():
+            field[rows] = distance_field(grid[rows], goal[rows])
+            cached_grid[rows], cached_goal[rows], valid[rows] = grid[rows], goal[rows], True
         return field
 
 
@@ -49,6 +64,10 @@ class AStarPlanner:
 
     def reset(self, batch_size: int | None = None) -> None:
         self._fields.clear()
+
+    def keep(self, mask: torch.Tensor) -> None:
+        """Follow only the robots of ``mask`` (see :func:`~aenav.evaluation.rollout.rollout`)."""
+        self._fields.keep(mask)
 
     @torch.no_grad()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:

@@ -34,6 +34,10 @@ class OraclePlanner:
     def reset(self, batch_size: int | None = None) -> None:
         self._fields.clear()
 
+    def keep(self, mask: torch.Tensor) -> None:
+        """Follow only the robots of ``mask`` (see :func:`~aenav.evaluation.rollout.rollout`)."""
+        self._fields.keep(mask)
+
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         raise TypeError(
             "the oracle is privileged: it plans on the true obstacle state, which the observation "

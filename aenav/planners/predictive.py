@@ -41,6 +41,11 @@ class PredictivePlanner:
         self.history.reset()
         self._fields.clear()
 
+    def keep(self, mask: torch.Tensor) -> None:
+        """Follow only the robots of ``mask`` (see :func:`~aenav.evaluation.rollout.rollout`)."""
+        self.history.keep(mask)
+        self._fields.keep(mask)
+
     @torch.no_grad()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         grid, position, target = grid.float(), position.float(), target.float()
@@ -72,28 +77,24 @@ class PredictivePlanner:
         return velocity_signs(self.history.frames)
 
     def _cost_to_go(self, grid: torch.Tensor, target: torch.Tensor, moving: torch.Tensor, cell: float):
-        """The distance field (cached) for robots whose grid stays, the straight line for the others."""
+        """The distance field (per robot, cached) for robots whose grid stays, the straight line for the others."""
         straight = euclidean_cost(target)
-        still = (~moving).nonzero().squeeze(1)
-        if still.numel() == 0:
+        if moving.all():
             return straight
-        field = field_cost(self._fields.get(grid[still], target[still], cell), grid[still], target[still], cell)
-        slot = torch.full_like(moving, -1, dtype=torch.long)
-        slot[still] = torch.arange(still.numel(), device=grid.device)
+        field = field_cost(self._fields.get(grid, target, cell, wanted=~moving), grid, target, cell)
 
-        def on_field(points: torch.Tensor, rows: torch.Tensor, of_field, otherwise) -> torch.Tensor:
+        def either(points: torch.Tensor, rows: torch.Tensor, of_field, otherwise) -> torch.Tensor:
             out = otherwise(points, rows)
-            use = (slot[rows] >= 0).nonzero().squeeze(1)
+            use = (~moving[rows]).nonzero().squeeze(1)
             if use.numel():
-                out[use] = of_field(points[use], slot[rows[use]])
+                out[use] = of_field(points[use], rows[use])
             return out
 
         def cost(points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
-            return on_field(points, rows, field, straight)
+            return either(points, rows, field, straight)
 
         def guide(points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
-            way = target[rows] - points  # where the map moves: straight at the target, as the search already tries
-            return on_field(points, rows, field.guide, lambda p, r: torch.atan2(way[:, 1], way[:, 0]))
+            return either(points, rows, field.guide, straight.guide)
 
         cost.guide = guide  # type: ignore[attr-defined]
         return cost

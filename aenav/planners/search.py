@@ -106,8 +106,19 @@ def search_headings(
 
 
 def euclidean_cost(target: torch.Tensor) -> CostToGo:
-    """Straight-line distance to the target: the cost-to-go where the map moves."""
-    return lambda points, rows: (points - target[rows]).norm(dim=-1)
+    """Straight-line distance to the target: the cost-to-go where the map moves. Its guide is the
+    heading straight at the target, so that every robot's search tries the same number of headings
+    whatever its neighbours in the batch use (a robot's plan never depends on the others')."""
+
+    def cost(points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
+        return (points - target[rows]).norm(dim=-1)
+
+    def guide(points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
+        way = target[rows] - points
+        return torch.atan2(way[:, 1], way[:, 0])
+
+    cost.guide = guide  # type: ignore[attr-defined]
+    return cost
 
 
 def field_cost(field: torch.Tensor, grid: torch.Tensor, target: torch.Tensor, cell_size: float) -> CostToGo:

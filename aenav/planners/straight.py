@@ -13,6 +13,9 @@ class StraightLine:
     def reset(self, batch_size: int | None = None) -> None:
         """Nothing to forget: the heading depends on the current poses only."""
 
+    def keep(self, mask: torch.Tensor) -> None:
+        """Stateless: nothing to drop when finished robots leave the batch."""
+
     @torch.no_grad()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         offset = target - position

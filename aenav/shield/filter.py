@@ -67,6 +67,19 @@ class SafetyShield:
         return self._tasks[grid_size]
 
     @property
+    def keep(self):
+        """``keep(mask)`` where the wrapped policy has one (both then follow only running robots), else None."""
+        inner = getattr(self.policy, "keep", None)
+        if not callable(inner):
+            return None
+
+        def keep(mask: torch.Tensor) -> None:
+            self.history.keep(mask)
+            inner(mask)
+
+        return keep
+
+    @property
     def privileged(self) -> bool:
         """A shield around a privileged planner (the oracle) is privileged too: it hands on the state."""
         return is_privileged(self.policy)

@@ -31,6 +31,12 @@ class GridHistory:
     def reset(self) -> None:
         self.frames, self.moving, self._changed, self._seen = [], None, None, 0
 
+    def keep(self, mask: torch.Tensor) -> None:
+        """Go on with the robots of ``mask`` ``[B]`` only (the others' episodes are over)."""
+        self.frames = [f[mask] for f in self.frames]
+        if self.moving is not None:
+            self.moving, self._changed = self.moving[mask], self._changed[mask]
+
     def update(self, grid: torch.Tensor) -> torch.Tensor:
         """Remember ``grid`` ``[B, N, N]``; returns ``moving`` ``[B]``."""
         if not self.frames or self.frames[-1].shape != grid.shape:  # a new batch of episodes

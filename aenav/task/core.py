@@ -50,6 +50,10 @@ class NavState:
     def batch_size(self) -> int:
         return self.position.shape[0]
 
+    def rows(self, rows: torch.Tensor) -> NavState:
+        """The episodes of ``rows`` (indices or a bool mask), as a state of their own."""
+        return NavState(**{f.name: getattr(self, f.name)[rows] for f in fields(self)})
+
     def index_update(self, rows: torch.Tensor, other: NavState) -> NavState:
         """A new state whose ``rows`` come from ``other`` (``other`` has len(rows) rows)."""
         return NavState(

@@ -106,3 +106,32 @@ def test_planners_are_registered_with_the_policy_api():
     for name in ("predictive", "oracle"):
         assert BASELINES[name].name == name
         assert callable(BASELINES[name]().reset)
+
+
+class _WholeBatch:
+    """The same policy without ``keep``: the rollout then hands it every robot, every step."""
+
+    def __init__(self, policy) -> None:
+        self.policy = policy
+        self.privileged = getattr(policy, "privileged", False)
+
+    def reset(self, batch_size=None):
+        self.policy.reset(batch_size)
+
+    def act(self, grid, position, target):
+        return self.policy.act(grid, position, target)
+
+    def act_privileged(self, state, config):
+        return self.policy.act_privileged(state, config)
+
+
+@pytest.mark.parametrize("moving", [False, True])
+@pytest.mark.parametrize("make", [PredictivePlanner, OraclePlanner, lambda: SafetyShield(BASELINES["astar"]())])
+def test_following_only_running_robots_changes_no_episode(make, moving):
+    """Planners with ``keep`` are asked only about the robots still running: the episodes are the
+    same as when they plan for the whole batch every step (each robot's plan is its own)."""
+    config = NavConfig(moving=moving, v_max=0.5)
+    narrow = rollout(NavTask(config, seed=5), make(), 24, record_obstacles=False)
+    whole = rollout(NavTask(config, seed=5), _WholeBatch(make()), 24, record_obstacles=False)
+    assert torch.equal(narrow.outcome, whole.outcome) and torch.equal(narrow.path, whole.path)
+    assert narrow.outcome.unique().numel() >= 1 and (narrow.steps < narrow.steps.max()).any()  # robots ended apart
