@@ -23,7 +23,7 @@ from aenav.evaluation.suites import make_suites
 from aenav.planners import OraclePlanner
 
 HERE = Path(__file__).resolve().parent
-GRID = [(1, 8), (2, 8), (3, 8), (4, 8), (3, 4), (3, 16)]  # (horizon, branching); (3, 8) is the default
+GRID = [(1, 8), (2, 8), (2, 4), (3, 8)]  # (horizon, branching); (3, 8) is the default
 SUITES = (("speeds", "speed_0.5"), ("speeds", "speed_1"), ("static,moving,movingai", "movingai/maze-32-32-4"))
 
 
@@ -38,6 +38,11 @@ def main() -> None:
             row[suite_name] = episode_metrics(done, suite.task.config)["success"]
         rows.append(row)
         print(row, flush=True)
+        write(rows)
+
+
+def write(rows: list[dict]) -> None:
+    """The table so far (rewritten after each row, so that a stopped sweep keeps what it measured)."""
     default = OraclePlanner()
     lines = ["# The oracle's success against its horizon and branching", "",
              f"`python sota_runs/baselines/oracle_sweep.py` (1000 episodes per suite, the episodes of the baselines; "
@@ -51,7 +56,6 @@ def main() -> None:
                      + " |")  # fmt: skip
     (HERE / "oracle_sweep.json").write_text(json.dumps({"command": " ".join(sys.argv), "rows": rows}, indent=2) + "\n")
     (HERE / "oracle_sweep.md").write_text("\n".join([*lines, ""]))
-    print("\n".join(lines))
 
 
 if __name__ == "__main__":
