@@ -165,7 +165,7 @@ def contribution_lines(rows: dict[str, list[dict]], baselines: dict) -> list[str
     learned = {name: [r["eval"] for r in runs if r["eval"]] for name, runs in rows.items()}
     head = ["suite", "straight line", "+ shield"]
     for name in learned:
-        head += [f"{name}", f"{name} + shield"]
+        head += [f"learned `{name}`", f"learned `{name}` + shield"]
     head += ["best classical", "best classical + shield", "oracle *(privileged)*"]
     lines = ["| " + " | ".join(head) + " |", "| --- |" + " ---: |" * (len(head) - 1)]
 

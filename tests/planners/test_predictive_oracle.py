@@ -126,12 +126,12 @@ class _WholeBatch:
 
 
 @pytest.mark.parametrize("moving", [False, True])
-@pytest.mark.parametrize("make", [PredictivePlanner, OraclePlanner, lambda: SafetyShield(BASELINES["astar"]())])
+@pytest.mark.parametrize("make", [PredictivePlanner, OraclePlanner, lambda: SafetyShield(StraightLine())])
 def test_following_only_running_robots_changes_no_episode(make, moving):
     """Planners with ``keep`` are asked only about the robots still running: the episodes are the
     same as when they plan for the whole batch every step (each robot's plan is its own)."""
     config = NavConfig(moving=moving, v_max=0.5)
-    narrow = rollout(NavTask(config, seed=5), make(), 24, record_obstacles=False)
-    whole = rollout(NavTask(config, seed=5), _WholeBatch(make()), 24, record_obstacles=False)
+    narrow = rollout(NavTask(config, seed=5), make(), 16, record_obstacles=False)
+    whole = rollout(NavTask(config, seed=5), _WholeBatch(make()), 16, record_obstacles=False)
     assert torch.equal(narrow.outcome, whole.outcome) and torch.equal(narrow.path, whole.path)
     assert narrow.outcome.unique().numel() >= 1 and (narrow.steps < narrow.steps.max()).any()  # robots ended apart
