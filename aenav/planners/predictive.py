@@ -20,7 +20,8 @@ from aenav.planners.astar import FieldCache
 from aenav.planners.search import check_search, euclidean_cost, field_cost, search_headings
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import velocity_signs
-from aenav.task import NavConfig, NavTask
+from aenav.task import NavTask
+from aenav.task.core import rules_for
 
 
 class PredictivePlanner:
@@ -35,7 +36,6 @@ class PredictivePlanner:
         self.map_size, self.step_size = map_size, step_size
         self.history = GridHistory(settle)
         self._fields = FieldCache()
-        self._tasks: dict[int, NavTask] = {}
 
     def reset(self, batch_size: int | None = None) -> None:
         self.history.reset()
@@ -100,10 +100,7 @@ class PredictivePlanner:
         return cost
 
     def _task(self, grid_size: int) -> NavTask:
-        if grid_size not in self._tasks:
-            config = NavConfig(grid_size=grid_size, map_size=self.map_size, step_size=self.step_size)
-            self._tasks[grid_size] = NavTask(config, device="cpu")
-        return self._tasks[grid_size]
+        return rules_for(grid_size, self.map_size, self.step_size)
 
 
 def _rows(cost, rows: torch.Tensor):

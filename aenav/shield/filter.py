@@ -28,6 +28,7 @@ import torch
 from aenav.evaluation.rollout import HeadingPolicy, act_with_state, is_privileged
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.task import NavConfig, NavState, NavTask
+from aenav.task.core import rules_for
 
 _CHUNK = 1 << 18  # candidate segments tested at once (bounds the lookahead's memory)
 
@@ -52,7 +53,6 @@ class SafetyShield:
         # 0, +δ, −δ, +2δ, −2δ, …: the first safe one is the smallest turn.
         self.offsets = torch.cat([torch.zeros(1), ((k + 1) // 2) * torch.where(k % 2 == 1, 1.0, -1.0)])
         self.offsets = self.offsets * (2 * math.pi / candidates)
-        self._tasks: dict[int, NavTask] = {}
         self.history = GridHistory()
 
     def reset(self, batch_size: int | None = None) -> None:
@@ -61,10 +61,7 @@ class SafetyShield:
         self.history.reset()
 
     def _task(self, grid_size: int) -> NavTask:
-        if grid_size not in self._tasks:
-            config = NavConfig(grid_size=grid_size, map_size=self.map_size, step_size=self.step_size)
-            self._tasks[grid_size] = NavTask(config, device="cpu")
-        return self._tasks[grid_size]
+        return rules_for(grid_size, self.map_size, self.step_size)
 
     @property
     def keep(self):

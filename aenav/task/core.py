@@ -9,6 +9,7 @@ observation stays valid after later steps.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, fields, replace
@@ -330,6 +331,13 @@ def _blocked_near(occupied: torch.Tensor, cells: torch.Tensor, grid_size: int, r
     flat = (ni.clamp(0, grid_size - 1) * grid_size + nj.clamp(0, grid_size - 1)).flatten(2)
     hit = occupied.gather(1, flat.flatten(1)).view(flat.shape) & inside.flatten(2)
     return hit.any(-1)
+
+
+@functools.cache
+def rules_for(grid_size: int, map_size: float, step_size: float) -> NavTask:
+    """The task's step rules (:meth:`NavTask.move_robot`) for a grid of this size, built once: what a
+    planner or a filter asks about candidate steps on the grids it is handed."""
+    return NavTask(NavConfig(grid_size=grid_size, map_size=map_size, step_size=step_size), device="cpu")
 
 
 def wrap_angle(angle: torch.Tensor) -> torch.Tensor:
