@@ -33,6 +33,8 @@ ROOT = Path(__file__).resolve().parents[2] / "sota_runs"
 PAPER_LIMIT_S = 0.07
 """The paper's inference-time claim (s)."""
 STRAIGHT = "straight"
+PAPER_POLICY = "aenav.Policy (ddpg_ae)"
+"""The inference benchmark's row for the paper's configuration (the one its latency claim is about)."""
 PAPER_STEPS = {"ddpg_raw_grid10": 462_815, "ddpg_raw_grid20": 5_849_234}
 """Table 1 of the paper: total time steps before convergence."""
 
@@ -144,20 +146,27 @@ def baseline_success(baselines: dict, suite: str, name: str) -> float | None:
     return baselines.get("suites", {}).get(suite, {}).get(name, {}).get("success")
 
 
-def inference_lines(root: Path) -> tuple[list[str], float | None]:
+def inference_lines(root: Path) -> tuple[list[str], dict[str, float]]:
     bench = _json(root / "benchmarks" / "inference.json")
     if bench is None:
-        return ["(no inference benchmark yet)"], None
+        return ["(no inference benchmark yet)"], {}
     lines = [f"`{bench['command']}` · {bench['machine']['cpu']} · {bench['machine']['torch_threads']} torch threads · "
              f"{bench['machine']['date']}", "",
              "| policy | one robot p50 (ms) | one robot p99 (ms) | p99 against the paper's 70 ms "
              "| per robot at B = 1024 (µs) |", "| --- | ---: | ---: | ---: | ---: |"]  # fmt: skip
     for name, row in bench["rows"].items():
-        ratio = PAPER_LIMIT_S * 1000 / row["one_robot_p99_ms"]
         lines.append(f"| {name} | {row['one_robot_p50_ms']:.3f} | {row['one_robot_p99_ms']:.3f} | "
-                     f"{ratio:,.0f}× under | {row['per_robot_at_1024_us']:.2f} |")  # fmt: skip
-    learned = [r["one_robot_p99_ms"] for name, r in bench["rows"].items() if name.startswith("aenav.Policy")]
-    return lines, max(learned) if learned else None
+                     f"{against_limit(row['one_robot_p99_ms'])} | {row['per_robot_at_1024_us']:.2f} |")  # fmt: skip
+    learned = {name: r["one_robot_p99_ms"] for name, r in bench["rows"].items() if name.startswith("aenav.Policy")}
+    return lines, learned
+
+
+def against_limit(p99_ms: float) -> str:
+    """``"19× under"`` / ``"1.1× over"``: a p99 latency against the paper's 70 ms."""
+    ratio = PAPER_LIMIT_S * 1000 / p99_ms
+    if ratio >= 1:
+        return f"{ratio:,.0f}× under" if ratio >= 2 else f"{ratio:.1f}× under"
+    return f"{1 / ratio:.1f}× over"
 
 
 def performance_lines(root: Path) -> list[str]:
@@ -200,7 +209,7 @@ def ae_section(root: Path) -> list[str]:
     return out or ["(no autoencoder reports yet)"]
 
 
-def verdicts(rows: list[dict], learned: dict, baselines: dict, p99_ms: float | None) -> list[str]:
+def verdicts(rows: list[dict], learned: dict, baselines: dict, p99_ms: dict[str, float]) -> list[str]:
     """One line per claim: holds / does not hold / partly / not reproduced, and the evidence."""
     by_group = {row["group"].rsplit("/", 1)[-1]: row for row in rows}
 
@@ -243,10 +252,15 @@ def verdicts(rows: list[dict], learned: dict, baselines: dict, p99_ms: float | N
             verdict = "holds" if fast > straight_fast else "does not hold"
             out.append(f"| It handles moving obstacles (up to 1 m/s) | {verdict} | v_max 1 m/s: {fast:.1%} success "
                        f"against the straight line's {straight_fast:.1%} |")  # fmt: skip
-    if p99_ms is not None:
-        verdict = "holds" if p99_ms < PAPER_LIMIT_S * 1000 else "does not hold"
-        out.append(f"| Inference under 0.07 s, fast enough for 1 m/s obstacles | {verdict} | slowest learned "
-                   f"planner: p99 {p99_ms:.2f} ms per decision for one robot on this CPU |")  # fmt: skip
+    paper_p99 = p99_ms.get(PAPER_POLICY)
+    if paper_p99 is not None:
+        # The claim is about the paper's network; the slowest learned planner (ours, shielded) is shown beside it.
+        verdict = "holds" if paper_p99 < PAPER_LIMIT_S * 1000 else "does not hold"
+        slowest = max(p99_ms, key=p99_ms.get)
+        out.append(f"| Inference under 0.07 s, fast enough for 1 m/s obstacles | {verdict} | the paper's network "
+                   f"({PAPER_POLICY}): p99 {paper_p99:.2f} ms per decision for one robot on this CPU; the slowest "
+                   f"learned planner, {slowest}: p99 {p99_ms[slowest]:.2f} ms "
+                   f"({against_limit(p99_ms[slowest])}) |")  # fmt: skip
     for label, _ in DYNAMIC[1:]:
         runs = learned.get(label)
         for variant in ("", "+shield") if runs else ():
