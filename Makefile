@@ -27,9 +27,10 @@ demo-paper: $(VENV)/.installed
 baseline: $(VENV)/.installed
 	$(PY) -m aenav.demo
 
+# Two workers (one per core; most tests wait on subprocesses); a file's tests share a worker, so the wheel is built once.
 test: $(VENV)/.installed
 	$(VENV)/bin/ruff check aenav tests
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n 2 --dist loadfile
 
 lint: $(VENV)/.installed
 	$(VENV)/bin/ruff check aenav tests

@@ -19,7 +19,9 @@ from aenav.logger import LoggerConfig
 from aenav.task import NavConfig
 from aenav.training.config import ConvergenceConfig, LoopConfig
 
-CONF_DIR = str(Path(__file__).resolve().parents[1] / "conf")
+CONF_DIR = str(Path(__file__).resolve().parent / "conf")
+"""The configs, shipped in the package: ``aenav/conf`` is the top-level ``conf/`` (a link in the
+checkout, a copy in the wheel), so ``python train.py`` and an installed ``aenav train`` read the same files."""
 
 
 @dataclass

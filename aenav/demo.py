@@ -21,8 +21,6 @@ from aenav.planners import StraightLine
 from aenav.plots import plot_episodes
 from aenav.task import NavTask
 
-register_configs()
-
 
 def summary_line(name: str, rates: dict[str, float], episodes: int, env: str, seed: int) -> str:
     return (
@@ -33,7 +31,7 @@ def summary_line(name: str, rates: dict[str, float], episodes: int, env: str, se
 
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="demo")
-def main(cfg: DictConfig) -> None:
+def _main(cfg: DictConfig) -> None:
     demo: DemoConfig = OmegaConf.to_object(cfg)
     if demo.episodes < 1:
         raise ValueError(f"episodes must be ≥ 1, got {demo.episodes}")
@@ -50,6 +48,11 @@ def main(cfg: DictConfig) -> None:
     )
     print(line)
     print(f"picture: {picture}")
+
+
+def main() -> None:
+    register_configs()  # the typed schemas, before Hydra composes (not at import: no side effects)
+    _main()
 
 
 if __name__ == "__main__":

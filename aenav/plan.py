@@ -17,10 +17,12 @@ from pathlib import Path
 
 import torch
 
-from aenav.evaluate import load_policy
-from aenav.evaluation.rollout import OUTCOMES, rollout
-from aenav.planners.octile import cell_centre, cell_of, descend, distance_field, reference_length
+from aenav.evaluation.policies import load_policy
+from aenav.evaluation.rollout import rollout
+from aenav.planners.octile import reference_length, reference_path
+from aenav.plots import plot_plan
 from aenav.task import NavConfig, NavTask, load_map, place_centered
+from aenav.task.outcomes import OUTCOMES
 
 OUTCOME_WORDS = {"success": "reached the goal", "collision": "collided", "out_of_map": "left the map",
                  "truncated": "timed out"}  # fmt: skip
@@ -50,17 +52,6 @@ def load_planner(spec: str):
     return planner, getattr(planner, "grid_size", config.grid_size), getattr(planner, "map_size", config.map_size)
 
 
-def astar_path(grid: torch.Tensor, start: torch.Tensor, goal: torch.Tensor, cell: float) -> torch.Tensor:
-    """The octile reference path's cell centres from the start to the goal (``[K, 2]``)."""
-    n = grid.shape[-1]
-    goal_cell, start_cell = cell_of(goal, cell, n), cell_of(start, cell, n)
-    field = distance_field(grid[None], goal_cell)
-    cells = descend(field, grid[None], start_cell, n * n // 2)[0]
-    end = int((cells == goal_cell[0]).nonzero()[0]) if (cells == goal_cell[0]).any() else len(cells) - 1
-    points = cell_centre(torch.cat([start_cell, cells[: end + 1]]), cell, n)
-    return torch.cat([start, points[1:-1], goal])
-
-
 def plan(args: argparse.Namespace) -> dict:
     planner, grid_size, map_size = load_planner(args.checkpoint)
     try:
@@ -80,7 +71,7 @@ def plan(args: argparse.Namespace) -> dict:
         "outcome": outcome, "steps": steps, "length_m": length, "reference_m": reference,
         "ratio": length / reference if outcome == "success" and reference != float("inf") else None,
         "start": start[0].tolist(), "goal": goal[0].tolist(), "map": str(args.map), "checkpoint": str(args.checkpoint),
-        "path": path, "astar_path": astar_path(grid, start, goal, cfg.cell_size).tolist()
+        "path": path, "astar_path": reference_path(grid, start, goal, cfg.cell_size).tolist()
         if reference != float("inf") else None, "grid": grid,
     }  # fmt: skip
 
@@ -107,8 +98,6 @@ def main(argv: list[str] | None = None) -> None:
         args.out.write_text(json.dumps(result, indent=2) + "\n")
         print(f"path: {args.out}")
     if args.plot:
-        from aenav.plots import plot_plan
-
         plot_plan(grid, result, args.plot)
         print(f"picture: {args.plot}")
 

@@ -13,14 +13,15 @@ import math
 import sys
 from pathlib import Path
 
-import matplotlib
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
-
-from aenav.evaluation.rollout import OUTCOMES, Episodes, rollout
+from aenav.evaluation.policies import load_policy
+from aenav.evaluation.rollout import Episodes, rollout
+from aenav.planners.octile import reference_path
 from aenav.task import NavConfig, NavTask
 from aenav.task.obstacles import rasterise
+from aenav.task.outcomes import OUTCOMES
 
 OUTCOME_COLOURS = {
     "success": "tab:green",
@@ -37,7 +38,7 @@ def plot_episodes(episodes: Episodes, config: NavConfig, path: str | Path, *, pa
     panels = min(panels, len(episodes.outcome))
     cols = math.ceil(math.sqrt(panels))
     rows = math.ceil(panels / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3 * cols, 3 * rows + 0.4), squeeze=False)
+    fig, axes = _subplots(rows, cols, figsize=(3 * cols, 3 * rows + 0.4), squeeze=False)
     size = config.map_size
     for k, ax in enumerate(axes.flat):
         ax.set_axis_off()
@@ -61,7 +62,7 @@ def plot_episodes(episodes: Episodes, config: NavConfig, path: str | Path, *, pa
         line = episodes.path[: steps + 1, k].cpu().numpy()
         ax.plot(line[:, 0], line[:, 1], color=OUTCOME_COLOURS[outcome], lw=1.5)
         ax.plot(*line[0], "o", color="tab:blue", ms=5)
-        ax.add_patch(plt.Circle(episodes.target[k].cpu().numpy(), config.goal_radius, color="tab:green", alpha=0.8))
+        ax.add_patch(Circle(episodes.target[k].cpu().numpy(), config.goal_radius, color="tab:green", alpha=0.8))
         ax.set_xlim(0, size)
         ax.set_ylim(0, size)
         ax.set_title(f"{outcome} · {steps} steps", fontsize=9)
@@ -76,7 +77,7 @@ def plot_episodes(episodes: Episodes, config: NavConfig, path: str | Path, *, pa
 
 def plot_plan(grid, result: dict, path: str | Path, map_size: float = 4.0) -> Path:
     """One map: obstacles (y up), start, goal, the policy's path and the A* reference path."""
-    fig, ax = plt.subplots(figsize=(5, 5))
+    fig, ax = _subplots(figsize=(5, 5))
     ax.imshow(grid.cpu().numpy(), origin="lower", extent=(0, map_size, 0, map_size), cmap="Greys", vmin=0, vmax=1,
               interpolation="nearest")  # fmt: skip
     if result.get("astar_path"):
@@ -105,7 +106,7 @@ def plot_curves(run_dirs: list[str | Path], path: str | Path) -> Path:
     if length == 0:
         raise ValueError("no evaluations in the given run dirs")
     episodes = np.mean([[e["episodes"] for e in r[:length]] for r in runs], 0)
-    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    fig, axes = _subplots(1, 2, figsize=(10, 3.6))
     for ax, key, label in ((axes[0], "success", "success rate"), (axes[1], "episode_length", "steps per episode")):
         values = np.array([[e[key] for e in r[:length]] for r in runs])
         ax.plot(episodes, values.mean(0), color="tab:blue", label=f"mean of {len(runs)} run(s)")
@@ -124,7 +125,7 @@ def plot_success_vs_speed(series: dict[str, list[dict[float, float]]], path: str
     seeds' mean with a min–max band (one seed: a plain line)."""
     import numpy as np
 
-    fig, ax = plt.subplots(figsize=(9, 3.8))
+    fig, ax = _subplots(figsize=(9, 3.8))
     for label, seeds in series.items():
         speeds = sorted(set.intersection(*(set(s) for s in seeds)))
         values = np.array([[s[v] for v in speeds] for s in seeds])
@@ -142,14 +143,12 @@ def plot_success_vs_speed(series: dict[str, list[dict[float, float]]], path: str
 
 def plot_paths(policies: dict, path: str | Path, *, episodes: int = 6, seed: int = 7, grid_size: int = 40) -> Path:
     """Six random static maps (the paper's Fig. 7): each policy's path and the A* reference."""
-    from aenav.plan import astar_path
-
     config = NavConfig(grid_size=grid_size)
     # A fresh task with the same seed for every policy: they all meet the same episodes.
     runs = {name: rollout(NavTask(config, seed=seed), policy, episodes) for name, policy in policies.items()}
     first = next(iter(runs.values()))
     cols = 3
-    fig, axes = plt.subplots(math.ceil(episodes / cols), cols, figsize=(3.3 * cols, 3.3 * math.ceil(episodes / cols)))
+    fig, axes = _subplots(math.ceil(episodes / cols), cols, figsize=(3.3 * cols, 3.3 * math.ceil(episodes / cols)))
     colours = ["tab:blue", "tab:orange", "tab:purple", "tab:brown"]
     size = config.map_size
     for k, ax in enumerate(axes.flat):
@@ -159,7 +158,7 @@ def plot_paths(policies: dict, path: str | Path, *, episodes: int = 6, seed: int
         ax.set_axis_on()
         ax.imshow(first.grid[k].numpy(), origin="lower", extent=(0, size, 0, size), cmap="Greys", vmin=0, vmax=1,
                   interpolation="nearest")  # fmt: skip
-        reference = astar_path(first.grid[k], first.start[k : k + 1], first.target[k : k + 1], config.cell_size)
+        reference = reference_path(first.grid[k], first.start[k : k + 1], first.target[k : k + 1], config.cell_size)
         ax.plot(reference[:, 0], reference[:, 1], "--", color="tab:gray", lw=1, label="A* reference")
         for colour, (name, run) in zip(colours, runs.items(), strict=False):
             line = run.path[: int(run.steps[k]) + 1, k].numpy()
@@ -188,7 +187,7 @@ def episode_gif(policy, path: str | Path, *, v_max: float = 1.0, seed: int = 11,
                       cfg.cell_size)  # fmt: skip
     trail = episode.path[: steps + 1, 0]
     size = task.config.map_size
-    fig, ax = plt.subplots(figsize=(4, 4))
+    fig, ax = _subplots(figsize=(4, 4))
     image = ax.imshow(grids[0].numpy(), origin="lower", extent=(0, size, 0, size), cmap="Greys", vmin=0, vmax=1,
                       interpolation="nearest")  # fmt: skip
     ax.plot(*episode.target[0].numpy(), "*", color="tab:green", ms=12)
@@ -206,21 +205,23 @@ def episode_gif(policy, path: str | Path, *, v_max: float = 1.0, seed: int = 11,
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     animation.save(path, writer=PillowWriter(fps=fps))
-    plt.close(fig)
     return path
 
 
-def _save(fig, path: str | Path) -> Path:
+def _subplots(*grid: int, figsize: tuple[float, float], **kwargs):
+    """A figure of its own (no pyplot state, no GUI backend: renders headless wherever it runs)."""
+    fig = Figure(figsize=figsize)
+    return fig, fig.subplots(*grid, **kwargs)
+
+
+def _save(fig: Figure, path: str | Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path
 
 
 def main(argv: list[str] | None = None) -> None:
-    from aenav.evaluate import load_policy
-
     parser = argparse.ArgumentParser(prog="python -m aenav.plots", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)  # fmt: skip
     sub = parser.add_subparsers(dest="what", required=True)

@@ -114,6 +114,12 @@ class Policy:
                 raise ValueError(f"{name} must be a floating-point tensor, got {value.dtype}")
             if not torch.isfinite(value).all():
                 raise ValueError(f"{name} contains NaN or inf")
+            outside = ((value < 0) | (value > self.map_size)).any(-1)
+            if outside.any():
+                row = int(outside.nonzero()[0, 0])
+                raise ValueError(
+                    f"{name} must lie in the map [0, {self.map_size:g}]² (metres); row {row} is {value[row].tolist()}"
+                )
         if grid.dtype != torch.bool and not grid.is_floating_point() and grid.dtype != torch.uint8:
             raise ValueError(f"grid must be float, bool or uint8 (0/1), got {grid.dtype}")
         grid = grid.to(self.device, torch.float32)

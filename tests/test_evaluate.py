@@ -37,7 +37,8 @@ def test_suites_use_fresh_seeds_and_the_movingai_maps():
 
 
 def test_evaluate_command_writes_json_and_markdown(tmp_path):
-    main(["--policy", "straight,astar", "--suites", "static,movingai", "--episodes", "8", "--out", str(tmp_path)])
+    main(["--policy", "straight,astar", "--suites", "static,movingai", "--episodes", "8", "--out", str(tmp_path),
+          "--latency-calls", "20"])  # fmt: skip
     results = json.loads((tmp_path / "eval.json").read_text())
     assert set(results["suites"]["static"]) == {"straight", "astar"}
     assert results["latency"]["astar"]["one_robot_p99_ms"] > 0
@@ -55,5 +56,5 @@ def test_speeds_suite_sweeps_v_max_from_static_up():
 def test_policies_can_be_named_and_bad_names_are_refused(tmp_path):
     main(["--policy", "line=straight", "--suites", "static", "--episodes", "4", "--out", str(tmp_path)])
     assert set(json.loads((tmp_path / "eval.json").read_text())["suites"]["static"]) == {"line"}
-    with pytest.raises(ValueError, match="LABEL=SPEC"):
+    with pytest.raises(SystemExit, match="LABEL=SPEC"):  # a message, not a traceback
         main(["--policy", "=straight", "--episodes", "4", "--out", str(tmp_path)])

@@ -131,3 +131,15 @@ def test_loading_imports_neither_hydra_nor_wandb(tmp_path):
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
     assert done.stdout.strip() == "False False"
+
+
+@pytest.mark.parametrize("name, value", [("position", [[-0.01, 1.0]]), ("target", [[1.0, 4.5]])])
+def test_act_rejects_points_outside_the_map(tmp_path, name, value):
+    path, _, _ = saved_policy(tmp_path, AEConfig(kind="none", grid_size=10), NavConfig(grid_size=10))
+    policy = aenav.Policy.load(path)
+    points = {"position": torch.tensor([[1.0, 1.0]]), "target": torch.tensor([[3.0, 3.0]])}
+    points[name] = torch.tensor(value)
+    with pytest.raises(ValueError, match=f"{name} must lie in the map"):
+        policy.act(torch.zeros(1, 10, 10), points["position"], points["target"])
+    corners = policy.act(torch.zeros(2, 10, 10), torch.tensor([[0.0, 0.0], [4.0, 4.0]]), torch.tensor([[4.0, 0.0]] * 2))
+    assert corners.shape == (2,)  # the border is inside

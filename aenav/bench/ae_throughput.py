@@ -13,11 +13,11 @@ plain torch, timed in the same run.
 from __future__ import annotations
 
 import json
-from pathlib import Path
 
 import torch
 from tensordict import TensorDict
 
+from aenav.artifacts import output_dir
 from aenav.bench.common import bench_args, machine, median_rate, write_results
 from aenav.encoders.config import AEConfig
 from aenav.encoders.training import build_model, make_update
@@ -26,7 +26,7 @@ from aenav.task import NavConfig
 from aenav.task.obstacles import cells_to_grid, sample_obstacle_cells
 
 PAPER_SAMPLES = 80_000 * 100  # 80k training maps × 100 epochs
-FULL_RUN_REPORT = Path(__file__).resolve().parents[2] / "sota_runs" / "autoencoder" / "paper" / "ae_quality.json"
+FULL_RUN_REPORT = output_dir("autoencoder/paper/ae_quality.json")
 
 
 def linear_shapes(model: torch.nn.Module) -> list[tuple[int, int]]:

@@ -16,7 +16,9 @@ from pathlib import Path
 
 import torch
 
-RESULTS_DIR = Path(__file__).resolve().parents[2] / "sota_runs" / "benchmarks"
+from aenav.artifacts import output_dir
+
+RESULTS_DIR = output_dir("benchmarks")
 
 
 def bench_args(

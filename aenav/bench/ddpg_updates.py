@@ -26,7 +26,7 @@ from aenav.encoders.config import AEConfig
 from aenav.encoders.training import build_model
 from aenav.envs.factory import make_env
 from aenav.task import NavConfig
-from aenav.train import BUFFER_KEYS
+from aenav.training.buffer import BUFFER_KEYS
 
 
 def paper_env(batch: int):

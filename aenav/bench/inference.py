@@ -27,8 +27,8 @@ from aenav.encoders.checkpoint import AECheckpoint
 from aenav.encoders.config import AEConfig
 from aenav.encoders.training import build_model
 from aenav.envs.factory import make_env
-from aenav.evaluate import load_policy
 from aenav.evaluation.metrics import latency
+from aenav.evaluation.policies import load_policy
 from aenav.planners import AStarPlanner, OraclePlanner, PotentialField, PredictivePlanner, StraightLine
 from aenav.policy import Policy, save_policy
 from aenav.task import NavConfig

@@ -34,6 +34,7 @@ from aenav.envs.factory import make_env
 from aenav.envs.gym_env import NavGymEnv
 from aenav.envs.gym_features import FeatureObservation
 from aenav.training.evaluator import Evaluator
+from aenav.training.loop import train
 
 ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU}
 
@@ -45,8 +46,6 @@ def first_reaching(evaluations: list[dict], success: float) -> dict | None:
 
 def train_pipeline(run: TrainConfig) -> list[dict]:
     """This pipeline's evaluations (frames, episodes, seconds, success …) over one run."""
-    from aenav.train import train
-
     with tempfile.TemporaryDirectory() as tmp:
         return train(run, Path(tmp))["evaluations"]
 

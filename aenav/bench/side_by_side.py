@@ -13,18 +13,18 @@ Run it alone: the machine is shared, and the three parts are timed one after ano
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
 from aenav.agents import AgentConfig
+from aenav.artifacts import output_dir
 from aenav.bench import ddpg_updates, env_throughput
 from aenav.bench.common import bench_args, interleaved_rates, machine, write_results
 from aenav.bench.sb3_ddpg import first_reaching, train_pipeline, train_sb3
 from aenav.config import CONF_DIR, TrainConfig, register_configs
 
-OUT_DIR = Path(__file__).resolve().parents[2] / "sota_runs" / "performance"
+OUT_DIR = output_dir("performance")
 
 
 def _flags(parser: argparse.ArgumentParser) -> None:

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from aenav import artifacts
 from aenav.encoders.checkpoint import AECheckpoint, load_checkpoint, save_checkpoint
 from aenav.encoders.config import TRAINED_KINDS, AEConfig
 from aenav.encoders.dataset import make_dataset
@@ -13,8 +14,8 @@ from aenav.encoders.quality import quality_report, write_report
 from aenav.encoders.training import train_autoencoder
 from aenav.task import NavConfig
 
-COMMITTED = Path(__file__).resolve().parents[2] / "sota_runs" / "autoencoder"
-"""Checkpoints committed with the repository (``sota_runs/autoencoder/<kind>/ae.pt``)."""
+COMMITTED = "autoencoder/{kind}/ae.pt"
+"""Checkpoints committed with the repository, under ``sota_runs/`` (see :mod:`aenav.artifacts`)."""
 
 
 def cache_path(cfg: AEConfig) -> Path:
@@ -59,13 +60,15 @@ def resolve_autoencoder(
         checkpoint.check_matches(grid_size=nav.grid_size, ae=cfg)
         say(f"autoencoder: using {cached} (made by this ae config)")
         return checkpoint
-    committed = COMMITTED / cfg.kind / "ae.pt"
-    if committed.is_file():
+    root = artifacts.sota_runs()
+    committed = None if root is None else root / COMMITTED.format(kind=cfg.kind)
+    if committed is not None and committed.is_file():
         checkpoint = load_checkpoint(committed)
         if checkpoint.config == cfg.identity():
             say(f"autoencoder: using the committed {committed} (made by this ae config)")
             return checkpoint
-    say(f"autoencoder: no checkpoint made by this ae config ({cached} is missing); training one now")
+    say(f"autoencoder: no checkpoint made by this ae config ({cached} is missing, and none is committed in "
+        f"{artifacts.where()}; or name one with ae.checkpoint=PATH); training one now")  # fmt: skip
     checkpoint, report = train_and_save(cfg, nav, run_dir, logger=logger, device=device)
     say(report)
     return checkpoint

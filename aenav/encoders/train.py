@@ -23,11 +23,9 @@ from aenav.encoders.provider import train_and_save
 from aenav.logger import make_logger
 from aenav.task import NavConfig
 
-register_configs()
-
 
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="train_ae")
-def main(cfg: DictConfig) -> None:
+def _main(cfg: DictConfig) -> None:
     run: TrainAEConfig = OmegaConf.to_object(cfg)
     if run.ae.kind not in TRAINED_KINDS:
         raise ValueError(
@@ -42,6 +40,11 @@ def main(cfg: DictConfig) -> None:
     print(report)
     print(f"checkpoint: {run_dir / 'ae.pt'} (cached as {checkpoint.path})")
     print(f"quality report: {run_dir / 'ae_quality.md'}")
+
+
+def main() -> None:
+    register_configs()  # the typed schemas, before Hydra composes (not at import: no side effects)
+    _main()
 
 
 if __name__ == "__main__":

@@ -18,10 +18,11 @@ from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import EnvBase
 
 from aenav.task import NavConfig, NavState, NavTask
+from aenav.task.outcomes import EVENTS
 
-EVENT_KEYS = ("success", "collision", "out_of_map")
-"""Per-step event flags, reported beside ``terminated`` / ``truncated`` so that
-metrics are counted, never inferred from the reward."""
+EVENT_KEYS = EVENTS
+"""Per-step event flags (:data:`aenav.task.outcomes.EVENTS`), reported beside ``terminated`` /
+``truncated`` so that metrics are counted, never inferred from the reward."""
 
 
 class NavEnv(EnvBase):
@@ -93,14 +94,12 @@ class NavEnv(EnvBase):
         """The episodes in flight and the generator: what a training checkpoint needs to go on exactly."""
         return {
             "state": {f.name: getattr(self.state, f.name).cpu() for f in fields(NavState)},
-            "generator": self.task.generator.get_state(),
-            "next_map": self.task._next_map,
+            **self.task.sampler_state(),
         }
 
     def restore(self, snapshot: dict) -> None:
         self._state = NavState(**{k: v.to(self.device) for k, v in snapshot["state"].items()})
-        self.task.generator.set_state(snapshot["generator"])
-        self.task._next_map = snapshot["next_map"]
+        self.task.load_sampler_state(snapshot)
 
     def _set_seed(self, seed: int | None) -> None:
         self.task.seed(seed)
@@ -125,9 +124,7 @@ class NavEnv(EnvBase):
                 "done": terminated | truncated,
                 "terminated": terminated,
                 "truncated": truncated,
-                "success": result.success[:, None],
-                "collision": result.collision[:, None],
-                "out_of_map": result.out_of_map[:, None],
+                **{key: getattr(result, key)[:, None] for key in EVENT_KEYS},
             },
         )
 

@@ -1,5 +1,6 @@
 """Evaluation: every policy is judged by the same task core."""
 
-from aenav.evaluation.rollout import OUTCOMES, Episodes, rollout
+from aenav.evaluation.rollout import Episodes, rollout
+from aenav.task.outcomes import OUTCOMES
 
 __all__ = ["OUTCOMES", "Episodes", "rollout"]

@@ -6,9 +6,10 @@ import time
 
 import torch
 
-from aenav.evaluation.rollout import OUTCOMES, Episodes, decide
+from aenav.evaluation.rollout import Episodes, decide
 from aenav.planners.octile import reference_length
 from aenav.task import NavConfig, NavTask
+from aenav.task.outcomes import outcome_rates
 
 
 def episode_metrics(episodes: Episodes, config: NavConfig) -> dict:
@@ -17,9 +18,7 @@ def episode_metrics(episodes: Episodes, config: NavConfig) -> dict:
     octile reference, and steps."""
     reference = reference_length(episodes.grid, episodes.start, episodes.target, config.cell_size)
     reachable = torch.isfinite(reference)
-    outcome = episodes.outcome[reachable]
-    counted = max(int(reachable.sum()), 1)
-    rates = {name: float((outcome == k).sum()) / counted for k, name in enumerate(OUTCOMES)}
+    rates = outcome_rates(episodes.outcome[reachable])
     success = (episodes.outcome == 0) & reachable
     ratio = episodes.steps[success].float() * config.step_size / reference[success]
     return {
@@ -48,7 +47,8 @@ def latency(policy, config: NavConfig, *, calls: int = 200, batch: int = 1024, d
             if call >= 5:
                 out.append(time.perf_counter() - start)
             if config.moving:  # untimed: obstacles move between calls, as a filter with memory meets them
-                state, _ = task.step(state, heading)
+                state, result = task.step(state, heading)
+                state = task.reset_rows(state, result.terminated | result.truncated)  # robots stay on the map
         return torch.tensor(out)
 
     one = timings(task.reset(1), calls)

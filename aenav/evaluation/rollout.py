@@ -2,14 +2,13 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Protocol
 
 import torch
 
 from aenav.task import NavConfig, NavState, NavTask
-
-OUTCOMES = ("success", "collision", "out_of_map", "truncated")
+from aenav.task.outcomes import outcome_index, outcome_rates
 
 
 class HeadingPolicy(Protocol):
@@ -60,15 +59,14 @@ class Episodes:
     start: torch.Tensor  # [B, 2]
     target: torch.Tensor  # [B, 2]
     path: torch.Tensor  # [T + 1, B, 2] positions, index 0 = start
-    outcome: torch.Tensor  # [B] int64 index into OUTCOMES
+    outcome: torch.Tensor  # [B] int64 index into aenav.task.outcomes.OUTCOMES
     steps: torch.Tensor  # [B] int64 steps taken
     returns: torch.Tensor  # [B] float sum of rewards
     obstacles: torch.Tensor | None  # [T + 1, B, K, 2] obstacle centres on moving maps
     active: torch.Tensor | None  # [B, K]
 
     def rates(self) -> dict[str, float]:
-        counts = torch.bincount(self.outcome, minlength=len(OUTCOMES)).double()
-        return {name: float(c) / len(self.outcome) for name, c in zip(OUTCOMES, counts, strict=False)}
+        return outcome_rates(self.outcome)
 
 
 @torch.no_grad()
@@ -104,12 +102,13 @@ def rollout(
         if callable(keep):
             heading = torch.zeros(batch_size, device=task.device)
             heading[following] = decide(policy, state.rows(following), task.config).to(heading)
-        else:
-            heading = decide(policy, state, task.config)
+        else:  # finished robots that left the map are shown inside it (their heading is ignored)
+            heading = decide(policy, replace(state, position=state.position.clamp(0.0, task.config.map_size)),
+                             task.config)  # fmt: skip
         state, result = task.step(state, heading)
-        events = torch.stack((result.success, result.collision, result.out_of_map, result.truncated), -1)
-        ended = alive & events.any(-1)
-        outcome = torch.where(ended, events.float().argmax(-1), outcome)
+        now = outcome_index(result.success, result.collision, result.out_of_map, result.truncated)
+        ended = alive & (now >= 0)
+        outcome = torch.where(ended, now, outcome)
         end_grid = torch.where(alive[:, None, None], state.grid, end_grid)
         returns = returns + torch.where(alive, result.reward, 0.0)
         steps = steps + alive.long()

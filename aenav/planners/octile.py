@@ -172,3 +172,15 @@ def descend(field: torch.Tensor, grid: torch.Tensor, start_cell: torch.Tensor, s
         cell = best_cell
         path.append(cell)
     return torch.stack(path, 1)
+
+
+def reference_path(grid: torch.Tensor, start: torch.Tensor, goal: torch.Tensor, cell: float) -> torch.Tensor:
+    """The octile reference path (the one :func:`reference_length` measures) as points from the
+    start through the cell centres to the goal (``[K, 2]``), for pictures."""
+    n = grid.shape[-1]
+    goal_cell, start_cell = cell_of(goal, cell, n), cell_of(start, cell, n)
+    field = distance_field(grid[None], goal_cell)
+    cells = descend(field, grid[None], start_cell, n * n // 2)[0]
+    end = int((cells == goal_cell[0]).nonzero()[0]) if (cells == goal_cell[0]).any() else len(cells) - 1
+    points = cell_centre(torch.cat([start_cell, cells[: end + 1]]), cell, n)
+    return torch.cat([start, points[1:-1], goal])

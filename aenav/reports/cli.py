@@ -17,7 +17,8 @@ def report_main(
     parser.add_argument("--check", action="store_true", help="fail if README.md is not what the runs give")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     if not args.root.is_dir():
-        raise SystemExit(f"--root {args.root} is not a folder")
+        raise SystemExit(f"--root {args.root} is not a folder (the reports read a checkout's sota_runs/: pass "
+                         "--root or set AENAV_SOTA_RUNS)")  # fmt: skip
     text, readme = render(args.root), args.root / "README.md"
     if args.check:
         if not readme.is_file() or readme.read_text() != text:

@@ -14,7 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from aenav.evaluate import load_policy
+from aenav.evaluation.policies import load_policy
 from aenav.plots import plot_curves, plot_paths, plot_success_vs_speed
 from aenav.reports.common import BASELINE_ORDER, shown, suite_metrics, variant_of, variants
 from aenav.reports.paper import ROOT, TABLE1, dynamic_results, seed_dirs

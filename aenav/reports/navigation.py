@@ -19,6 +19,7 @@ from pathlib import Path
 
 import yaml
 
+from aenav.artifacts import output_dir
 from aenav.reports.cli import report_main
 from aenav.reports.common import (
     BASELINE_ORDER,
@@ -30,9 +31,10 @@ from aenav.reports.common import (
     suite_metrics,
     variants,
 )
+from aenav.task.outcomes import OUTCOMES
 
-ROOT = Path(__file__).resolve().parents[2] / "sota_runs" / "navigation"
-RATES = ("success", "collision", "out_of_map", "truncated")
+ROOT = output_dir("navigation")
+RATES = OUTCOMES
 GOALS = {"static": 0.98, "moving_0.5": 0.95, "moving_1": 0.90}
 """Issue 6's success targets per suite."""
 

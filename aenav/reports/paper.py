@@ -16,6 +16,7 @@ from pathlib import Path
 
 import yaml
 
+from aenav.artifacts import output_dir
 from aenav.evaluation.suites import SPEEDS
 from aenav.reports.cli import report_main
 from aenav.reports.common import (
@@ -28,8 +29,9 @@ from aenav.reports.common import (
     suite_metrics,
     variants,
 )
+from aenav.task.outcomes import OUTCOMES
 
-ROOT = Path(__file__).resolve().parents[2] / "sota_runs"
+ROOT = output_dir("")
 PAPER_LIMIT_S = 0.07
 """The paper's inference-time claim (s)."""
 STRAIGHT = "straight"
@@ -119,7 +121,7 @@ def speed_suite(speed: float) -> str:
 def dynamic_table(learned: dict, baselines: dict) -> list[str]:
     lines = ["| v_max (m/s) | policy | seeds | success | collision | out of map | timeout |",
              "| ---: | --- | ---: | ---: | ---: | ---: | ---: |"]  # fmt: skip
-    rates = ("success", "collision", "out_of_map", "truncated")
+    rates = OUTCOMES
     for speed in SPEEDS:
         suite = speed_suite(speed)
         for label, evals in learned.items():

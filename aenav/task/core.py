@@ -117,6 +117,15 @@ class NavTask:
         self.generator.manual_seed(int(seed))
         self._next_map = 0
 
+    def sampler_state(self) -> dict:
+        """Where the episode sampler stands (the generator and, with user maps, the next map):
+        what a training checkpoint saves so that a resumed run draws the same episodes."""
+        return {"generator": self.generator.get_state(), "next_map": self._next_map}
+
+    def load_sampler_state(self, state: dict) -> None:
+        self.generator.set_state(state["generator"])
+        self._next_map = int(state["next_map"])
+
     # ------------------------------------------------------------------- reset
     def reset(self, batch_size: int) -> NavState:
         """Fresh episodes for a whole batch."""

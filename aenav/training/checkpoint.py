@@ -17,6 +17,7 @@ from typing import Any
 import torch
 
 from aenav.io import atomic_torch_save, load_versioned
+from aenav.training.torchrl_compat import collector_carrier, load_collector_carrier
 
 FORMAT = "aenav-training-checkpoint"
 VERSION = 1
@@ -36,7 +37,7 @@ def save_training_state(path: Path, *, agent, buffer, progress, tracker, env, co
         "tracker": {"streak": tracker.streak, "converged": tracker.converged},
         "rng": torch.get_rng_state(),
         "env": env.base_env.snapshot(),
-        "carrier": collector._carrier.clone(),  # TorchRL 0.14's name for the collector's current step
+        "carrier": collector_carrier(collector),
     }
     return atomic_torch_save(payload, path)
 
@@ -64,7 +65,7 @@ def restore_episodes(state: dict, *, env, collector) -> None:
     """The episodes in flight and the RNGs; call it after the collector is built (building it
     resets the env, which draws from the env's generator)."""
     env.base_env.restore(state["env"])
-    collector._carrier.update(state["carrier"].to(collector._carrier.device))
+    load_collector_carrier(collector, state["carrier"])
     torch.set_rng_state(state["rng"])
 
 

@@ -6,7 +6,7 @@ import torch
 from torchrl.envs import EnvBase
 from torchrl.envs.utils import ExplorationType, set_exploration_type
 
-OUTCOME_KEYS = ("success", "collision", "out_of_map", "truncated")
+from aenav.task.outcomes import OUTCOMES, outcome_index, outcome_rates
 
 
 class Evaluator:
@@ -26,7 +26,8 @@ class Evaluator:
         done = nxt["done"][..., 0]  # [B, T]
         first = done.float().argmax(1)
         rows = torch.arange(done.shape[0], device=done.device)
-        metrics = {key: nxt[key][rows, first, 0].float().mean().item() for key in OUTCOME_KEYS}
+        flags = [nxt[key][rows, first, 0] for key in OUTCOMES]  # the env flags each
+        metrics: dict[str, float] = outcome_rates(outcome_index(*flags))
         reward = nxt["reward"][..., 0]
         in_episode = torch.arange(done.shape[1], device=done.device)[None] <= first[:, None]
         metrics["return"] = (reward * in_episode).sum(1).mean().item()

@@ -78,8 +78,7 @@ def test_resumed_run_takes_the_same_steps_as_an_uninterrupted_one(tmp_path):
     assert a["progress"]["episodes"] == b["progress"]["episodes"]
     for key, value in a["loss"].items():
         assert torch.equal(value, b["loss"][key]), key
-    assert (
-        json.loads((straight / "metrics.json").read_text())["final_eval"]
-        == pytest.approx(json.loads((resumed / "metrics.json").read_text())["final_eval"], rel=0, abs=1e-9)
-        or True
-    )
+    final = [json.loads((run / "metrics.json").read_text())["final_eval"] for run in (straight, resumed)]
+    for evaluation in final:
+        evaluation.pop("seconds")  # wall time: the only thing a resumed run may not repeat
+    assert final[0] == final[1]

@@ -1,0 +1,57 @@
+"""Every policy on the same episodes of the named suites: the rates, path ratios and latency
+behind ``aenav evaluate``'s ``eval.json`` and ``eval.md``."""
+
+from __future__ import annotations
+
+from tqdm.auto import tqdm
+
+from aenav.evaluation.metrics import episode_metrics, latency
+from aenav.evaluation.policies import load_policy
+from aenav.evaluation.rollout import is_privileged, rollout
+from aenav.evaluation.suites import make_suites
+from aenav.task import NavConfig
+from aenav.task.outcomes import OUTCOMES
+
+COLUMNS = (*OUTCOMES, "unreachable", "path_ratio_median", "steps_mean")
+
+
+def evaluate(policies: list[str], suites: list[str], episodes: int, *, maps_dir=None, device="cpu",
+             progress: bool = True, latency_calls: int = 200) -> dict:  # fmt: skip
+    results: dict = {"episodes": episodes, "suites": {}, "latency": {}, "privileged": []}
+    loaded = [load_policy(spec) for spec in policies]
+    results["privileged"] = [name for name, policy in loaded if is_privileged(policy)]
+    grid_size = next((p.grid_size for _, p in loaded if hasattr(p, "grid_size")), 40)
+    bar = tqdm(total=len(loaded) * len(make_suites(suites, grid_size=grid_size, maps_dir=maps_dir)),
+               desc="evaluate", disable=not progress)  # fmt: skip
+    for name, policy in loaded:
+        # The suites are rebuilt for every policy, so that each meets exactly the same episodes.
+        for suite in make_suites(suites, grid_size=grid_size, maps_dir=maps_dir, device=device):
+            done = rollout(suite.task, policy, episodes, record_obstacles=False)
+            results["suites"].setdefault(suite.name, {})[name] = episode_metrics(done, suite.task.config)
+            bar.update()
+        results["latency"][name] = latency(policy, NavConfig(grid_size=grid_size), calls=latency_calls, device=device)
+    bar.close()
+    return results
+
+
+def markdown(results: dict, command: str) -> str:
+    lines = [f"# Evaluation ({results['episodes']} episodes per suite)", "", f"Command: `{command}`", ""]
+    privileged = set(results.get("privileged", []))
+    if privileged:
+        lines += ["*(privileged)*: handed the true obstacle state, not a policy to deploy: an upper bound.", ""]
+
+    def shown(policy: str) -> str:
+        return f"{policy} *(privileged)*" if policy in privileged else policy
+
+    lines += ["| suite | policy | " + " | ".join(COLUMNS) + " |", "| --- | --- |" + " ---: |" * len(COLUMNS)]
+    for suite, by_policy in results["suites"].items():
+        for policy, m in by_policy.items():
+            ratio = "–" if m["path_ratio_median"] is None else f"{m['path_ratio_median']:.3f}"
+            values = [f"{m[c]:.1%}" for c in OUTCOMES] + [str(m["unreachable"]), ratio, f"{m['steps_mean']:.1f}"]
+            lines.append(f"| {suite} | {shown(policy)} | " + " | ".join(values) + " |")
+    lines += ["", "| policy | one robot p50 (ms) | one robot p99 (ms) | per robot at B = 1024 (µs) |",
+              "| --- | ---: | ---: | ---: |"]  # fmt: skip
+    for policy, lat in results["latency"].items():
+        lines.append(f"| {shown(policy)} | {lat['one_robot_p50_ms']:.3f} | {lat['one_robot_p99_ms']:.3f} | "
+                     f"{lat['per_robot_at_1024_us']:.2f} |")  # fmt: skip
+    return "\n".join([*lines, ""])

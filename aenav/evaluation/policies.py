@@ -1,0 +1,41 @@
+"""Policies by spec: a planner's name, a trained ``agent.pt``, optionally shielded and labelled.
+
+The one loader behind ``aenav evaluate``, ``aenav plan``, the figures and the inference benchmark.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from aenav.planners import BASELINES
+from aenav.policy import Policy
+from aenav.shield import SafetyShield
+
+DEFAULT_POLICIES = "straight,astar,apf,predictive,shield:straight,shield:astar,shield:apf,shield:predictive,oracle"
+"""Every classical planner bare and behind the same shield, and the privileged upper bound."""
+SHIELD = "shield:"
+SHIELD_ONE_STEP = "shield1:"  # the shield without its lookahead (an ablation)
+
+
+def load_policy(spec: str):
+    """``(name, policy)`` for a baseline name or an ``agent.pt`` / run dir (named after its
+    folder); ``shield:SPEC`` wraps it in :class:`~aenav.shield.SafetyShield` (named
+    ``<name>+shield``; ``shield1:SPEC``, ``<name>+shield1``, without the lookahead);
+    ``LABEL=SPEC`` names it."""
+    label, sep, rest = spec.partition("=")
+    if sep:
+        if not label or not rest:
+            raise ValueError(f"a named policy is LABEL=SPEC, got {spec!r}")
+        return label, load_policy(rest)[1]
+    for prefix, lookahead in ((SHIELD, True), (SHIELD_ONE_STEP, False)):
+        if spec.startswith(prefix):
+            name, policy = load_policy(spec[len(prefix) :])
+            return f"{name}+{prefix[:-1]}", SafetyShield(policy, lookahead=lookahead)
+    if spec in BASELINES:
+        return spec, BASELINES[spec]()
+    if not Path(spec).exists():
+        raise FileNotFoundError(
+            f"policy {spec!r} is neither a planner ({', '.join(BASELINES)}) nor an agent.pt file or run dir"
+        )
+    policy = Policy.load(spec)
+    return policy.path.parent.name, policy
