@@ -6,10 +6,11 @@ import json
 
 import pytest
 
-from aenav.bench import ae_throughput, env_throughput
+from aenav.bench import ae_throughput, checkpoint_size, env_throughput
 
 
-@pytest.mark.parametrize("module, name", [(env_throughput, "env_throughput"), (ae_throughput, "ae_throughput")])
+@pytest.mark.parametrize("module, name", [(env_throughput, "env_throughput"), (ae_throughput, "ae_throughput"),
+                                          (checkpoint_size, "checkpoint_size")])  # fmt: skip
 def test_benchmark_writes_table_and_json(tmp_path, module, name):
     module.main(["--quick", "--out", str(tmp_path)])
     payload = json.loads((tmp_path / f"{name}.json").read_text())

@@ -9,30 +9,31 @@ from tensordict import TensorDict, TensorDictBase
 from torchrl.envs import EnvBase
 from torchrl.objectives import TD3Loss
 
+from aenav.agents.base import OffPolicyAgent, make_networks, shared_parts
 from aenav.agents.config import AgentConfig
-from aenav.agents.ddpg import DDPGAgent, assemble, make_networks
 
 
-@dataclass
-class TD3Agent(DDPGAgent):
-    """Same interface as :class:`DDPGAgent`; ``target_update_every`` is TD3's policy delay."""
+@dataclass(kw_only=True)
+class TD3Agent(OffPolicyAgent):
+    """A critic step every update; an actor step and the soft target update every ``policy_delay``-th."""
+
+    loss: TD3Loss
+    policy_delay: int
 
     def update(self, batch: TensorDictBase) -> TensorDictBase:
-        """A critic step every update; an actor step and the soft target update every
-        ``target_update_every``-th (the actor's gradients never reach the critics: TD3Loss
-        reads them through detached parameters, so one optimiser serves both)."""
-        value_loss, metadata = self.loss.value_loss(batch)
+        """The actor's gradients never reach the critics (TD3Loss reads them through detached
+        parameters), so one optimiser serves both."""
+        value_loss, metadata = self.value_loss(batch)
         losses = {"loss_value": value_loss.detach(), "pred_value": metadata["pred_value"].detach()}
         self.updates += 1
         total = value_loss
-        if self.updates % self.target_update_every == 0:
-            actor_loss, _ = self.loss.actor_loss(batch)
+        actor_step = self.updates % self.policy_delay == 0
+        if actor_step:
+            actor_loss, _ = self.actor_loss(batch)
             total = total + actor_loss
             losses["loss_actor"] = actor_loss.detach()
-        total.backward()
-        self.optimiser.step()
-        self.optimiser.zero_grad(set_to_none=True)
-        if "loss_actor" in losses:
+        self._descend(total)
+        if actor_step:
             self.target_updater.step()
         return TensorDict(losses)
 
@@ -43,4 +44,5 @@ def build_td3(cfg: AgentConfig, env: EnvBase) -> TD3Agent:
         actor, critic, action_spec=action_spec, num_qvalue_nets=2, policy_noise=cfg.policy_noise,
         noise_clip=cfg.noise_clip, loss_function="l2", delay_actor=True, delay_qvalue=True,
     )  # fmt: skip
-    return assemble(TD3Agent, cfg, actor, action_spec, loss, lambda lm: lm.qvalue_network_params, cfg.policy_delay)
+    parts = shared_parts(cfg, actor, action_spec, loss, loss.qvalue_network_params, (loss.value_loss, loss.actor_loss))
+    return TD3Agent(**parts, policy_delay=cfg.policy_delay)

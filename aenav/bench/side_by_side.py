@@ -19,9 +19,10 @@ from omegaconf import OmegaConf
 
 from aenav.agents import AgentConfig
 from aenav.artifacts import output_dir
-from aenav.bench import ddpg_updates, env_throughput
 from aenav.bench.common import bench_args, interleaved_rates, machine, write_results
+from aenav.bench.env_workloads import bench_env_rollout, bench_env_step, bench_gym
 from aenav.bench.sb3_ddpg import first_reaching, train_pipeline, train_sb3
+from aenav.bench.update_workloads import bare_torch, paper_env, pipeline
 from aenav.config import CONF_DIR, TrainConfig, register_configs
 
 OUT_DIR = output_dir("performance")
@@ -50,11 +51,11 @@ def env_rows(repeats: int, quick: bool) -> list[dict]:
     rows = []
     for moving in (False, True):
         kind = "moving" if moving else "static"
-        for name, fn in (("NavEnv.step", env_throughput.bench_env_step),
-                         ("NavEnv rollout", env_throughput.bench_env_rollout)):  # fmt: skip
+        for name, fn in (("NavEnv.step", bench_env_step),
+                         ("NavEnv rollout", bench_env_rollout)):  # fmt: skip
             rows.append({"maps": kind, "impl": f"{name}, B = 4096", **fn(moving, 4096, 4 if quick else 40, repeats)})
         rows.append({"maps": kind, "impl": "Gymnasium loop, B = 1",
-                     **env_throughput.bench_gym(moving, 200 if quick else 2000, repeats)})  # fmt: skip
+                     **bench_gym(moving, 200 if quick else 2000, repeats)})  # fmt: skip
     return rows
 
 
@@ -101,7 +102,7 @@ def main(argv: list[str] | None = None) -> None:
     repeats = 1 if args.quick else args.repeats
     env = env_rows(repeats, args.quick)
     cfg = AgentConfig()
-    runs = {"pipeline": ddpg_updates.pipeline(cfg), "bare torch": ddpg_updates.bare_torch(cfg)}
+    runs = {"pipeline": pipeline(cfg, paper_env(8)), "bare torch": bare_torch(cfg)}
     updates = interleaved_rates(runs, 1, 10 if args.quick else 200, repeats)
     learners = []
     if not args.no_sb3:

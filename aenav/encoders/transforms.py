@@ -13,6 +13,8 @@ on reset unless ``_reset`` is overridden, so both transforms here override it).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import torch
 from tensordict import TensorDictBase
 from torch import nn
@@ -24,6 +26,8 @@ from aenav.task.window import egocentric_patch, window_around
 POSE_KEYS = ("position", "target")
 NORMALISED_POSE_KEYS = ("position_norm", "target_norm")
 POSE_DIMS = {"absolute": 4, "relative": 8}
+VISIT_CAP = 3.0
+"""Visit counts are capped here before they are scaled to [0, 1]."""
 
 
 class GridEncoder(Transform):
@@ -214,7 +218,7 @@ class VisitPatch(ObservationTransform):
     """``visits_code`` ``[*B, P²]``: the visit counts around the robot, capped at ``cap`` and
     scaled to [0, 1] (cells beyond the border: 0)."""
 
-    def __init__(self, patch_size: int, cell_size: float, cap: float = 3.0) -> None:
+    def __init__(self, patch_size: int, cell_size: float, cap: float = VISIT_CAP) -> None:
         super().__init__(in_keys=["visits", "position"], out_keys=["visits_code"])
         self.patch_size, self.cell_size, self.cap = patch_size, cell_size, cap
 
@@ -291,3 +295,24 @@ def observation_transforms(
 
 INTERMEDIATE_KEYS = ("grid_code", "grid_code_prev", "ego_patch", "ego_patch_prev", "grid_prev", "visits_code")
 """What the chain writes on the way to ``observation`` (dropped before a collector carries it)."""
+
+
+@dataclass(frozen=True)
+class ObservationLayout:
+    """How ``observation`` is laid out by :func:`observation_transforms`: ``floats`` real-valued
+    features first (pose, autoencoder codes), then ``cells`` 0/1 grid cells (raw grid or patches),
+    then ``counts`` visit counts stored as k / ``cap``. What a replay buffer needs to store it compactly."""
+
+    floats: int
+    cells: int = 0
+    counts: int = 0
+    cap: float = VISIT_CAP
+
+
+def observation_layout(kind: str, *, code_size: int, patch_size: int = 15, pose: str = "absolute", history: int = 1,
+                       visits: bool = False) -> ObservationLayout:  # fmt: skip
+    """The layout of the observation that :func:`observation_transforms` builds with the same arguments."""
+    raw = kind in ("local", "none")  # the grid features are the cells themselves
+    cells = (code_size if raw else 0) + (patch_size**2 if history == 2 else 0)
+    return ObservationLayout(floats=POSE_DIMS[pose] + (0 if raw else code_size), cells=cells,
+                             counts=patch_size**2 if visits else 0)  # fmt: skip

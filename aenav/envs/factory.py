@@ -8,7 +8,7 @@ from torchrl.envs import Compose, ExcludeTransform, RewardSum, StepCounter, Tran
 
 from aenav.encoders.checkpoint import AECheckpoint
 from aenav.encoders.config import TRAINED_KINDS, AEConfig
-from aenav.encoders.transforms import INTERMEDIATE_KEYS, observation_transforms
+from aenav.encoders.transforms import INTERMEDIATE_KEYS, ObservationLayout, observation_layout, observation_transforms
 from aenav.envs.action import ACTIONS, HeadingFromVector
 from aenav.envs.nav_env import NavEnv
 from aenav.envs.reward import REWARDS, ProgressReward
@@ -29,6 +29,14 @@ def feature_transforms(nav: NavConfig, ae: AEConfig, checkpoint: AECheckpoint | 
         ae.kind, map_size=nav.map_size, cell_size=nav.cell_size, encoder=encoder, code_size=code_size,
         patch_size=ae.patch_size, pose=ae.pose, history=ae.history, visits=ae.visits, grid_size=nav.grid_size,
     )  # fmt: skip
+
+
+def feature_layout(nav: NavConfig, ae: AEConfig) -> ObservationLayout:
+    """How the ``observation`` of :func:`feature_transforms` is laid out (for compact replay storage)."""
+    raw = ae.patch_size**2 if ae.kind == "local" else nav.grid_size**2
+    code_size = ae.code_size if ae.kind in TRAINED_KINDS else raw
+    return observation_layout(ae.kind, code_size=code_size, patch_size=ae.patch_size, pose=ae.pose,
+                              history=ae.history, visits=ae.visits)  # fmt: skip
 
 
 def make_env(

@@ -47,6 +47,8 @@ def load_training_state(path: str | Path) -> dict[str, Any]:
     payload, path = load_versioned(path, file_name="checkpoint.pt", fmt=FORMAT, version=VERSION,
                                    what="training checkpoint", weights_only=False)  # fmt: skip
     payload["path"] = path
+    # Checkpoints written before the compact replay buffer hold float32 observations: resume them so.
+    payload["config"]["train"].setdefault("compact_buffer", False)
     return payload
 
 

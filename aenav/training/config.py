@@ -25,7 +25,11 @@ class LoopConfig:
     """Also keep every periodic checkpoint as ``<run dir>/checkpoints/frames_<N>.pt``."""
     threads: int = 2
     compile: bool = False
-    """``torch.compile`` the DDPG loss: faster updates after a one-off ~20 s compile."""
+    """``torch.compile`` the agent's loss (DDPG's, or both halves of TD3's): faster updates after a
+    one-off compile of some tens of seconds."""
+    compact_buffer: bool = True
+    """Store the replay buffer's observations compactly (0/1 cells and visit counts as uint8), as float32
+    again when sampled: the same batches, a fraction of the memory and of the checkpoint."""
 
     def __post_init__(self) -> None:
         for key in ("num_envs", "frames_per_batch", "total_frames", "eval_every", "eval_episodes", "threads",

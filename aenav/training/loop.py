@@ -20,10 +20,10 @@ from torchrl.collectors import Collector
 from torchrl.data import TensorDictReplayBuffer
 from tqdm.auto import tqdm
 
-from aenav.agents import DDPGAgent, build_agent
+from aenav.agents import OffPolicyAgent, build_agent
 from aenav.config import TrainConfig
 from aenav.encoders.provider import resolve_autoencoder
-from aenav.envs.factory import make_env
+from aenav.envs.factory import feature_layout, make_env
 from aenav.logger import make_logger
 from aenav.policy import save_policy
 from aenav.training.buffer import BUFFER_KEYS, make_buffer
@@ -37,7 +37,7 @@ from aenav.training.convergence import ConvergenceTracker
 from aenav.training.evaluator import Evaluator
 
 
-def make_collector(env, agent: DDPGAgent, run: TrainConfig, frames_done: int = 0) -> Collector:
+def make_collector(env, agent: OffPolicyAgent, run: TrainConfig, frames_done: int = 0) -> Collector:
     """Collects the frames still to do (all of them, unless the run resumes)."""
     return Collector(
         env,
@@ -98,7 +98,7 @@ class Progress:
         self.started = time.perf_counter()
 
 
-def update_agent(agent: DDPGAgent, buffer: TensorDictReplayBuffer, run: TrainConfig, progress: Progress) -> dict:
+def update_agent(agent: OffPolicyAgent, buffer: TensorDictReplayBuffer, run: TrainConfig, progress: Progress) -> dict:
     """``updates_per_batch`` gradient steps once the random warm-up frames are in."""
     if progress.frames < run.agent.init_random_frames or len(buffer) < run.agent.batch_size:
         return {}
@@ -114,7 +114,7 @@ def update_agent(agent: DDPGAgent, buffer: TensorDictReplayBuffer, run: TrainCon
     return metrics
 
 
-def evaluate_now(evaluate: Evaluator, agent: DDPGAgent, tracker: ConvergenceTracker, progress: Progress) -> dict:
+def evaluate_now(evaluate: Evaluator, agent: OffPolicyAgent, tracker: ConvergenceTracker, progress: Progress) -> dict:
     result = evaluate(agent.actor)
     at = {"frames": progress.frames, "episodes": progress.episodes, "seconds": progress.seconds}
     tracker.update(result["success"], **at)
@@ -122,7 +122,7 @@ def evaluate_now(evaluate: Evaluator, agent: DDPGAgent, tracker: ConvergenceTrac
     return {f"eval/{k}": v for k, v in result.items()}
 
 
-def summarise(agent: DDPGAgent, tracker: ConvergenceTracker, progress: Progress) -> dict:
+def summarise(agent: OffPolicyAgent, tracker: ConvergenceTracker, progress: Progress) -> dict:
     return {
         "final_eval": progress.evaluations[-1] if progress.evaluations else None,
         "convergence": tracker.summary(),
@@ -161,7 +161,8 @@ def train(run: TrainConfig, run_dir: Path, resume: dict | None = None) -> dict:
     agent = build_agent(run.agent, env)
     if run.train.compile:
         agent.compile()
-    buffer = make_buffer(run.agent.buffer_size, run.agent.batch_size, run.device)
+    layout = feature_layout(run.env, run.ae) if run.train.compact_buffer else None
+    buffer = make_buffer(run.agent.buffer_size, run.agent.batch_size, run.device, layout=layout)
     tracker = ConvergenceTracker(run.convergence)
     evaluate = Evaluator(eval_env, run.train.eval_seed, run.env.max_steps)
     progress = Progress(next_eval=run.train.eval_every, next_checkpoint=run.train.checkpoint_every)

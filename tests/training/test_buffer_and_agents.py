@@ -1,0 +1,81 @@
+"""The compact replay buffer (lossless: the same batches, the same learning) and the agents' update paths."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+from hydra import compose, initialize_config_dir
+from omegaconf import OmegaConf
+from tensordict import TensorDict
+
+from aenav.agents import build_agent
+from aenav.config import CONF_DIR, register_configs
+from aenav.encoders.config import AEConfig
+from aenav.encoders.transforms import ObservationLayout
+from aenav.envs.factory import feature_layout, make_env
+from aenav.task import NavConfig
+from aenav.training.buffer import BUFFER_KEYS, make_buffer
+from aenav.training.loop import train
+
+TINY_TD3 = ["experiment=local_td3", "train.total_frames=384", "train.eval_every=384", "train.eval_episodes=8",
+            "train.num_envs=8", "train.frames_per_batch=64", "train.updates_per_batch=4",
+            "agent.init_random_frames=128", "agent.buffer_size=1000", "agent.batch_size=32", "logger=none",
+            "progress=false", "train.threads=1"]  # fmt: skip
+
+
+def composed(*overrides):
+    register_configs()
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        return OmegaConf.to_object(compose(config_name="train", overrides=list(overrides)))
+
+
+@pytest.mark.parametrize("ae, nav", [(AEConfig(kind="local", patch_size=7, pose="relative", visits=True, history=2),
+                                      NavConfig(moving=True)),
+                                     (AEConfig(kind="none", grid_size=10), NavConfig(grid_size=10))])  # fmt: skip
+def test_compact_buffer_samples_exactly_what_the_float_one_does(ae, nav):
+    env = make_env(nav, ae, None, batch_size=16, seed=0, for_agent=True)
+    data = env.rollout(12, break_when_any_done=False).reshape(-1).select(*BUFFER_KEYS)
+    batches = []
+    for layout in (None, feature_layout(nav, ae)):
+        buffer = make_buffer(500, 64, layout=layout)
+        buffer.extend(data)
+        torch.manual_seed(1)
+        batches.append(buffer.sample())
+    float_batch, compact_batch = batches
+    for key in BUFFER_KEYS:
+        assert torch.equal(float_batch[key], compact_batch[key]), key
+    stored = buffer.storage[: len(buffer)]  # what is kept: no float observation, uint8 cells
+    assert "observation" not in stored.keys() and stored["observation_cells"].dtype == torch.uint8  # noqa: SIM118
+
+
+def test_compact_buffer_refuses_an_observation_that_does_not_fit():
+    buffer = make_buffer(100, 4, layout=ObservationLayout(floats=1, cells=2))
+    bad = torch.tensor([[0.3, 1.0, 0.5]] * 4)  # 0.5 is not a cell value
+    data = {"observation": bad, "next": {"observation": bad}}
+    with pytest.raises(ValueError, match="cells must be 0/1"):
+        buffer.extend(TensorDict(data, batch_size=[4]))
+
+
+def test_a_seeded_run_learns_the_same_with_and_without_the_compact_buffer(tmp_path):
+    summaries, actors = [], []
+    for compact in (True, False):
+        run_dir = tmp_path / str(compact)
+        summary = train(composed(*TINY_TD3, f"train.compact_buffer={compact}"), run_dir)
+        summaries.append([{k: v for k, v in e.items() if k != "seconds"} for e in summary["evaluations"]])
+        actors.append(torch.load(run_dir / "agent.pt", weights_only=False)["actor"])
+    assert summaries[0] == summaries[1]
+    assert all(torch.equal(actors[0][k], actors[1][k]) for k in actors[0])
+
+
+def test_each_agent_carries_its_own_fields_and_compiles_its_own_losses():
+    run = composed("experiment=local_td3", "agent.actor_hidden=[16]", "agent.critic_hidden=[16]")
+    env = make_env(run.env, run.ae, None, batch_size=8, for_agent=True, action=run.agent.action,
+                   reward=run.agent.reward)  # fmt: skip
+    td3 = build_agent(run.agent, env)
+    assert td3.value_loss == td3.loss.value_loss and td3.policy_delay == run.agent.policy_delay
+    td3.compile()  # compiled lazily, on the first update: wiring only here (sota_runs times it)
+    assert td3.compiled and td3.value_loss != td3.loss.value_loss and td3.actor_loss != td3.loss.actor_loss
+    paper = composed("env=grid10", "agent=ddpg_raw")
+    ddpg = build_agent(paper.agent, make_env(paper.env, paper.ae, None, batch_size=2, for_agent=True))
+    assert ddpg.value_loss == ddpg.loss.loss_value and ddpg.target_update_every == 1
+    assert not hasattr(ddpg, "policy_delay") and not hasattr(td3, "target_update_every")
