@@ -15,6 +15,7 @@ from hydra.core.config_store import ConfigStore
 
 from aenav.agents.config import AgentConfig
 from aenav.encoders.config import AEConfig
+from aenav.envs.config import EnvConfig
 from aenav.logger import LoggerConfig
 from aenav.task import NavConfig
 from aenav.training.config import ConvergenceConfig, LoopConfig
@@ -50,7 +51,8 @@ class TrainAEConfig:
 class TrainConfig:
     """``python train.py``: train an agent (groups ``env``, ``ae``, ``agent``, ``logger``)."""
 
-    env: NavConfig = field(default_factory=NavConfig)
+    env: EnvConfig = field(default_factory=EnvConfig)
+    """The task and the agent's action and training reward in it."""
     ae: AEConfig = field(default_factory=AEConfig)
     agent: AgentConfig = field(default_factory=AgentConfig)
     logger: LoggerConfig = field(default_factory=LoggerConfig)

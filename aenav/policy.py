@@ -13,7 +13,7 @@ weights and the configs that shape the observation. No Hydra, no wandb, CPU by d
 from __future__ import annotations
 
 import math
-from dataclasses import asdict
+from dataclasses import asdict, fields
 from pathlib import Path
 
 import torch
@@ -37,7 +37,8 @@ class Policy:
     """A deterministic trained actor behind the observation transforms it was trained with."""
 
     def __init__(self, payload: dict, device: str | torch.device = "cpu", path: Path | None = None) -> None:
-        nav, ae, agent = NavConfig(**payload["env"]), AEConfig(**payload["ae"]), payload["agent"]
+        env, ae, agent = payload["env"], AEConfig(**payload["ae"]), payload["agent"]
+        nav = NavConfig(**{f.name: env[f.name] for f in fields(NavConfig) if f.name in env})
         self.path = path
         self.device = torch.device(device)
         self.grid_size, self.map_size, self.step_size = nav.grid_size, nav.map_size, nav.step_size
@@ -49,7 +50,8 @@ class Policy:
         self.visit_counter = next((t for t in self.transforms if isinstance(t, VisitCounts)), None)
         self._previous: torch.Tensor | None = None
         self._visits: torch.Tensor | None = None
-        action = agent.get("action", "heading")  # files older than the vector actions have none
+        # The action parameterisation is the env's; older files keep it under agent, the oldest nowhere.
+        action = env.get("action", agent.get("action", "heading"))
         self.to_heading = None if action == "heading" else HeadingFromVector(goal_frame=action == "goal_frame")
         action_spec = (
             Bounded(-math.pi, math.pi, shape=(1,), device=self.device)

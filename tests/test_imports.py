@@ -90,3 +90,10 @@ def test_every_module_imports_alone_without_side_effects():
     )
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
     assert done.returncode == 0, done.stdout + done.stderr
+
+
+def test_agents_know_nothing_of_the_env_side():
+    """The task the agent learns (its action, its reward) is configured on the env side, not in ``agents``."""
+    known = set(module_names())
+    for name in (m for m in known if m.startswith("aenav.agents")):
+        assert not {m for m in imported_aenav_modules(name, known) if m.startswith("aenav.envs")}, name

@@ -14,6 +14,7 @@ from aenav.encoders.checkpoint import AECheckpoint
 from aenav.encoders.config import TRAINED_KINDS, AEConfig
 from aenav.encoders.training import build_model
 from aenav.envs.action import vector_to_heading
+from aenav.envs.config import EnvConfig
 from aenav.envs.factory import make_env
 from aenav.policy import save_policy
 from aenav.task import NavConfig
@@ -23,23 +24,22 @@ def saved_policy(tmp_path, ae: AEConfig, nav: NavConfig, agent_cfg: AgentConfig 
     torch.manual_seed(0)
     checkpoint = AECheckpoint(build_model(ae), ae.identity()) if ae.kind in TRAINED_KINDS else None
     agent_cfg = agent_cfg or AgentConfig(actor_hidden=[32, 16])
-    env = make_env(nav, ae, checkpoint, batch_size=6, seed=3, action=agent_cfg.action)
+    env = make_env(nav, ae, checkpoint, batch_size=6, seed=3, action=getattr(nav, "action", "heading"))
     agent = build_agent(agent_cfg, env)
     path = save_policy(tmp_path / "agent.pt", agent.actor, env=nav, ae=ae, agent=agent_cfg, checkpoint=checkpoint,
                        summary={})  # fmt: skip
     return path, env, agent
 
 
-TD3_VECTOR = AgentConfig(name="td3", actor_hidden=[32, 16], critic_hidden=[16], action="vector")
-TD3_GOAL = AgentConfig(name="td3", actor_hidden=[32, 16], critic_hidden=[16], action="goal_frame")
+TD3 = AgentConfig(name="td3", actor_hidden=[32, 16], critic_hidden=[16])
 
 
 @pytest.mark.parametrize(
     "ae, nav, agent_cfg",
     [(AEConfig(), NavConfig(), None), (AEConfig(kind="none", grid_size=10), NavConfig(grid_size=10), None),
      (AEConfig(kind="ego", patch_size=7, hidden=[16], code_size=8), NavConfig(), None),
-     (AEConfig(kind="local", patch_size=11, pose="relative"), NavConfig(), TD3_VECTOR),
-     (AEConfig(kind="local", patch_size=11, pose="relative"), NavConfig(), TD3_GOAL)],
+     (AEConfig(kind="local", patch_size=11, pose="relative"), EnvConfig(action="vector"), TD3),
+     (AEConfig(kind="local", patch_size=11, pose="relative"), EnvConfig(action="goal_frame"), TD3)],
     ids=["paper", "none", "ego", "local-td3-vector", "local-td3-goal-frame"],
 )  # fmt: skip
 def test_policy_matches_the_training_pipeline(tmp_path, ae, nav, agent_cfg):
@@ -52,7 +52,7 @@ def test_policy_matches_the_training_pipeline(tmp_path, ae, nav, agent_cfg):
     td = env.transform(env.base_env._output(state, {}).clone())
     with torch.no_grad():
         action = agent.actor(td)["action"]
-    frame = (td["position"], td["target"]) if agent_cfg is TD3_GOAL else (None, None)
+    frame = (td["position"], td["target"]) if getattr(nav, "action", None) == "goal_frame" else (None, None)
     expected = vector_to_heading(action, *frame)[:, 0] if action.shape[-1] == 2 else action[:, 0]
     assert heading.shape == (6,) and torch.allclose(heading, expected, atol=1e-6)
     assert not heading.requires_grad
@@ -60,12 +60,12 @@ def test_policy_matches_the_training_pipeline(tmp_path, ae, nav, agent_cfg):
 
 @pytest.mark.parametrize(
     "ae, nav",
-    [(AEConfig(kind="local", patch_size=11, pose="relative", history=2), NavConfig(moving=True)),
-     (AEConfig(kind="local", patch_size=11, pose="relative", visits=True), NavConfig())],
+    [(AEConfig(kind="local", patch_size=11, pose="relative", history=2), EnvConfig(moving=True, action="goal_frame")),
+     (AEConfig(kind="local", patch_size=11, pose="relative", visits=True), EnvConfig(action="goal_frame"))],
     ids=["history", "visits"],
 )  # fmt: skip
 def test_policy_with_memory_sees_what_the_env_showed_in_training(tmp_path, ae, nav):
-    path, env, agent = saved_policy(tmp_path, ae, nav, TD3_GOAL)
+    path, env, agent = saved_policy(tmp_path, ae, nav, TD3)
     env = make_env(nav, ae, None, batch_size=6, seed=3, action="goal_frame")
     policy = aenav.Policy.load(path)
     policy.reset(6)

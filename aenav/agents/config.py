@@ -5,9 +5,6 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import List  # noqa: UP035 - OmegaConf needs typing generics
 
-from aenav.envs.action import ACTIONS
-from aenav.envs.reward import REWARDS
-
 ACTIVATIONS = ("tanh", "relu", "elu")
 AGENTS = ("ddpg", "td3")
 
@@ -33,14 +30,6 @@ class AgentConfig:
     noise_decay: float = 0.995
     """Exploration std = noise_std · noise_decay^n, n = finished training episodes (our
     reading of Table 6's "num of training"); 1.0 keeps it constant."""
-    action: str = "heading"
-    """``heading``: the paper's φ = π·tanh(·). ``vector``: a 2-D output whose ``atan2`` is φ
-    (no seam at ±π). ``goal_frame``: the same vector, read relative to the goal's direction."""
-    reward: str = "task"
-    """``task``: TASK.md's reward. ``progress``: (d_prev − d_new)/d0 ± ``reward_terminal``."""
-    reward_terminal: float = 10.0
-    step_cost: float = 0.0
-    """Subtracted from the progress reward every step."""
     policy_noise: float = 0.2
     """TD3: std of the target-policy smoothing noise (on the action's scale)."""
     noise_clip: float = 0.5
@@ -48,9 +37,8 @@ class AgentConfig:
     """TD3: the actor and the targets are updated every ``policy_delay``-th critic update."""
 
     def __post_init__(self) -> None:
-        for key, allowed in (("name", AGENTS), ("action", ACTIONS), ("reward", REWARDS)):
-            if getattr(self, key) not in allowed:
-                raise ValueError(f"agent.{key} must be one of {allowed}, got {getattr(self, key)!r}")
+        if self.name not in AGENTS:
+            raise ValueError(f"agent.name must be one of {AGENTS}, got {self.name!r}")
         for key in ("actor_activation", "critic_activation"):
             if getattr(self, key) not in ACTIVATIONS:
                 raise ValueError(f"agent.{key} must be one of {ACTIVATIONS}, got {getattr(self, key)!r}")
@@ -67,10 +55,6 @@ class AgentConfig:
             raise ValueError(f"agent.gamma must be in [0, 1], got {self.gamma}")
         if not 0 < self.tau <= 1:
             raise ValueError(f"agent.tau must be in (0, 1], got {self.tau}")
-        if self.step_cost < 0 or self.reward_terminal < 0:
-            raise ValueError(
-                f"agent.step_cost and agent.reward_terminal must be ≥ 0, got {self.step_cost}, {self.reward_terminal}"
-            )
         if self.policy_noise < 0 or self.noise_clip < 0:
             raise ValueError(
                 f"agent.policy_noise and agent.noise_clip must be ≥ 0, got {self.policy_noise}, {self.noise_clip}"

@@ -59,11 +59,11 @@ def train_sb3(run: TrainConfig) -> list[dict]:
     from stable_baselines3.common.policies import ContinuousCritic
     from stable_baselines3.td3.policies import TD3Policy
 
-    agent, nav = run.agent, run.env
-    if agent.name != "ddpg" or agent.action != "heading" or agent.reward != "task":
+    agent, nav = run.agent, run.env.task
+    if agent.name != "ddpg" or run.env.action != "heading" or run.env.reward != "task":
         raise ValueError(
             f"the SB3 comparison is of the paper's DDPG: agent.name=ddpg, action=heading, reward=task "
-            f"(got {agent.name}, {agent.action}, {agent.reward})"
+            f"(got {agent.name}, {run.env.action}, {run.env.reward})"
         )
     if agent.actor_activation not in ACTIVATIONS or agent.critic_activation not in ACTIVATIONS:
         raise ValueError(f"activations must be among {sorted(ACTIVATIONS)}")

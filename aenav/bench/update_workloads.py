@@ -39,9 +39,7 @@ def td3_run() -> TrainConfig:
 
 
 def td3_env(run: TrainConfig, batch: int):
-    a = run.agent
-    return make_env(run.env, run.ae, None, batch_size=batch, for_agent=True, action=a.action, reward=a.reward,
-                    reward_terminal=a.reward_terminal, step_cost=a.step_cost)  # fmt: skip
+    return make_env(run.env, run.ae, None, batch_size=batch, for_agent=True, **run.env.learning())
 
 
 def pipeline(cfg: AgentConfig, env, compile: bool = False):

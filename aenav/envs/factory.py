@@ -67,7 +67,7 @@ def make_env(
         raise ValueError(f"action must be one of {ACTIONS}, got {action!r}")
     if reward not in REWARDS:
         raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
-    base = NavEnv(nav, batch_size=batch_size, device=device, seed=seed, maps=maps)
+    base = NavEnv(getattr(nav, "task", nav), batch_size=batch_size, device=device, seed=seed, maps=maps)
     transforms = feature_transforms(nav, ae, checkpoint)
     if action != "heading":
         transforms.append(HeadingFromVector(goal_frame=action == "goal_frame"))

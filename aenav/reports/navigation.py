@@ -20,6 +20,7 @@ from pathlib import Path
 import yaml
 
 from aenav.artifacts import output_dir
+from aenav.envs.config import LEARNING_FIELDS
 from aenav.reports.cli import report_main
 from aenav.reports.common import (
     BASELINE_ORDER,
@@ -39,14 +40,23 @@ GOALS = {"static": 0.98, "moving_0.5": 0.95, "moving_1": 0.90}
 """Issue 6's success targets per suite."""
 
 
+def renamed(override: str) -> str:
+    """An override as it is spelt now: runs made before the action and reward moved to the env recorded
+    ``agent.action=…`` (the same setting as ``env.action=…``)."""
+    key, sep, value = override.partition("=")
+    group, _, name = key.partition(".")
+    return f"env.{name}{sep}{value}" if group == "agent" and name in LEARNING_FIELDS else override
+
+
 def load_run(run_dir: Path) -> dict:
     metrics = json.loads((run_dir / "metrics.json").read_text())
     overrides_file = run_dir / ".hydra" / "overrides.yaml"
     overrides = yaml.safe_load(overrides_file.read_text()) if overrides_file.is_file() else []
     # What makes the configuration (the budget has its own column; seed, logging, paths do not count).
     overrides = [
-        o for o in overrides if not o.startswith(("hydra.", "progress", "seed=", "logger=", "train.total_frames="))
-    ]
+        renamed(o) for o in overrides
+        if not o.startswith(("hydra.", "progress", "seed=", "logger=", "train.total_frames="))
+    ]  # fmt: skip
     evaluation = run_dir / "eval.json"
     return {
         "dir": run_dir, "metrics": metrics, "overrides": overrides,

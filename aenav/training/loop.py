@@ -151,10 +151,7 @@ def train(run: TrainConfig, run_dir: Path, resume: dict | None = None) -> dict:
             device=run.device,
             seed=seed,
             for_agent=True,
-            action=run.agent.action,
-            reward=run.agent.reward,
-            reward_terminal=run.agent.reward_terminal,
-            step_cost=run.agent.step_cost,
+            **run.env.learning(),
         )
 
     env, eval_env = env_for(run.train.num_envs, run.seed), env_for(run.train.eval_episodes, run.train.eval_seed)

@@ -1,7 +1,6 @@
 # TD3 (TorchRL's TD3Loss: twin critics, target smoothing 0.2 clipped at 0.5, actor and targets every 2nd update)
-# on the local view (ae=local): 128-128 ReLU nets, a 2-D action whose atan2 is the heading, the progress reward
-# (d_prev - d_new)/d0 - 0.1 per step, +-10 at the goal / on a collision, gamma 0.99, constant exploration std 0.25.
-# Not the paper.
+# on the local view (ae=local): 128-128 ReLU nets, gamma 0.99, constant exploration std 0.25. Its action and
+# reward (env.action, env.reward) are the env's: experiment=local_td3 pins the whole run. Not the paper.
 defaults:
   - override /ae@_global_.ae: local
 
@@ -19,10 +18,6 @@ batch_size: 256
 init_random_frames: 5120
 noise_std: 0.25
 noise_decay: 1.0
-action: vector
-reward: progress
-reward_terminal: 10.0
-step_cost: 0.1
 policy_noise: 0.2
 noise_clip: 0.5
 policy_delay: 2

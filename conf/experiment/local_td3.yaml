@@ -19,3 +19,11 @@ train:
 
 ae:
   visits: true
+
+# How the agent acts and is rewarded (the env's side): a 2-D action whose atan2 is the heading, the progress
+# reward (d_prev - d_new)/d0 - 0.1 per step, +-10 at the goal / on a collision.
+env:
+  action: vector
+  reward: progress
+  reward_terminal: 10.0
+  step_cost: 0.1

@@ -35,12 +35,12 @@ ablation() {
   pairs <<LIST
 ablation 1_local_td3 0 experiment=local_td3 $f
 ablation 2_no_visits 0 experiment=local_td3 $f ae.visits=false
-ablation 3_no_step_cost 0 experiment=local_td3 $f agent.step_cost=0
-ablation 4_heading_action 0 experiment=local_td3 $f agent.action=heading
-ablation 5_task_reward 0 experiment=local_td3 $f agent.reward=task
+ablation 3_no_step_cost 0 experiment=local_td3 $f env.step_cost=0
+ablation 4_heading_action 0 experiment=local_td3 $f env.action=heading
+ablation 5_task_reward 0 experiment=local_td3 $f env.reward=task
 ablation 6_gamma_0.9 0 experiment=local_td3 $f agent.gamma=0.9
 ablation 7_ddpg 0 experiment=local_td3 $f agent.name=ddpg
-ablation 8_goal_frame_action 0 experiment=local_td3 $f agent.action=goal_frame
+ablation 8_goal_frame_action 0 experiment=local_td3 $f env.action=goal_frame
 LIST
 }
 

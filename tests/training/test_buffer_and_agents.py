@@ -69,8 +69,7 @@ def test_a_seeded_run_learns_the_same_with_and_without_the_compact_buffer(tmp_pa
 
 def test_each_agent_carries_its_own_fields_and_compiles_its_own_losses():
     run = composed("experiment=local_td3", "agent.actor_hidden=[16]", "agent.critic_hidden=[16]")
-    env = make_env(run.env, run.ae, None, batch_size=8, for_agent=True, action=run.agent.action,
-                   reward=run.agent.reward)  # fmt: skip
+    env = make_env(run.env, run.ae, None, batch_size=8, for_agent=True, **run.env.learning())
     td3 = build_agent(run.agent, env)
     assert td3.value_loss == td3.loss.value_loss and td3.policy_delay == run.agent.policy_delay
     td3.compile()  # compiled lazily, on the first update: wiring only here (sota_runs times it)
@@ -79,3 +78,11 @@ def test_each_agent_carries_its_own_fields_and_compiles_its_own_losses():
     ddpg = build_agent(paper.agent, make_env(paper.env, paper.ae, None, batch_size=2, for_agent=True))
     assert ddpg.value_loss == ddpg.loss.loss_value and ddpg.target_update_every == 1
     assert not hasattr(ddpg, "policy_delay") and not hasattr(td3, "target_update_every")
+
+
+def test_configs_saved_before_the_move_resume_with_the_action_on_the_env_side():
+    from aenav.envs.config import migrate
+
+    old = {"agent": {"name": "td3", "action": "vector", "reward": "progress", "step_cost": 0.1}, "env": {}}
+    assert migrate(old) == {"agent": {"name": "td3"},
+                            "env": {"action": "vector", "reward": "progress", "step_cost": 0.1}}  # fmt: skip

@@ -43,7 +43,7 @@ def test_every_group_combination_composes(env, agent, kind, logger):
 @pytest.mark.parametrize("experiment, moving, history", [("local_td3", False, 1), ("local_td3_moving", True, 2)])
 def test_navigating_experiments_compose(experiment, moving, history):
     run = composed(f"experiment={experiment}")
-    assert (run.agent.name, run.agent.action, run.agent.reward, run.ae.kind) == ("td3", "vector", "progress", "local")
+    assert (run.agent.name, run.env.action, run.env.reward, run.ae.kind) == ("td3", "vector", "progress", "local")
     assert (run.env.moving, run.ae.history) == (moving, history)
     assert composed("agent=ddpg_ae").agent == AgentConfig()  # the reproduction stays the paper's
 
@@ -153,7 +153,7 @@ def test_wandb_offline_logging_needs_no_network(tmp_path):
 
 
 def test_td3_steps_the_actor_and_targets_every_policy_delay_updates():
-    cfg = AgentConfig(name="td3", actor_hidden=[16], critic_hidden=[16], action="vector", policy_delay=2, tau=0.5)
+    cfg = AgentConfig(name="td3", actor_hidden=[16], critic_hidden=[16], policy_delay=2, tau=0.5)
     env = make_env(NavConfig(), AEConfig(kind="local", patch_size=5, pose="relative"), None, batch_size=8,
                    for_agent=True, action="vector", reward="progress")  # fmt: skip
     agent = build_agent(cfg, env)
@@ -176,7 +176,7 @@ def test_td3_steps_the_actor_and_targets_every_policy_delay_updates():
     assert not all(torch.equal(a, b) for a, b in zip(target, snapshot(loss.target_actor_network_params), strict=True))
 
 
-@pytest.mark.parametrize("override, key", [("agent.name=sac", "agent.name"), ("agent.action=angle", "agent.action"),
+@pytest.mark.parametrize("override, key", [("agent.name=sac", "agent.name"), ("env.action=angle", "env.action"),
                                            ("agent.policy_delay=0", "agent.policy_delay")])  # fmt: skip
 def test_bad_agent_choices_name_the_key(override, key):
     with pytest.raises(ValueError, match=key):

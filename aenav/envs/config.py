@@ -1,0 +1,57 @@
+"""The ``env`` config group's schema for training: the task (TASK.md's :class:`NavConfig`) and the
+interface the agent learns through, its action parameterisation and its training reward."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, fields
+
+from aenav.envs.action import ACTIONS
+from aenav.envs.reward import REWARDS
+from aenav.task import NavConfig
+
+
+@dataclass
+class EnvConfig(NavConfig):
+    """:class:`NavConfig` plus how the agent acts and is rewarded (both shape what it learns, not the task)."""
+
+    action: str = "heading"
+    """``heading``: the paper's φ = π·tanh(·). ``vector``: a 2-D output whose ``atan2`` is φ
+    (no seam at ±π). ``goal_frame``: the same vector, read relative to the goal's direction."""
+    reward: str = "task"
+    """``task``: TASK.md's reward. ``progress``: (d_prev − d_new)/d0 ± ``reward_terminal``."""
+    reward_terminal: float = 10.0
+    step_cost: float = 0.0
+    """Subtracted from the progress reward every step."""
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for key, allowed in (("action", ACTIONS), ("reward", REWARDS)):
+            if getattr(self, key) not in allowed:
+                raise ValueError(f"env.{key} must be one of {allowed}, got {getattr(self, key)!r}")
+        if self.step_cost < 0 or self.reward_terminal < 0:
+            raise ValueError(
+                f"env.step_cost and env.reward_terminal must be ≥ 0, got {self.step_cost}, {self.reward_terminal}"
+            )
+
+    @property
+    def task(self) -> NavConfig:
+        """The task alone (what ``NavTask``, the planners and saved policies take)."""
+        return NavConfig(**{f.name: getattr(self, f.name) for f in fields(NavConfig)})
+
+    def learning(self) -> dict:
+        """The keyword arguments of :func:`aenav.envs.factory.make_env` that these fields set."""
+        return {"action": self.action, "reward": self.reward, "reward_terminal": self.reward_terminal,
+                "step_cost": self.step_cost}  # fmt: skip
+
+
+LEARNING_FIELDS = ("action", "reward", "reward_terminal", "step_cost")
+"""The fields that moved from ``agent`` to ``env`` (older saved configs carry them under ``agent``)."""
+
+
+def migrate(config: dict) -> dict:
+    """A saved run config from before the move, with ``agent.{action, reward, ...}`` under ``env``."""
+    agent, env = config.get("agent", {}), config.setdefault("env", {})
+    for key in LEARNING_FIELDS:
+        if key in agent:
+            env.setdefault(key, agent.pop(key))
+    return config
