@@ -18,7 +18,7 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 BEST ?= sota_runs/navigation/final/static/seed0/agent.pt
 
 demo: $(VENV)/.installed
-	$(PY) -m aenav.evaluate --policy $(BEST),shield:$(BEST),straight,shield:straight,astar --suites static,moving --episodes 500 --out outputs/demo/eval
+	$(PY) -m aenav.evaluate --policy $(BEST),shield:$(BEST),straight,shield:straight,astar --suites static,moving --episodes 200 --out outputs/demo/eval
 	$(PY) train.py experiment=local_td3_quick
 
 demo-paper: $(VENV)/.installed
