@@ -30,12 +30,11 @@ class SoftUpdate(TorchRLSoftUpdate):
             target = self._targets.get(f"target_{key}")
             for leaf in source.keys(include_nested=True, leaves_only=True):
                 pairs.append((target.get(leaf).data, source.get(leaf).data))
-        self._pairs = tuple(zip(*pairs, strict=True))
+        self._targets_list, self._sources_list = (list(side) for side in zip(*pairs, strict=True))
         self.tau = tau
 
     def step(self) -> None:
-        targets, sources = self._pairs
-        torch._foreach_lerp_(list(targets), list(sources), self.tau)
+        torch._foreach_lerp_(self._targets_list, self._sources_list, self.tau)
 
 
 LossPart = Callable[[TensorDictBase], tuple[torch.Tensor, dict]]

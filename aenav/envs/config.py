@@ -40,8 +40,7 @@ class EnvConfig(NavConfig):
 
     def learning(self) -> dict:
         """The keyword arguments of :func:`aenav.envs.factory.make_env` that these fields set."""
-        return {"action": self.action, "reward": self.reward, "reward_terminal": self.reward_terminal,
-                "step_cost": self.step_cost}  # fmt: skip
+        return {key: getattr(self, key) for key in LEARNING_FIELDS}
 
 
 LEARNING_FIELDS = ("action", "reward", "reward_terminal", "step_cost")
