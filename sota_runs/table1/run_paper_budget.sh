@@ -24,14 +24,14 @@ CHECKPOINT_EVERY="${PB_CHECKPOINT_EVERY:-25000}"
 COMPILE=true  # equivalent up to float reordering and faster: sota_runs/table1/paper_budget/compile_check.md
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 TORCHINDUCTOR_COMPILE_THREADS=1
 
-QUEUE=(
+QUEUE=(  # the raw 40x40 run last: its 1604-input actor makes it several times slower than the others
   "ddpg_ae grid40 0"
   "ddpg_raw grid10 0"
-  "ddpg_raw grid40 0"
   "ddpg_ae grid40 1"
   "ddpg_raw grid10 1"
   "ddpg_ae grid40 2"
   "ddpg_raw grid10 2"
+  "ddpg_raw grid40 0"
 )
 # PB_OUT, PB_LOGS, PB_TOTAL, PB_EVAL_EVERY, PB_CHECKPOINT_EVERY and PB_QUEUE ("agent env seed;agent env seed")
 # exist to test this script on a tiny budget; the defaults are the paper-budget runs.
