@@ -10,7 +10,7 @@ import sys
 
 COMMANDS = {
     "demo": ("aenav.demo", "roll the straight-line baseline out on random maps and draw it"),
-    "train": ("aenav.train", "train an agent (python train.py ...): env=, ae=, agent=, logger=, experiment="),
+    "train": ("aenav.train", "train an agent (python train.py ...): env=, obs=, ae=, agent=, logger=, experiment="),
     "plan": ("aenav.plan", "run a policy on a user's map: --checkpoint --map --start x,y --goal x,y"),
     "evaluate": ("aenav.evaluate", "evaluate policies on the named suites (--policy, --suites, --episodes)"),
     "train-ae": ("aenav.encoders.train", "train an autoencoder (ae=paper|ego), report its quality, save it"),

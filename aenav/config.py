@@ -14,7 +14,7 @@ from typing import Optional
 from hydra.core.config_store import ConfigStore
 
 from aenav.agents.config import AgentConfig
-from aenav.encoders.config import AEConfig
+from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.envs.config import EnvConfig
 from aenav.logger import LoggerConfig
 from aenav.task import NavConfig
@@ -49,11 +49,14 @@ class TrainAEConfig:
 
 @dataclass
 class TrainConfig:
-    """``python train.py``: train an agent (groups ``env``, ``ae``, ``agent``, ``logger``)."""
+    """``python train.py``: train an agent (groups ``env``, ``obs``, ``ae``, ``agent``, ``logger``)."""
 
     env: EnvConfig = field(default_factory=EnvConfig)
     """The task and the agent's action and training reward in it."""
+    obs: ObsConfig = field(default_factory=ObsConfig)
+    """What the agent sees."""
     ae: AEConfig = field(default_factory=AEConfig)
+    """The autoencoder that ``obs=paper`` / ``obs=ego`` reads (unused by the raw observations)."""
     agent: AgentConfig = field(default_factory=AgentConfig)
     logger: LoggerConfig = field(default_factory=LoggerConfig)
     train: LoopConfig = field(default_factory=LoopConfig)
@@ -63,6 +66,9 @@ class TrainConfig:
     progress: bool = True
     resume: Optional[str] = None
     """A training checkpoint (``<run dir>/checkpoint.pt``, or the run dir) to go on from."""
+
+    def __post_init__(self) -> None:
+        self.obs.check_autoencoder(self.ae)
 
 
 def register_configs() -> None:

@@ -21,8 +21,9 @@ from tensordict import TensorDict
 from torchrl.data import Bounded
 
 from aenav.agents.networks import make_actor
+from aenav.compat import migrate
 from aenav.encoders.checkpoint import AECheckpoint, model_from_payload, model_payload
-from aenav.encoders.config import AEConfig
+from aenav.encoders.config import ObsConfig
 from aenav.encoders.transforms import VisitCounts
 from aenav.envs.action import HeadingFromVector
 from aenav.envs.factory import feature_transforms
@@ -37,7 +38,8 @@ class Policy:
     """A deterministic trained actor behind the observation transforms it was trained with."""
 
     def __init__(self, payload: dict, device: str | torch.device = "cpu", path: Path | None = None) -> None:
-        env, ae, agent = payload["env"], AEConfig(**payload["ae"]), payload["agent"]
+        payload = migrate(payload)  # files from before the obs group load as they did
+        env, obs, agent = payload["env"], ObsConfig(**payload["obs"]), payload["agent"]
         nav = NavConfig(**{f.name: env[f.name] for f in fields(NavConfig) if f.name in env})
         self.path = path
         self.device = torch.device(device)
@@ -45,8 +47,8 @@ class Policy:
         checkpoint = None
         if payload["encoder"] is not None:
             checkpoint = AECheckpoint(model_from_payload(payload["encoder"]), payload["encoder"]["config"])
-        self.transforms = feature_transforms(nav, ae, checkpoint).to(self.device)
-        self.history = ae.history
+        self.transforms = feature_transforms(nav, obs, checkpoint).to(self.device)
+        self.history = obs.history
         self.visit_counter = next((t for t in self.transforms if isinstance(t, VisitCounts)), None)
         self._previous: torch.Tensor | None = None
         self._visits: torch.Tensor | None = None
@@ -73,8 +75,8 @@ class Policy:
         return cls(payload, device, path)
 
     def reset(self, batch_size: int | None = None) -> None:
-        """Start new episodes: forget the previous grid (``ae.history=2``) and the visit counts
-        (``ae.visits``). Policies with either keep per-robot memory between calls to :meth:`act`,
+        """Start new episodes: forget the previous grid (``obs.history=2``) and the visit counts
+        (``obs.visits``). Policies with either keep per-robot memory between calls to :meth:`act`,
         so call this before each new batch of episodes."""
         self._previous = self._visits = None
 
@@ -136,12 +138,14 @@ class Policy:
         return grid, position.to(self.device, torch.float32), target.to(self.device, torch.float32)
 
 
-def save_policy(path: str | Path, actor, *, env, ae, agent, checkpoint: AECheckpoint | None, summary: dict) -> Path:
+def save_policy(
+    path: str | Path, actor, *, env, obs, ae, agent, checkpoint: AECheckpoint | None, summary: dict
+) -> Path:
     """Write what :class:`Policy` loads (``train.py``'s ``agent.pt``): the actor's weights, the
-    encoder's (``None`` for ``ae=none``), and the env / ae / agent configs (dataclasses)."""
+    encoder's (``None`` for ``obs=raw|local``), and the env / obs / ae / agent configs (dataclasses)."""
     payload = {
         "format": FORMAT, "version": VERSION, "actor": actor.state_dict(),
-        "env": asdict(env), "ae": asdict(ae), "agent": asdict(agent),
+        "env": asdict(env), "obs": asdict(obs), "ae": asdict(ae), "agent": asdict(agent),
         "encoder": None if checkpoint is None else {**model_payload(checkpoint.model), "config": checkpoint.config},
         "summary": summary,
     }  # fmt: skip

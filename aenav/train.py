@@ -12,6 +12,7 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from aenav.config import CONF_DIR, TrainConfig, register_configs
+from aenav.encoders.provider import MissingAutoencoder
 from aenav.training.checkpoint import load_training_state
 from aenav.training.loop import report, train
 
@@ -26,7 +27,11 @@ def _main(cfg: DictConfig) -> None:
         resume = load_training_state(run.resume)
         run = OmegaConf.to_object(OmegaConf.merge(OmegaConf.structured(TrainConfig), resume["config"]))
         run_dir = resume["path"].parent
-    print(report(train(run, run_dir, resume), run_dir))
+    try:
+        summary = train(run, run_dir, resume)
+    except MissingAutoencoder as err:  # a missing artefact is the user's to fix: say how, no traceback
+        raise SystemExit(f"aenav train: {err}") from None
+    print(report(summary, run_dir))
 
 
 def main() -> None:

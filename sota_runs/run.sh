@@ -22,7 +22,7 @@ speeds() {  # two evaluations at a time, one thread each
 
 dynamic() {  # the paper's configuration, the navigating planners, then the classical planners and the oracle
   for k in 0 1 2; do
-    speeds --policy sota_runs/table1/runs/ddpg_ae_grid40/seed$k/agent.pt --out sota_runs/dynamic/paper/seed$k
+    speeds --policy sota_runs/table1/runs/ddpg_paper_grid40/seed$k/agent.pt --out sota_runs/dynamic/paper/seed$k
   done
   planners
   bash sota_runs/baselines/run.sh

@@ -68,14 +68,23 @@ def test_demo_rejects_impossible_value(tmp_path):
     assert done.returncode != 0 and "goal_radius" in done.stderr
 
 
-@pytest.mark.parametrize("ae, kind, code", [("paper", "paper", 10), ("ego", "ego", 32), ("none", "none", None)])
+@pytest.mark.parametrize("ae, kind, code", [("paper", "paper", 10), ("ego", "ego", 32)])
 def test_ae_configs_compose(ae, kind, code):
     with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
         cfg = compose(config_name="train_ae", overrides=[f"ae={ae}"])
     run = OmegaConf.to_object(cfg)
     assert run.ae.kind == kind and run.ae.grid_size == 40
-    if code is not None:
-        assert run.ae.code_size == code
+    assert run.ae.code_size == code
+
+
+@pytest.mark.parametrize("ae", ["none", "local"])
+def test_the_raw_observations_are_no_autoencoders(ae):
+    """``ae=none`` / ``ae=local`` became ``obs=raw`` / ``obs=local``: the ``ae`` group has only autoencoders."""
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        with pytest.raises(Exception, match=f"Could not find 'ae/{ae}'"):
+            compose(config_name="train_ae", overrides=[f"ae={ae}"])
+        with pytest.raises(Exception, match=f"Could not find 'ae/{ae}'"):
+            compose(config_name="train", overrides=[f"ae={ae}"])
 
 
 def test_ae_bad_override_names_the_key():

@@ -63,11 +63,11 @@ def test_console_script():
 
 
 def test_plan_with_a_policy_file(tmp_path, capsys):
-    from aenav.encoders.config import AEConfig
+    from aenav.encoders.config import ObsConfig
     from aenav.task import NavConfig
     from tests.test_policy import saved_policy
 
-    path, _, _ = saved_policy(tmp_path, AEConfig(), NavConfig())
+    path, _, _ = saved_policy(tmp_path, ObsConfig(), NavConfig())
     main(["--checkpoint", str(path), "--map", str(ROOM), "--start", "0.55,0.65", "--goal", "3.35,3.35",
           "--out", str(tmp_path / "p.json")])  # fmt: skip
     result = json.loads((tmp_path / "p.json").read_text())

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 import torch
@@ -11,7 +12,7 @@ import torch
 import aenav
 from aenav.agents import AgentConfig, build_agent
 from aenav.encoders.checkpoint import AECheckpoint
-from aenav.encoders.config import TRAINED_KINDS, AEConfig
+from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.training import build_model
 from aenav.envs.action import vector_to_heading
 from aenav.envs.config import EnvConfig
@@ -20,14 +21,17 @@ from aenav.policy import save_policy
 from aenav.task import NavConfig
 
 
-def saved_policy(tmp_path, ae: AEConfig, nav: NavConfig, agent_cfg: AgentConfig | None = None):
+def saved_policy(tmp_path, obs: ObsConfig, nav: NavConfig, agent_cfg: AgentConfig | None = None,
+                 ae: AEConfig | None = None):  # fmt: skip
+    """``ae`` defaults to the autoencoder ``obs`` reads (its kind and patch; ``paper`` for the raw kinds)."""
     torch.manual_seed(0)
-    checkpoint = AECheckpoint(build_model(ae), ae.identity()) if ae.kind in TRAINED_KINDS else None
+    ae = ae or AEConfig(kind=obs.kind if obs.encoded else "paper", grid_size=nav.grid_size, patch_size=obs.patch_size)
+    checkpoint = AECheckpoint(build_model(ae), ae.identity()) if obs.encoded else None
     agent_cfg = agent_cfg or AgentConfig(actor_hidden=[32, 16])
-    env = make_env(nav, ae, checkpoint, batch_size=6, seed=3, action=getattr(nav, "action", "heading"))
+    env = make_env(nav, obs, checkpoint, batch_size=6, seed=3, action=getattr(nav, "action", "heading"))
     agent = build_agent(agent_cfg, env)
-    path = save_policy(tmp_path / "agent.pt", agent.actor, env=nav, ae=ae, agent=agent_cfg, checkpoint=checkpoint,
-                       summary={})  # fmt: skip
+    path = save_policy(tmp_path / "agent.pt", agent.actor, env=nav, obs=obs, ae=ae, agent=agent_cfg,
+                       checkpoint=checkpoint, summary={})  # fmt: skip
     return path, env, agent
 
 
@@ -35,15 +39,16 @@ TD3 = AgentConfig(name="td3", actor_hidden=[32, 16], critic_hidden=[16])
 
 
 @pytest.mark.parametrize(
-    "ae, nav, agent_cfg",
-    [(AEConfig(), NavConfig(), None), (AEConfig(kind="none", grid_size=10), NavConfig(grid_size=10), None),
-     (AEConfig(kind="ego", patch_size=7, hidden=[16], code_size=8), NavConfig(), None),
-     (AEConfig(kind="local", patch_size=11, pose="relative"), EnvConfig(action="vector"), TD3),
-     (AEConfig(kind="local", patch_size=11, pose="relative"), EnvConfig(action="goal_frame"), TD3)],
-    ids=["paper", "none", "ego", "local-td3-vector", "local-td3-goal-frame"],
+    "obs, ae, nav, agent_cfg",
+    [(ObsConfig(), None, NavConfig(), None), (ObsConfig(kind="raw"), None, NavConfig(grid_size=10), None),
+     (ObsConfig(kind="ego", patch_size=7), AEConfig(kind="ego", patch_size=7, hidden=[16], code_size=8), NavConfig(),
+      None),
+     (ObsConfig(kind="local", patch_size=11, pose="relative"), None, EnvConfig(action="vector"), TD3),
+     (ObsConfig(kind="local", patch_size=11, pose="relative"), None, EnvConfig(action="goal_frame"), TD3)],
+    ids=["paper", "raw", "ego", "local-td3-vector", "local-td3-goal-frame"],
 )  # fmt: skip
-def test_policy_matches_the_training_pipeline(tmp_path, ae, nav, agent_cfg):
-    path, env, agent = saved_policy(tmp_path, ae, nav, agent_cfg)
+def test_policy_matches_the_training_pipeline(tmp_path, obs, ae, nav, agent_cfg):
+    path, env, agent = saved_policy(tmp_path, obs, nav, agent_cfg, ae)
     policy = aenav.Policy.load(path)
     assert (policy.grid_size, policy.map_size, policy.step_size) == (nav.grid_size, 4.0, 0.1)
     state = env.base_env.task.reset(6)
@@ -59,14 +64,14 @@ def test_policy_matches_the_training_pipeline(tmp_path, ae, nav, agent_cfg):
 
 
 @pytest.mark.parametrize(
-    "ae, nav",
-    [(AEConfig(kind="local", patch_size=11, pose="relative", history=2), EnvConfig(moving=True, action="goal_frame")),
-     (AEConfig(kind="local", patch_size=11, pose="relative", visits=True), EnvConfig(action="goal_frame"))],
+    "obs, nav",
+    [(ObsConfig(kind="local", patch_size=11, pose="relative", history=2), EnvConfig(moving=True, action="goal_frame")),
+     (ObsConfig(kind="local", patch_size=11, pose="relative", visits=True), EnvConfig(action="goal_frame"))],
     ids=["history", "visits"],
 )  # fmt: skip
-def test_policy_with_memory_sees_what_the_env_showed_in_training(tmp_path, ae, nav):
-    path, env, agent = saved_policy(tmp_path, ae, nav, TD3)
-    env = make_env(nav, ae, None, batch_size=6, seed=3, action="goal_frame")
+def test_policy_with_memory_sees_what_the_env_showed_in_training(tmp_path, obs, nav):
+    path, env, agent = saved_policy(tmp_path, obs, nav, TD3)
+    env = make_env(nav, obs, None, batch_size=6, seed=3, action="goal_frame")
     policy = aenav.Policy.load(path)
     policy.reset(6)
     td = env.reset()
@@ -83,7 +88,7 @@ def test_policy_with_memory_sees_what_the_env_showed_in_training(tmp_path, ae, n
 
 
 def test_bool_and_uint8_grids_are_accepted(tmp_path):
-    path, env, _ = saved_policy(tmp_path, AEConfig(), NavConfig())
+    path, env, _ = saved_policy(tmp_path, ObsConfig(), NavConfig())
     policy = aenav.Policy.load(path)
     state = env.base_env.task.reset(2)
     a = policy.act(state.grid, state.position, state.target)
@@ -93,7 +98,7 @@ def test_bool_and_uint8_grids_are_accepted(tmp_path):
 
 
 def test_bad_inputs_raise_clear_errors(tmp_path):
-    path, env, _ = saved_policy(tmp_path, AEConfig(), NavConfig())
+    path, env, _ = saved_policy(tmp_path, ObsConfig(), NavConfig())
     policy = aenav.Policy.load(path)
     s = env.base_env.task.reset(2)
     cases = [
@@ -121,7 +126,7 @@ def test_bad_files(tmp_path):
 
 
 def test_loading_imports_neither_hydra_nor_wandb(tmp_path):
-    path, _, _ = saved_policy(tmp_path, AEConfig(), NavConfig())
+    path, _, _ = saved_policy(tmp_path, ObsConfig(), NavConfig())
     code = (
         "import sys, torch, aenav\n"
         f"p = aenav.Policy.load({str(path)!r})\n"
@@ -135,7 +140,7 @@ def test_loading_imports_neither_hydra_nor_wandb(tmp_path):
 
 @pytest.mark.parametrize("name, value", [("position", [[-0.01, 1.0]]), ("target", [[1.0, 4.5]])])
 def test_act_rejects_points_outside_the_map(tmp_path, name, value):
-    path, _, _ = saved_policy(tmp_path, AEConfig(kind="none", grid_size=10), NavConfig(grid_size=10))
+    path, _, _ = saved_policy(tmp_path, ObsConfig(kind="raw"), NavConfig(grid_size=10))
     policy = aenav.Policy.load(path)
     points = {"position": torch.tensor([[1.0, 1.0]]), "target": torch.tensor([[3.0, 3.0]])}
     points[name] = torch.tensor(value)
@@ -143,3 +148,35 @@ def test_act_rejects_points_outside_the_map(tmp_path, name, value):
         policy.act(torch.zeros(1, 10, 10), points["position"], points["target"])
     corners = policy.act(torch.zeros(2, 10, 10), torch.tensor([[0.0, 0.0], [4.0, 4.0]]), torch.tensor([[4.0, 0.0]] * 2))
     assert corners.shape == (2,)  # the border is inside
+
+
+def test_policy_files_from_before_the_obs_group_load(tmp_path):
+    """Files written while ``ae`` named the observation too (``ae.kind=local``, ``ae.visits``, no ``obs``)."""
+    obs = ObsConfig(kind="local", patch_size=11, pose="relative", visits=True)
+    path, env, _ = saved_policy(tmp_path, obs, EnvConfig(action="goal_frame"), TD3)
+    payload = torch.load(path, weights_only=True)
+    payload["ae"] = {**payload["ae"], "kind": "local", "patch_size": 11, "pose": "relative", "history": 1,
+                     "visits": True}  # fmt: skip
+    del payload["obs"]
+    torch.save(payload, tmp_path / "old.pt")
+    new, old = aenav.Policy.load(path), aenav.Policy.load(tmp_path / "old.pt")
+    state = env.base_env.task.reset(6)
+    new.reset(6)
+    old.reset(6)
+    heading = new.act(state.grid, state.position, state.target)
+    assert torch.equal(heading, old.act(state.grid, state.position, state.target))
+
+
+def test_the_committed_navigating_policy_loads_and_acts():
+    """``sota_runs``' agent.pt files predate the ``obs`` group (their ``ae`` says ``kind: local``)."""
+    path = Path(__file__).parents[1] / "sota_runs/navigation/final/static/seed0/agent.pt"
+    assert "obs" not in torch.load(path, weights_only=True)  # still the old layout
+    policy = aenav.Policy.load(path)
+    assert policy.grid_size == 40 and policy.visit_counter is not None  # obs=local with obs.visits=true
+    grid = torch.zeros(3, 40, 40)
+    grid[:, 18:22, 18:22] = 1
+    position = torch.tensor([[0.5, 0.5], [3.5, 0.5], [0.5, 3.5]])
+    target = torch.tensor([[3.5, 3.5], [0.5, 3.5], [3.5, 0.5]])
+    policy.reset(3)
+    heading = policy.act(grid, position, target)
+    assert heading.shape == (3,) and torch.isfinite(heading).all() and (heading.abs() <= torch.pi + 1e-6).all()

@@ -50,6 +50,28 @@ def test_report_tables_come_from_the_run_dirs(tmp_path):
     assert "| static | – | 98.5% |" in text  # what the shield contributes: the line bare (not run here) and shielded
 
 
+@pytest.mark.parametrize(
+    "recorded, now",
+    [(["agent.action=vector", "agent.gamma=0.9"], ["env.action=vector", "agent.gamma=0.9"]),
+     (["ae.visits=false", "ae.history=2", "ae.pose=absolute", "ae.patch_size=7"],
+      ["obs.visits=false", "obs.history=2", "obs.pose=absolute", "obs.patch_size=7"]),
+     (["ae=local"], ["obs=local"]), (["ae=none"], ["obs=raw"]), (["agent=td3_local"], ["agent=td3", "obs=local"]),
+     (["agent=ddpg_raw", "env=grid10"], ["agent=ddpg", "obs=raw", "env=grid10"]),
+     (["agent=td3_local", "ae=local", "ae.visits=true"], ["agent=td3", "obs=local", "obs.visits=true"]),
+     (["ae=ego", "ae.patch_size=7"], ["obs=ego", "ae.patch_size=7"]),  # the autoencoder's patch: still ae's
+     (["obs.visits=true", "ae.epochs=3"], ["obs.visits=true", "ae.epochs=3"])],
+)  # fmt: skip
+def test_recorded_overrides_are_shown_as_they_are_spelt_now(recorded, now):
+    assert navigation.renamed(recorded) == now
+
+
+def test_an_old_run_dir_is_reported_in_todays_keys(tmp_path):
+    run = tmp_path / "ablation" / "2_no_visits" / "seed0"
+    fake_run(run, [0.5, 0.6], [60, 120])
+    (run / ".hydra" / "overrides.yaml").write_text("- experiment=local_td3\n- ae.visits=false\n- seed=0\n")
+    assert "| 2_no_visits | `obs.visits=false` | 1 | 2,000 |" in navigation.render(tmp_path, tmp_path / "baselines")
+
+
 def test_committed_navigation_report_is_what_the_runs_give():
     if not (navigation.ROOT / "README.md").is_file():
         pytest.skip("no committed navigation runs")
@@ -82,18 +104,18 @@ def test_paper_report_fills_every_section_from_run_files(tmp_path):
 
     for k in range(2):
         _metrics(tmp_path / "table1/runs/ddpg_raw_grid10" / f"seed{k}", [0.1, 0.2])
-        _metrics(tmp_path / "table1/runs/ddpg_ae_grid40" / f"seed{k}", [0.0, 0.05])
+        _metrics(tmp_path / "table1/runs/ddpg_paper_grid40" / f"seed{k}", [0.0, 0.05])
         _metrics(tmp_path / "navigation/final/static" / f"seed{k}", [0.9, 0.95, 0.97], converged_at=0)
         _speeds_eval(tmp_path / "dynamic/paper" / f"seed{k}", f"seed{k}", {f"seed{k}": 0.3})
         _speeds_eval(tmp_path / "dynamic/local_td3" / f"seed{k}", f"seed{k}", {f"seed{k}": 0.95})
     for name, success in (("straight", 0.6), ("astar", 0.99), ("apf", 0.5), ("astar+shield", 0.97), ("oracle", 1.0)):
         _speeds_eval(tmp_path / "dynamic/baselines" / name, name, {name: success})
     text = paper.render(tmp_path)
-    assert "| raw grid, `agent=ddpg_raw` | 10×10 | 2 | 2,000 (1,000) |" in text
+    assert "| raw grid, `obs=raw` | 10×10 | 2 | 2,000 (1,000) |" in text
     assert "no: 0 of 2 within 2,000 frames" in text and "0.14 / 462,815 / 2,437" in text
     # converged at the first evaluation: 60 s, 1000 frames, 10 episodes
     assert "| 2 of 2 | 0.02 (0.02–0.02) | 1,000 (1,000–1,000) | 10 (10–10) |" in text
-    assert "| 0.5 | **paper (`agent=ddpg_ae`)** | 2 | 25.0% (25.0%–25.0%) |" in text
+    assert "| 0.5 | **paper (`obs=paper`)** | 2 | 25.0% (25.0%–25.0%) |" in text
     assert "| 1 | replanning A* | – | 89.0% |" in text
     assert "| 1 | replanning A* + shield | – | 87.0% |" in text and "| 1 | oracle *(privileged)* | – | 90.0% |" in text
     # Learned + shield is never set against the bare planners: local_td3 has no shielded run here, and the
@@ -105,6 +127,7 @@ def test_paper_report_fills_every_section_from_run_files(tmp_path):
     written = figures.make_figures(tmp_path)
     assert {p.name for p in written} >= {"curves_ddpg_raw_grid10.png", "fig7_paths.png", "dynamic_success.png"}
     assert "![dynamic_success](figures/dynamic_success.png)" in paper.render(tmp_path)
+    assert "![curves_ddpg_paper_grid40](table1/curves_ddpg_paper_grid40.png)" in paper.render(tmp_path)
 
 
 def test_committed_sota_readme_is_what_the_runs_give():

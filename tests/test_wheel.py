@@ -59,7 +59,7 @@ def test_wheel_carries_the_configs_and_no_checkout_paths(installed):
 def test_train_evaluate_plan_and_policy_from_another_folder(installed):
     bin_dir, work = installed
     aenav = str(bin_dir / "aenav")
-    checked([aenav, "train", "experiment=quick", "agent=ddpg_raw", "env=grid10", "train.total_frames=256",
+    checked([aenav, "train", "experiment=quick", "obs=raw", "env=grid10", "train.total_frames=256",
              "train.eval_every=256", "train.eval_episodes=8", "agent.init_random_frames=64", "logger=none",
              "progress=false", "hydra.run.dir=run"], work)  # fmt: skip
     assert (work / "run" / "agent.pt").is_file()
@@ -82,3 +82,7 @@ def test_missing_artefacts_fail_with_a_message(installed):
                 "--episodes", "4"], work)  # fmt: skip
     assert done.returncode != 0 and "Traceback" not in done.stderr
     assert "neither a planner" in done.stderr
+    # The default run reads the paper's autoencoder, which an installed wheel does not carry.
+    done = run([str(bin_dir / "aenav"), "train", "logger=none", "progress=false", "hydra.run.dir=ae_run"], work)
+    assert done.returncode != 0 and "Traceback" not in done.stderr
+    assert "no autoencoder checkpoint" in done.stderr and "aenav train-ae ae=paper" in done.stderr

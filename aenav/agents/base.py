@@ -3,6 +3,7 @@ groups, TorchRL's soft target update, a TD(0) value estimator and the update cou
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -37,30 +38,68 @@ class SoftUpdate(TorchRLSoftUpdate):
         torch._foreach_lerp_(self._targets_list, self._sources_list, self.tau)
 
 
-LossPart = Callable[[TensorDictBase], tuple[torch.Tensor, dict]]
+Losses = tuple[torch.Tensor, "torch.Tensor | None", torch.Tensor]
+"""One update's value loss, actor loss (``None`` on a step without the actor) and predicted Q."""
+
+
+def step_losses(loss: LossModule, halves: tuple[str, str], batch: TensorDictBase, with_actor: bool) -> Losses:
+    """The loss's value half and, when ``with_actor``, its actor half (``halves``: their method names),
+    in the order of the loss's own ``forward``. A plain function of the loss module, so that one
+    compiled form serves every agent of a kind: TorchDynamo treats modules as inputs, not constants."""
+    value_loss, metadata = getattr(loss, halves[0])(batch)
+    actor_loss = getattr(loss, halves[1])(batch)[0] if with_actor else None
+    return value_loss, actor_loss, metadata["pred_value"]
+
+
+@functools.cache
+def compiled_step_losses() -> Callable[..., Losses]:
+    """:func:`step_losses` through ``torch.compile`` (one graph per loss type and kind of step). Random
+    draws (TD3's target-policy noise) come from torch's generator, as in eager mode, not from
+    inductor's own: a seeded run draws the same noise either way."""
+    compiled = torch.compile(step_losses, options={"fallback_random": True})
+
+    def run(*args) -> Losses:
+        try:
+            return compiled(*args)
+        except torch._dynamo.exc.BackendCompilerFailed as err:  # e.g. no working C++ compiler on a CPU
+            raise RuntimeError(
+                f"train.compile=true: torch.compile could not build the update on this machine ({err}); "
+                "run with train.compile=false"
+            ) from err
+
+    return run
 
 
 @dataclass(kw_only=True)
 class OffPolicyAgent:
     """An off-policy actor-critic agent over a TorchRL loss, called in its two halves (the value
     loss and the actor loss, as the loss's own ``forward`` does), so that an algorithm can step its
-    actor less often than its critic and each half can be compiled; :meth:`update` is the algorithm's."""
+    actor less often than its critic; :meth:`update` is the algorithm's.
+
+    Both halves of one update run in one call, :meth:`losses`, which :meth:`compile` turns into one
+    graph per kind of step (with and without the actor): the loss's Python (parameter swaps,
+    TensorDict reads and writes, the value estimator) is traced away, and each update pays one
+    compiled call's overhead instead of two."""
 
     actor: TensorDictSequential  # deterministic policy: observation -> action
     exploration: EpisodeDecayGaussian
     policy: TensorDictSequential  # actor + exploration noise, for the collector
     loss: LossModule
-    value_loss: LossPart
-    actor_loss: LossPart
-    """The two halves as called: the loss's own methods, or their compiled forms (:meth:`compile`)."""
+    halves: tuple[str, str]
+    """The names of the loss's value-loss and actor-loss methods."""
     target_updater: SoftUpdate
     optimiser: torch.optim.Optimizer
     updates: int = 0
     compiled: bool = False
 
+    def losses(self, batch: TensorDictBase, with_actor: bool) -> Losses:
+        step = compiled_step_losses() if self.compiled else step_losses
+        return step(self.loss, self.halves, batch, with_actor)
+
     def compile(self) -> OffPolicyAgent:
-        """``torch.compile`` both halves of the loss (each compiles on its first call, some tens of seconds)."""
-        self.value_loss, self.actor_loss = torch.compile(self.value_loss), torch.compile(self.actor_loss)
+        """Run :meth:`losses` through ``torch.compile``: each kind of step compiles on its first call
+        (seconds to tens of seconds, once per process); the updates are the eager ones up to float
+        reordering."""
         self.compiled = True
         return self
 
@@ -97,8 +136,10 @@ def make_networks(cfg: AgentConfig, env: EnvBase):
     return actor, critic, action_spec
 
 
-def shared_parts(cfg: AgentConfig, actor, action_spec, loss: LossModule, critic_params, halves) -> dict:
-    """The fields every agent is built with, around a TD(0) loss (``halves``: its value and actor losses)."""
+def shared_parts(
+    cfg: AgentConfig, actor, action_spec, loss: LossModule, critic_params, halves: tuple[str, str]
+) -> dict:
+    """The fields every agent is built with, around a TD(0) loss (``halves``: its value and actor losses' names)."""
     loss.make_value_estimator(ValueEstimators.TD0, gamma=cfg.gamma)
     exploration = EpisodeDecayGaussian(action_spec, cfg.noise_std, cfg.noise_decay)
     return {
@@ -106,8 +147,7 @@ def shared_parts(cfg: AgentConfig, actor, action_spec, loss: LossModule, critic_
         "exploration": exploration,
         "policy": TensorDictSequential(actor, exploration),
         "loss": loss,
-        "value_loss": halves[0],
-        "actor_loss": halves[1],
+        "halves": halves,
         "target_updater": SoftUpdate(loss, tau=cfg.tau),
         "optimiser": make_optimiser(loss.actor_network_params, critic_params, cfg),
     }

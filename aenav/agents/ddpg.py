@@ -22,19 +22,18 @@ class DDPGAgent(OffPolicyAgent):
 
     def update(self, batch: TensorDictBase) -> TensorDictBase:
         """One gradient step on critic and actor (``DDPGLoss.forward``'s two halves, in its order)."""
-        value_loss, metadata = self.value_loss(batch)
-        actor_loss, _ = self.actor_loss(batch)
+        value_loss, actor_loss, pred_value = self.losses(batch, True)
         self._descend(actor_loss + value_loss)
         self.updates += 1
         if self.updates % self.target_update_every == 0:
             self.target_updater.step()
         return TensorDict({"loss_value": value_loss.detach(), "loss_actor": actor_loss.detach(),
-                           "pred_value": metadata["pred_value"].detach()})  # fmt: skip
+                           "pred_value": pred_value.detach()})  # fmt: skip
 
 
 def build_ddpg(cfg: AgentConfig, env: EnvBase) -> DDPGAgent:
     """The paper's DDPG (with ``agent=ddpg_*``)."""
     actor, critic, action_spec = make_networks(cfg, env)
     loss = DDPGLoss(actor, critic, delay_actor=True, delay_value=True, loss_function="l2")
-    parts = shared_parts(cfg, actor, action_spec, loss, loss.value_network_params, (loss.loss_value, loss.loss_actor))
+    parts = shared_parts(cfg, actor, action_spec, loss, loss.value_network_params, ("loss_value", "loss_actor"))
     return DDPGAgent(**parts, target_update_every=cfg.target_update_every)

@@ -23,13 +23,12 @@ class TD3Agent(OffPolicyAgent):
     def update(self, batch: TensorDictBase) -> TensorDictBase:
         """The actor's gradients never reach the critics (TD3Loss reads them through detached
         parameters), so one optimiser serves both."""
-        value_loss, metadata = self.value_loss(batch)
-        losses = {"loss_value": value_loss.detach(), "pred_value": metadata["pred_value"].detach()}
         self.updates += 1
-        total = value_loss
         actor_step = self.updates % self.policy_delay == 0
+        value_loss, actor_loss, pred_value = self.losses(batch, actor_step)
+        losses = {"loss_value": value_loss.detach(), "pred_value": pred_value.detach()}
+        total = value_loss
         if actor_step:
-            actor_loss, _ = self.actor_loss(batch)
             total = total + actor_loss
             losses["loss_actor"] = actor_loss.detach()
         self._descend(total)
@@ -44,5 +43,5 @@ def build_td3(cfg: AgentConfig, env: EnvBase) -> TD3Agent:
         actor, critic, action_spec=action_spec, num_qvalue_nets=2, policy_noise=cfg.policy_noise,
         noise_clip=cfg.noise_clip, loss_function="l2", delay_actor=True, delay_qvalue=True,
     )  # fmt: skip
-    parts = shared_parts(cfg, actor, action_spec, loss, loss.qvalue_network_params, (loss.value_loss, loss.actor_loss))
+    parts = shared_parts(cfg, actor, action_spec, loss, loss.qvalue_network_params, ("value_loss", "actor_loss"))
     return TD3Agent(**parts, policy_delay=cfg.policy_delay)

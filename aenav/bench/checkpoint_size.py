@@ -34,14 +34,14 @@ def main(argv: list[str] | None = None) -> None:
     frames = env.rollout(-(-size // 1024), break_when_any_done=False).reshape(-1)[:size].select(*BUFFER_KEYS)
     rows = {}
     for name, layout in (("float32 (train.compact_buffer=false)", None),
-                         ("compact (the default)", feature_layout(run.env, run.ae))):  # fmt: skip
+                         ("compact (the default)", feature_layout(run.env, run.obs, run.ae))):  # fmt: skip
         buffer = make_buffer(size, run.agent.batch_size, layout=layout)
         buffer.extend(frames)
         rows[name] = {"bytes": saved_bytes(buffer), "frames": len(buffer)}
         print(f"{name}: {rows[name]['bytes'] / 1e6:.1f} MB for {len(buffer)} frames", flush=True)
     ratio = rows["float32 (train.compact_buffer=false)"]["bytes"] / rows["compact (the default)"]["bytes"]
     facts = machine()
-    layout = feature_layout(run.env, run.ae)
+    layout = feature_layout(run.env, run.obs, run.ae)
     lines = [
         "# Replay buffer in the training checkpoint: float32 vs compact",
         "",

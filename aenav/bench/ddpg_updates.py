@@ -5,17 +5,29 @@ one run, for the paper's DDPG and for TD3 (``experiment=local_td3``); and collec
     python -m aenav.bench.ddpg_updates --quick
 
 Pipeline = ``TensorDictReplayBuffer.sample()`` + the agent's ``update`` (TorchRL's ``DDPGLoss`` /
-``TD3Loss`` with delayed targets, TD(0), two Adam groups, the soft update), eager and with
-``train.compile=true``. Bare torch = the same layer sizes as ``nn.Sequential``, the same loss
-arithmetic, the same (fused) Adam and a ``torch._foreach_lerp_`` soft update, sampling by index
-from plain tensors.
+``TD3Loss`` with delayed targets, TD(0), two Adam groups, the soft update), as ``train.py`` runs it
+by default (``train.compile=true``, a compact buffer) and eager (``train.compile=false``). Bare
+torch = the same layer sizes as ``nn.Sequential``, the same loss arithmetic, the same (fused)
+Adam and a ``torch._foreach_lerp_`` soft update, sampling by index from plain float tensors.
 """
 
 from __future__ import annotations
 
 from aenav.agents import AgentConfig
 from aenav.bench.common import bench_args, interleaved_rates, machine, write_results
-from aenav.bench.update_workloads import bare_torch, bare_torch_td3, collection, paper_env, pipeline, td3_env, td3_run
+from aenav.bench.update_workloads import (
+    bare_torch,
+    bare_torch_td3,
+    collection,
+    paper_env,
+    paper_layout,
+    pipeline,
+    td3_env,
+    td3_run,
+)  # fmt: skip
+from aenav.envs.factory import feature_layout
+
+VARIANTS = (" (default, train.compile=true)", ", train.compile=false")
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -23,20 +35,21 @@ def main(argv: list[str] | None = None) -> None:
     repeats, calls = (1, 10) if args.quick else (args.repeats, 200)
     ddpg, run = AgentConfig(), td3_run()
     env, local = paper_env(8), td3_env(run, 32)
+    td3_layout = feature_layout(run.env, run.obs, run.ae)  # the replay buffers are compact, as train.py's
     obs, act = local.observation_spec["observation"].shape[-1], local.full_action_spec_unbatched["action"].shape[-1]
     runs = {
-        "DDPG: pipeline": pipeline(ddpg, env),
-        "DDPG: pipeline, train.compile=true": pipeline(ddpg, env, compile=True),
+        "DDPG: pipeline (default, train.compile=true)": pipeline(ddpg, env, paper_layout(), compile=True),
+        "DDPG: pipeline, train.compile=false": pipeline(ddpg, env, paper_layout()),
         "DDPG: bare torch": bare_torch(ddpg),
-        "TD3: pipeline": pipeline(run.agent, local),
-        "TD3: pipeline, train.compile=true": pipeline(run.agent, local, compile=True),
+        "TD3: pipeline (default, train.compile=true)": pipeline(run.agent, local, td3_layout, compile=True),
+        "TD3: pipeline, train.compile=false": pipeline(run.agent, local, td3_layout),
         "TD3: bare torch": bare_torch_td3(run.agent, obs, act),
     }
     rows = interleaved_rates(runs, 1, calls, repeats, warmup=2 * run.agent.policy_delay)
     for name, row in rows.items():
         print(f"{name:36s}: {row['median']:.1f} updates/s", flush=True)
     ratios = {f"{algo}{variant}": rows[f"{algo}: pipeline{variant}"]["median"] / rows[f"{algo}: bare torch"]["median"]
-              for algo in ("DDPG", "TD3") for variant in ("", ", train.compile=true")}  # fmt: skip
+              for algo in ("DDPG", "TD3") for variant in VARIANTS}  # fmt: skip
     frames = collection(calls, repeats)
     for name, ratio in ratios.items():
         print(f"{name}: pipeline / bare torch = {ratio:.2f}")

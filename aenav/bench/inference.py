@@ -24,7 +24,7 @@ from pathlib import Path
 from aenav.agents import AgentConfig, build_ddpg
 from aenav.bench.common import bench_args, machine, write_results
 from aenav.encoders.checkpoint import AECheckpoint
-from aenav.encoders.config import AEConfig
+from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.training import build_model
 from aenav.envs.factory import make_env
 from aenav.evaluation.metrics import latency
@@ -36,11 +36,11 @@ from aenav.task import NavConfig
 
 def paper_policy(folder: Path) -> Policy:
     """The paper's agent (Tables 2–6) written and loaded as ``train.py`` and users do."""
-    nav, ae, agent_cfg = NavConfig(), AEConfig(), AgentConfig()
+    nav, obs, ae, agent_cfg = NavConfig(), ObsConfig(), AEConfig(), AgentConfig()
     checkpoint = AECheckpoint(build_model(ae), ae.identity())
-    agent = build_ddpg(agent_cfg, make_env(nav, ae, checkpoint, batch_size=1))
-    path = save_policy(folder / "agent.pt", agent.actor, env=nav, ae=ae, agent=agent_cfg, checkpoint=checkpoint,
-                       summary={})  # fmt: skip
+    agent = build_ddpg(agent_cfg, make_env(nav, obs, checkpoint, batch_size=1))
+    path = save_policy(folder / "agent.pt", agent.actor, env=nav, obs=obs, ae=ae, agent=agent_cfg,
+                       checkpoint=checkpoint, summary={})  # fmt: skip
     return Policy.load(path)
 
 

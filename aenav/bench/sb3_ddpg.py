@@ -69,9 +69,9 @@ def train_sb3(run: TrainConfig) -> list[dict]:
         raise ValueError(f"activations must be among {sorted(ACTIVATIONS)}")
     torch.set_num_threads(run.train.threads)
     torch.manual_seed(run.seed)
-    checkpoint = resolve_autoencoder(run.ae, nav, Path(tempfile.gettempdir()), device="cpu")
-    env = FeatureObservation(NavGymEnv(**asdict(nav)), run.ae, checkpoint)  # truncates at max_steps itself
-    eval_env = make_env(nav, run.ae, checkpoint, batch_size=run.train.eval_episodes, seed=run.train.eval_seed,
+    checkpoint = resolve_autoencoder(run.obs, run.ae, nav, Path(tempfile.gettempdir()), device="cpu")
+    env = FeatureObservation(NavGymEnv(**asdict(nav)), run.obs, checkpoint)  # truncates at max_steps itself
+    eval_env = make_env(nav, run.obs, checkpoint, batch_size=run.train.eval_episodes, seed=run.train.eval_seed,
                         for_agent=True)  # fmt: skip
     evaluate = Evaluator(eval_env, run.train.eval_seed, nav.max_steps)
 

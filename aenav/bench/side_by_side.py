@@ -22,7 +22,7 @@ from aenav.artifacts import output_dir
 from aenav.bench.common import bench_args, interleaved_rates, machine, write_results
 from aenav.bench.env_workloads import bench_env_rollout, bench_env_step, bench_gym
 from aenav.bench.sb3_ddpg import first_reaching, train_pipeline, train_sb3
-from aenav.bench.update_workloads import bare_torch, paper_env, pipeline
+from aenav.bench.update_workloads import bare_torch, paper_env, paper_layout, pipeline
 from aenav.config import CONF_DIR, TrainConfig, register_configs
 
 OUT_DIR = output_dir("performance")
@@ -102,7 +102,7 @@ def main(argv: list[str] | None = None) -> None:
     repeats = 1 if args.quick else args.repeats
     env = env_rows(repeats, args.quick)
     cfg = AgentConfig()
-    runs = {"pipeline": pipeline(cfg, paper_env(8)), "bare torch": bare_torch(cfg)}
+    runs = {"pipeline": pipeline(cfg, paper_env(8), paper_layout(), compile=True), "bare torch": bare_torch(cfg)}
     updates = interleaved_rates(runs, 1, 10 if args.quick else 200, repeats)
     learners = []
     if not args.no_sb3:

@@ -15,9 +15,10 @@ from aenav.agents import AgentConfig, build_agent
 from aenav.bench.common import median_rate
 from aenav.config import CONF_DIR, TrainConfig, register_configs
 from aenav.encoders.checkpoint import AECheckpoint
-from aenav.encoders.config import AEConfig
+from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.training import build_model
-from aenav.envs.factory import make_env
+from aenav.encoders.transforms import ObservationLayout
+from aenav.envs.factory import feature_layout, make_env
 from aenav.task import NavConfig
 from aenav.training.buffer import BUFFER_KEYS, make_buffer
 
@@ -28,7 +29,12 @@ ACTIVATIONS = {"tanh": nn.Tanh, "relu": nn.ReLU, "elu": nn.ELU}
 
 def paper_env(batch: int):
     ae = AEConfig()
-    return make_env(NavConfig(), ae, AECheckpoint(build_model(ae), ae.identity()), batch_size=batch, for_agent=True)
+    checkpoint = AECheckpoint(build_model(ae), ae.identity())
+    return make_env(NavConfig(), ObsConfig(), checkpoint, batch_size=batch, for_agent=True)
+
+
+def paper_layout() -> ObservationLayout:
+    return feature_layout(NavConfig(), ObsConfig(), AEConfig())
 
 
 def td3_run() -> TrainConfig:
@@ -39,14 +45,16 @@ def td3_run() -> TrainConfig:
 
 
 def td3_env(run: TrainConfig, batch: int):
-    return make_env(run.env, run.ae, None, batch_size=batch, for_agent=True, **run.env.learning())
+    return make_env(run.env, run.obs, None, batch_size=batch, for_agent=True, **run.env.learning())
 
 
-def pipeline(cfg: AgentConfig, env, compile: bool = False):
+def pipeline(cfg: AgentConfig, env, layout: ObservationLayout | None, compile: bool = False):
+    """``train.py``'s update: a sample from its replay buffer (``layout``: compact, as by default) and
+    the agent's ``update``."""
     agent = build_agent(cfg, env)
     if compile:
         agent.compile()
-    buffer = make_buffer(cfg.buffer_size, cfg.batch_size)
+    buffer = make_buffer(cfg.buffer_size, cfg.batch_size, layout=layout)
     frames = min(cfg.buffer_size, FILL)  # sampling costs the same from a part-full buffer
     buffer.extend(env.rollout(max(frames // env.batch_size[0], 1), break_when_any_done=False)
                   .reshape(-1).select(*BUFFER_KEYS))  # fmt: skip

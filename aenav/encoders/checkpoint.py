@@ -48,16 +48,27 @@ class AECheckpoint:
     def check_compatible(self, grid_size: int, ae: AEConfig) -> None:
         """Raise unless this checkpoint can serve ``ae`` on a ``grid_size`` env: same kind,
         grid size, layer sizes and (for ``ego``) patch size. Training settings may differ."""
-        problems = []
-        if self.config["grid_size"] != grid_size:
-            problems.append(f"grid_size: checkpoint {self.config['grid_size']}, env {grid_size}")
-        if self.kind != ae.kind:
-            problems.append(f"kind: checkpoint {self.kind!r}, config {ae.kind!r}")
-        elif ae.kind == "ego" and self.config.get("patch_size") != ae.patch_size:
-            problems.append(f"patch_size: checkpoint {self.config.get('patch_size')}, config {ae.patch_size}")
+        problems = self._input_problems(grid_size, ae.kind, ae.patch_size)
         for key in ("hidden", "code_size"):  # the architecture, which fixes the observation's width
             if self.config.get(key) != getattr(ae, key):
                 problems.append(f"{key}: checkpoint {self.config.get(key)}, config {getattr(ae, key)}")
+        self._raise(problems)
+
+    def check_input(self, grid_size: int, kind: str, patch_size: int) -> None:
+        """Raise unless this checkpoint reads what ``obs=kind`` feeds it on a ``grid_size`` env."""
+        self._raise(self._input_problems(grid_size, kind, patch_size))
+
+    def _input_problems(self, grid_size: int, kind: str, patch_size: int) -> list[str]:
+        problems = []
+        if self.config["grid_size"] != grid_size:
+            problems.append(f"grid_size: checkpoint {self.config['grid_size']}, env {grid_size}")
+        if self.kind != kind:
+            problems.append(f"kind: checkpoint {self.kind!r}, config {kind!r}")
+        elif kind == "ego" and self.config.get("patch_size") != patch_size:
+            problems.append(f"patch_size: checkpoint {self.config.get('patch_size')}, config {patch_size}")
+        return problems
+
+    def _raise(self, problems: list[str]) -> None:
         if problems:
             raise ValueError(f"autoencoder checkpoint {self.path} does not fit: " + "; ".join(problems))
 

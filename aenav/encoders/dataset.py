@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import torch
 
-from aenav.encoders.config import TRAINED_KINDS, AEConfig
+from aenav.encoders.config import AEConfig
 from aenav.task import NavConfig, NavTask
 from aenav.task.obstacles import cells_to_grid, sample_obstacle_cells
 from aenav.task.window import egocentric_patch
@@ -54,8 +54,6 @@ def random_patches(n: int, config: NavConfig, patch_size: int, seed: int) -> tup
 
 def make_dataset(cfg: AEConfig, nav: NavConfig | None = None) -> GridDataset:
     """The dataset of ``cfg`` (kind, size, seed), split ``1 - test_fraction`` / ``test_fraction``."""
-    if cfg.kind not in TRAINED_KINDS:
-        raise ValueError(f"ae.kind={cfg.kind!r} feeds raw cells: there is no autoencoder dataset to make")
     nav = nav if nav is not None else NavConfig(grid_size=cfg.grid_size)
     if nav.grid_size != cfg.grid_size:
         raise ValueError(f"ae.grid_size={cfg.grid_size} does not match env grid_size={nav.grid_size}")

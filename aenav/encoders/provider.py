@@ -8,7 +8,7 @@ from pathlib import Path
 
 from aenav import artifacts
 from aenav.encoders.checkpoint import AECheckpoint, load_checkpoint, save_checkpoint
-from aenav.encoders.config import TRAINED_KINDS, AEConfig
+from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.dataset import make_dataset
 from aenav.encoders.quality import quality_report, write_report
 from aenav.encoders.training import train_autoencoder
@@ -16,6 +16,10 @@ from aenav.task import NavConfig
 
 COMMITTED = "autoencoder/{kind}/ae.pt"
 """Checkpoints committed with the repository, under ``sota_runs/`` (see :mod:`aenav.artifacts`)."""
+
+
+class MissingAutoencoder(FileNotFoundError):
+    """No checkpoint for the run's ``ae`` config, and ``ae.train_missing`` is off: the message says how to get one."""
 
 
 def cache_path(cfg: AEConfig) -> Path:
@@ -42,11 +46,12 @@ def train_and_save(
 
 
 def resolve_autoencoder(
-    cfg: AEConfig, nav: NavConfig, run_dir: str | Path, *, logger=None, device: str = "cpu", say=print
+    obs: ObsConfig, cfg: AEConfig, nav: NavConfig, run_dir: str | Path, *, logger=None, device: str = "cpu", say=print
 ) -> AECheckpoint | None:
-    """The autoencoder for ``ae=cfg.kind`` on ``nav``'s grid (``None`` for raw ``none`` / ``local``)."""
-    if cfg.kind not in TRAINED_KINDS:
+    """The autoencoder ``cfg`` that ``obs`` reads, on ``nav``'s grid (``None`` for ``obs=raw`` / ``obs=local``)."""
+    if not obs.encoded:
         return None
+    obs.check_autoencoder(cfg)
     if cfg.grid_size != nav.grid_size:
         raise ValueError(f"ae.grid_size={cfg.grid_size} does not match env.grid_size={nav.grid_size}")
     if cfg.checkpoint:
@@ -67,8 +72,15 @@ def resolve_autoencoder(
         if checkpoint.config == cfg.identity():
             say(f"autoencoder: using the committed {committed} (made by this ae config)")
             return checkpoint
-    say(f"autoencoder: no checkpoint made by this ae config ({cached} is missing, and none is committed in "
-        f"{artifacts.where()}; or name one with ae.checkpoint=PATH); training one now")  # fmt: skip
+    missing = (f"no autoencoder checkpoint made by this ae config: {cached} is missing, and none is committed in "
+               f"{artifacts.where()}")  # fmt: skip
+    if not cfg.train_missing:
+        raise MissingAutoencoder(
+            f"{missing}. Make one with `aenav train-ae ae={cfg.kind} [the same ae.* overrides]` (it is cached there "
+            f"for every later run), name one with ae.checkpoint=PATH, or add ae.train_missing=true to train it "
+            f"first in this run"
+        )
+    say(f"autoencoder: {missing} (or name one with ae.checkpoint=PATH); ae.train_missing=true: training one now")
     checkpoint, report = train_and_save(cfg, nav, run_dir, logger=logger, device=device)
     say(report)
     return checkpoint

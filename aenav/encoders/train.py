@@ -18,7 +18,6 @@ from hydra.core.hydra_config import HydraConfig
 from omegaconf import DictConfig, OmegaConf
 
 from aenav.config import CONF_DIR, TrainAEConfig, register_configs
-from aenav.encoders.config import TRAINED_KINDS
 from aenav.encoders.provider import train_and_save
 from aenav.logger import make_logger
 from aenav.task import NavConfig
@@ -27,10 +26,6 @@ from aenav.task import NavConfig
 @hydra.main(version_base="1.3", config_path=CONF_DIR, config_name="train_ae")
 def _main(cfg: DictConfig) -> None:
     run: TrainAEConfig = OmegaConf.to_object(cfg)
-    if run.ae.kind not in TRAINED_KINDS:
-        raise ValueError(
-            f"ae={run.ae.kind} feeds raw cells: there is no autoencoder to train (choose ae=paper or ae=ego)"
-        )
     torch.set_num_threads(run.ae.threads)
     run_dir = Path(HydraConfig.get().runtime.output_dir)
     logger = make_logger(run.logger, run_dir, exp_name=f"ae_{run.ae.kind}")

@@ -34,7 +34,7 @@ class GridEncoder(Transform):
     """``grid`` (``[*B, H, W]``) → ``grid_code`` (``[*B, code]``) through a frozen encoder.
 
     Recomputed every step (obstacles may move), batched, without gradients. With
-    ``encoder=None`` the grid is only flattened (the raw-grid baseline, ``ae=none``).
+    ``encoder=None`` the grid is only flattened, written as ``grid_cells`` (``obs=raw|local``).
     """
 
     def __init__(
@@ -43,8 +43,9 @@ class GridEncoder(Transform):
         code_size: int,
         *,
         in_key: str = "grid",
-        out_key: str = "grid_code",
+        out_key: str | None = None,
     ) -> None:
+        out_key = out_key or ("grid_cells" if encoder is None else "grid_code")
         super().__init__(in_keys=[in_key], out_keys=[out_key])
         self.encoder = (encoder if encoder is not None else nn.Identity()).eval().requires_grad_(False)
         self.code_size = code_size
@@ -257,10 +258,11 @@ def observation_transforms(
     visits: bool = False,
     grid_size: int | None = None,
 ) -> Compose:
-    """The chain that builds ``observation`` = [pose features, grid features] for ``ae=kind``
-    (``code_size`` is the width of one frame's grid features)."""
+    """The chain that builds ``observation`` = [pose features, grid features] for ``obs=kind``
+    (``code_size`` is the width of one frame's grid features): an autoencoder's code under
+    ``grid_code`` (``paper``, ``ego``), raw cells under ``grid_cells`` (``raw``, ``local``)."""
     steps: list[Transform] = []
-    feature_keys = ["grid_code"]
+    feature_keys = ["grid_code" if kind in ("paper", "ego") else "grid_cells"]
     if kind == "ego":
         steps += [EgoPatch(patch_size, cell_size), GridEncoder(encoder, code_size, in_key="ego_patch")]
     elif kind == "local":
@@ -269,13 +271,15 @@ def observation_transforms(
             steps += [
                 PreviousGrid(),
                 EgoPatch(patch_size, cell_size, in_key="grid_prev", out_key="ego_patch_prev"),
-                GridEncoder(None, patch_size**2, in_key="ego_patch_prev", out_key="grid_code_prev"),
+                GridEncoder(None, patch_size**2, in_key="ego_patch_prev", out_key="grid_cells_prev"),
             ]
-            feature_keys.append("grid_code_prev")
-    elif kind in ("paper", "none"):
+            feature_keys.append("grid_cells_prev")
+    elif kind == "paper":
         steps.append(GridEncoder(encoder, code_size))
+    elif kind == "raw":
+        steps.append(GridEncoder(None, code_size))
     else:
-        raise ValueError(f"unknown ae kind {kind!r}")
+        raise ValueError(f"unknown obs kind {kind!r}")
     if visits:
         if grid_size is None:
             raise ValueError("visits=True needs the grid size")
@@ -293,7 +297,9 @@ def observation_transforms(
     return Compose(*steps)
 
 
-INTERMEDIATE_KEYS = ("grid_code", "grid_code_prev", "ego_patch", "ego_patch_prev", "grid_prev", "visits_code")
+INTERMEDIATE_KEYS = (
+    "grid_code", "grid_cells", "grid_cells_prev", "ego_patch", "ego_patch_prev", "grid_prev", "visits_code",
+)  # fmt: skip
 """What the chain writes on the way to ``observation`` (dropped before a collector carries it)."""
 
 
@@ -312,7 +318,7 @@ class ObservationLayout:
 def observation_layout(kind: str, *, code_size: int, patch_size: int = 15, pose: str = "absolute", history: int = 1,
                        visits: bool = False) -> ObservationLayout:  # fmt: skip
     """The layout of the observation that :func:`observation_transforms` builds with the same arguments."""
-    raw = kind in ("local", "none")  # the grid features are the cells themselves
+    raw = kind in ("local", "raw")  # the grid features are the cells themselves
     cells = (code_size if raw else 0) + (patch_size**2 if history == 2 else 0)
     return ObservationLayout(floats=POSE_DIMS[pose] + (0 if raw else code_size), cells=cells,
                              counts=patch_size**2 if visits else 0)  # fmt: skip

@@ -47,7 +47,7 @@ LEARNING_FIELDS = ("action", "reward", "reward_terminal", "step_cost")
 """The fields that moved from ``agent`` to ``env`` (older saved configs carry them under ``agent``)."""
 
 
-def migrate(config: dict) -> dict:
+def migrate_learning(config: dict) -> dict:
     """A saved run config from before the move, with ``agent.{action, reward, ...}`` under ``env``."""
     agent, env = config.get("agent", {}), config.setdefault("env", {})
     for key in LEARNING_FIELDS:

@@ -1,5 +1,5 @@
-"""Build the agent's env: ``NavEnv`` + the observation transforms of an ``ae`` config, and
-(for an agent) its action parameterisation and training reward."""
+"""Build the agent's env: ``NavEnv`` + the observation transforms of an ``obs`` config (and the
+autoencoder it reads), and (for an agent) its action parameterisation and training reward."""
 
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import torch
 from torchrl.envs import Compose, ExcludeTransform, RewardSum, StepCounter, TransformedEnv
 
 from aenav.encoders.checkpoint import AECheckpoint
-from aenav.encoders.config import TRAINED_KINDS, AEConfig
+from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.transforms import INTERMEDIATE_KEYS, ObservationLayout, observation_layout, observation_transforms
 from aenav.envs.action import ACTIONS, HeadingFromVector
 from aenav.envs.nav_env import NavEnv
@@ -15,33 +15,37 @@ from aenav.envs.reward import REWARDS, ProgressReward
 from aenav.task import NavConfig
 
 
-def feature_transforms(nav: NavConfig, ae: AEConfig, checkpoint: AECheckpoint | None) -> Compose:
-    """``observation`` = [pose features, grid features] as ``ae`` says (``checkpoint`` is the
-    trained autoencoder, ``None`` for the raw kinds; it is checked against ``nav`` and ``ae``)."""
-    if ae.kind in TRAINED_KINDS:
+def feature_transforms(nav: NavConfig, obs: ObsConfig, checkpoint: AECheckpoint | None) -> Compose:
+    """``observation`` = [pose features, grid features] as ``obs`` says (``checkpoint``: the
+    autoencoder that ``obs=paper|ego`` reads, checked against ``nav``; ``None`` for the raw kinds)."""
+    if obs.encoded:
         if checkpoint is None:
-            raise ValueError(f"ae={ae.kind} needs a trained autoencoder checkpoint")
-        checkpoint.check_compatible(nav.grid_size, ae)
+            raise ValueError(f"obs={obs.kind} needs a trained autoencoder checkpoint (ae={obs.kind})")
+        checkpoint.check_input(nav.grid_size, obs.kind, obs.patch_size)
         encoder, code_size = checkpoint.model.encoder, checkpoint.model.code_size
     else:
-        encoder, code_size = None, (ae.patch_size**2 if ae.kind == "local" else nav.grid_size**2)
+        encoder, code_size = None, raw_width(nav, obs)
     return observation_transforms(
-        ae.kind, map_size=nav.map_size, cell_size=nav.cell_size, encoder=encoder, code_size=code_size,
-        patch_size=ae.patch_size, pose=ae.pose, history=ae.history, visits=ae.visits, grid_size=nav.grid_size,
+        obs.kind, map_size=nav.map_size, cell_size=nav.cell_size, encoder=encoder, code_size=code_size,
+        patch_size=obs.patch_size, pose=obs.pose, history=obs.history, visits=obs.visits, grid_size=nav.grid_size,
     )  # fmt: skip
 
 
-def feature_layout(nav: NavConfig, ae: AEConfig) -> ObservationLayout:
+def raw_width(nav: NavConfig, obs: ObsConfig) -> int:
+    """Cells in one frame of the grid as ``obs`` sees it: the patch, or the whole grid."""
+    return obs.patch_size**2 if obs.egocentric else nav.grid_size**2
+
+
+def feature_layout(nav: NavConfig, obs: ObsConfig, ae: AEConfig) -> ObservationLayout:
     """How the ``observation`` of :func:`feature_transforms` is laid out (for compact replay storage)."""
-    raw = ae.patch_size**2 if ae.kind == "local" else nav.grid_size**2
-    code_size = ae.code_size if ae.kind in TRAINED_KINDS else raw
-    return observation_layout(ae.kind, code_size=code_size, patch_size=ae.patch_size, pose=ae.pose,
-                              history=ae.history, visits=ae.visits)  # fmt: skip
+    code_size = ae.code_size if obs.encoded else raw_width(nav, obs)
+    return observation_layout(obs.kind, code_size=code_size, patch_size=obs.patch_size, pose=obs.pose,
+                              history=obs.history, visits=obs.visits)  # fmt: skip
 
 
 def make_env(
     nav: NavConfig,
-    ae: AEConfig,
+    obs: ObsConfig,
     checkpoint: AECheckpoint | None,
     *,
     batch_size: int,
@@ -54,7 +58,7 @@ def make_env(
     reward_terminal: float = 10.0,
     step_cost: float = 0.0,
 ) -> TransformedEnv:
-    """The task's env with ``observation`` from ``ae``.
+    """The task's env with ``observation`` as ``obs`` says.
 
     ``for_agent`` adds episode counters (``step_count``, ``episode_reward``) and drops the
     intermediate keys (patches, codes and, unless a transform needs the previous step's, the
@@ -68,7 +72,7 @@ def make_env(
     if reward not in REWARDS:
         raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
     base = NavEnv(getattr(nav, "task", nav), batch_size=batch_size, device=device, seed=seed, maps=maps)
-    transforms = feature_transforms(nav, ae, checkpoint)
+    transforms = feature_transforms(nav, obs, checkpoint)
     if action != "heading":
         transforms.append(HeadingFromVector(goal_frame=action == "goal_frame"))
     if reward == "progress":
@@ -78,6 +82,6 @@ def make_env(
         env.append_transform(StepCounter())
         env.append_transform(RewardSum())
         written = env.observation_spec.keys()
-        dropped = [key for key in (*INTERMEDIATE_KEYS, *(["grid"] if ae.history == 1 else [])) if key in written]
+        dropped = [key for key in (*INTERMEDIATE_KEYS, *(["grid"] if obs.history == 1 else [])) if key in written]
         env.append_transform(ExcludeTransform(*dropped))
     return env.to(device)

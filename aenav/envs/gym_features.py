@@ -14,25 +14,25 @@ import torch
 from tensordict import TensorDict
 
 from aenav.encoders.checkpoint import AECheckpoint
-from aenav.encoders.config import AEConfig
+from aenav.encoders.config import ObsConfig
 from aenav.envs.factory import feature_transforms
 
 
 class FeatureObservation(gym.ObservationWrapper):
-    """``Dict(grid, position, target)`` → ``Box`` of the features ``ae`` makes.
+    """``Dict(grid, position, target)`` → ``Box`` of the features ``obs`` makes.
 
-    Memories (``ae.history=2``, ``ae.visits``) need per-episode state that a stateless
+    Memories (``obs.history=2``, ``obs.visits``) need per-episode state that a stateless
     observation wrapper does not keep, so they are refused rather than silently dropped.
     """
 
-    def __init__(self, env: gym.Env, ae: AEConfig, checkpoint: AECheckpoint | None = None) -> None:
+    def __init__(self, env: gym.Env, obs: ObsConfig, checkpoint: AECheckpoint | None = None) -> None:
         super().__init__(env)
-        if ae.history > 1 or ae.visits:
+        if obs.history > 1 or obs.visits:
             raise ValueError(
-                f"FeatureObservation keeps no memory: ae.history={ae.history}, ae.visits={ae.visits} are not "
+                f"FeatureObservation keeps no memory: obs.history={obs.history}, obs.visits={obs.visits} are not "
                 "supported (use NavEnv, or aenav.Policy, for those)"
             )
-        self.transforms = feature_transforms(env.unwrapped.config, ae, checkpoint)
+        self.transforms = feature_transforms(env.unwrapped.config, obs, checkpoint)
         size = self.observation(env.observation_space.sample()).shape[0]
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
 

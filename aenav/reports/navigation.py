@@ -40,12 +40,39 @@ GOALS = {"static": 0.98, "moving_0.5": 0.95, "moving_1": 0.90}
 """Issue 6's success targets per suite."""
 
 
-def renamed(override: str) -> str:
-    """An override as it is spelt now: runs made before the action and reward moved to the env recorded
-    ``agent.action=…`` (the same setting as ``env.action=…``)."""
-    key, sep, value = override.partition("=")
-    group, _, name = key.partition(".")
-    return f"env.{name}{sep}{value}" if group == "agent" and name in LEARNING_FIELDS else override
+OBS_FIELDS = ("pose", "history", "visits", "patch_size")
+"""The fields that moved from ``ae`` to ``obs`` (older runs recorded ``ae.visits=…``)."""
+OBS_CHOICES = {"ae=none": "obs=raw", "ae=local": "obs=local", "ae=ego": "obs=ego"}
+"""Older runs chose the observation in the ``ae`` group (``ae=ego`` also picked its autoencoder, as
+``obs=ego`` does now)."""
+AGENT_CHOICES = {"agent=td3_local": ("agent=td3", "obs=local"), "agent=ddpg_raw": ("agent=ddpg", "obs=raw")}
+"""Older agents that picked an observation too: the agent now, and that observation unless the run chose one."""
+
+
+def renamed(overrides: list[str]) -> list[str]:
+    """Overrides as they are spelt now: runs made before the action and reward moved to the env recorded
+    ``agent.action=…`` (the same setting as ``env.action=…``); runs made before the ``obs`` group,
+    ``ae.visits=…`` for ``obs.visits=…``, ``ae=local`` for ``obs=local`` and ``agent=td3_local`` for
+    ``agent=td3 obs=local`` (``ae.patch_size`` stays the autoencoder's where the run chose ``ae=ego``)."""
+    chose_obs = any(o in OBS_CHOICES or o.startswith("obs=") for o in overrides)
+    own_autoencoder = "ae=ego" in overrides
+    out: list[str] = []
+    for override in overrides:
+        key, sep, value = override.partition("=")
+        group, _, name = key.partition(".")
+        if override in OBS_CHOICES:
+            new = [OBS_CHOICES[override]]
+        elif override in AGENT_CHOICES:
+            agent, obs = AGENT_CHOICES[override]
+            new = [agent] if chose_obs else [agent, obs]
+        elif group == "agent" and name in LEARNING_FIELDS:
+            new = [f"env.{name}{sep}{value}"]
+        elif group == "ae" and name in OBS_FIELDS and not (name == "patch_size" and own_autoencoder):
+            new = [f"obs.{name}{sep}{value}"]
+        else:
+            new = [override]
+        out += [o for o in new if o not in out]
+    return out
 
 
 def load_run(run_dir: Path) -> dict:
@@ -53,10 +80,9 @@ def load_run(run_dir: Path) -> dict:
     overrides_file = run_dir / ".hydra" / "overrides.yaml"
     overrides = yaml.safe_load(overrides_file.read_text()) if overrides_file.is_file() else []
     # What makes the configuration (the budget has its own column; seed, logging, paths do not count).
-    overrides = [
-        renamed(o) for o in overrides
-        if not o.startswith(("hydra.", "progress", "seed=", "logger=", "train.total_frames="))
-    ]  # fmt: skip
+    overrides = renamed([
+        o for o in overrides if not o.startswith(("hydra.", "progress", "seed=", "logger=", "train.total_frames="))
+    ])  # fmt: skip
     evaluation = run_dir / "eval.json"
     return {
         "dir": run_dir, "metrics": metrics, "overrides": overrides,

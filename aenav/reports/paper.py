@@ -55,18 +55,19 @@ def eval_every(run_dir: Path) -> int | None:
     return yaml.safe_load(config.read_text())["train"]["eval_every"] if config.is_file() else None
 
 
-# (label, run group under the root, grid, the paper's Table 1 row: time, steps, episodes)
+# (label, run group under the root, grid, the paper's Table 1 row: time, steps, episodes); the Table 1 groups are
+# experiment=table1's sweep folders, ddpg_<obs>_grid<N> (the paper's DDPG on what obs= shows it)
 TABLE1 = (
-    ("raw grid, `agent=ddpg_raw`", "table1/runs/ddpg_raw_grid10", "10×10", ("0.14", "462,815", "2,437")),
-    ("raw grid, `agent=ddpg_raw`", "table1/runs/ddpg_raw_grid20", "20×20", ("1.38", "5,849,234", "11,843")),
-    ("raw grid, `agent=ddpg_raw`", "table1/runs/ddpg_raw_grid40", "40×40", ("diverges", "–", "–")),
-    ("AE code, `agent=ddpg_ae` (the paper's method)", "table1/runs/ddpg_ae_grid40", "40×40",
+    ("raw grid, `obs=raw`", "table1/runs/ddpg_raw_grid10", "10×10", ("0.14", "462,815", "2,437")),
+    ("raw grid, `obs=raw`", "table1/runs/ddpg_raw_grid20", "20×20", ("1.38", "5,849,234", "11,843")),
+    ("raw grid, `obs=raw`", "table1/runs/ddpg_raw_grid40", "40×40", ("diverges", "–", "–")),
+    ("AE code, `obs=paper` (the paper's method)", "table1/runs/ddpg_paper_grid40", "40×40",
      ("converges (no figure given)", "–", "–")),
     ("local view + TD3, `experiment=local_td3`", "navigation/final/static", "40×40", None),
     ("local view + TD3, `experiment=local_td3_moving`", "navigation/final/moving", "40×40, moving", None),
 )  # fmt: skip
 DYNAMIC = (
-    ("paper (`agent=ddpg_ae`)", "dynamic/paper"),
+    ("paper (`obs=paper`)", "dynamic/paper"),
     ("best static (`experiment=local_td3`)", "dynamic/local_td3"),
     ("best moving (`experiment=local_td3_moving`)", "dynamic/local_td3_moving"),
 )
@@ -236,7 +237,7 @@ def verdicts(rows: list[dict], learned: dict, baselines: dict, p99_ms: dict[str,
         verdict = "holds (at this budget)" if c[0] == 0 else "does not hold"
         out.append(f"| Raw-grid DDPG does not converge at 40×40 | {verdict} | Table 1: {c[0]} of {c[1]} seeds "
                    f"converged within {c[2]:,} frames |")  # fmt: skip
-    if (c := converged("ddpg_ae_grid40")) is not None:
+    if (c := converged("ddpg_paper_grid40")) is not None:
         verdict = "holds" if c[0] == c[1] else ("partly" if c[0] else "does not hold (at this budget)")
         out.append(f"| The AE state makes 40×40 converge | {verdict} | Table 1: {c[0]} of {c[1]} seeds converged "
                    f"within {c[2]:,} frames, the same budget as the raw grid |")  # fmt: skip
@@ -317,8 +318,8 @@ def render(root: Path = ROOT) -> str:
         "update per env step, as in the paper; the frame budget is what this 2-core CPU allows (the paper's runs "
         "took up to 5.8M steps). The paper's time column is printed in seconds; for 462,815 steps only hours are "
         "plausible.", "",
-        "`python train.py -m experiment=table1 agent=ddpg_raw env=grid10,grid20,grid40 seed=0,1,2` and "
-        "`python train.py -m experiment=table1 agent=ddpg_ae env=grid40 seed=0,1,2` (the two local-view rows: "
+        "`python train.py -m experiment=table1 obs=raw env=grid10,grid20,grid40 seed=0,1,2` and "
+        "`python train.py -m experiment=table1 obs=paper env=grid40 seed=0,1,2` (the two local-view rows: "
         "`sota_runs/navigation/run.sh final`).", "",
         *table1(rows), "",
         "## 2. Figures 3 and 4: convergence curves per grid", "",

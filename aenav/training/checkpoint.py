@@ -16,7 +16,7 @@ from typing import Any
 
 import torch
 
-from aenav.envs.config import migrate
+from aenav.compat import migrate
 from aenav.io import atomic_torch_save, load_versioned
 from aenav.training.torchrl_compat import collector_carrier, load_collector_carrier
 
@@ -50,7 +50,7 @@ def load_training_state(path: str | Path) -> dict[str, Any]:
     payload["path"] = path
     # Checkpoints written before the compact replay buffer hold float32 observations: resume them so.
     payload["config"]["train"].setdefault("compact_buffer", False)
-    migrate(payload["config"])  # agent.{action, reward, ...} moved to env
+    migrate(payload["config"])  # agent.{action, reward, ...} moved to env, ae.{kind, pose, ...} to obs
     return payload
 
 

@@ -24,9 +24,10 @@ class LoopConfig:
     keep_checkpoints: bool = False
     """Also keep every periodic checkpoint as ``<run dir>/checkpoints/frames_<N>.pt``."""
     threads: int = 2
-    compile: bool = False
-    """``torch.compile`` the agent's loss (DDPG's, or both halves of TD3's): faster updates after a
-    one-off compile of some tens of seconds."""
+    compile: bool = True
+    """``torch.compile`` the agent's losses (both halves of one update in one graph): updates near
+    bare-torch speed after a one-off compile of some seconds (``python -m aenav.bench.ddpg_updates``);
+    the same updates as eager up to float reordering. ``false`` for runs too short to earn it back."""
     compact_buffer: bool = True
     """Store the replay buffer's observations compactly (0/1 cells and visit counts as uint8), as float32
     again when sampled: the same batches, a fraction of the memory and of the checkpoint."""

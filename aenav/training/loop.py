@@ -139,13 +139,13 @@ def train(run: TrainConfig, run_dir: Path, resume: dict | None = None) -> dict:
     """Train from scratch, or go on from ``resume`` (a loaded training checkpoint)."""
     torch.set_num_threads(run.train.threads)
     torch.manual_seed(run.seed)
-    logger = make_logger(run.logger, run_dir, exp_name=f"{run.agent.name}_{run.ae.kind}_{run.env.grid_size}")
-    checkpoint = resolve_autoencoder(run.ae, run.env, run_dir, logger=logger, device=run.device)
+    logger = make_logger(run.logger, run_dir, exp_name=f"{run.agent.name}_{run.obs.kind}_{run.env.grid_size}")
+    checkpoint = resolve_autoencoder(run.obs, run.ae, run.env, run_dir, logger=logger, device=run.device)
 
     def env_for(batch: int, seed: int):
         return make_env(
             run.env,
-            run.ae,
+            run.obs,
             checkpoint,
             batch_size=batch,
             device=run.device,
@@ -158,7 +158,7 @@ def train(run: TrainConfig, run_dir: Path, resume: dict | None = None) -> dict:
     agent = build_agent(run.agent, env)
     if run.train.compile:
         agent.compile()
-    layout = feature_layout(run.env, run.ae) if run.train.compact_buffer else None
+    layout = feature_layout(run.env, run.obs, run.ae) if run.train.compact_buffer else None
     buffer = make_buffer(run.agent.buffer_size, run.agent.batch_size, run.device, layout=layout)
     tracker = ConvergenceTracker(run.convergence)
     evaluate = Evaluator(eval_env, run.train.eval_seed, run.env.max_steps)
@@ -217,8 +217,8 @@ def train(run: TrainConfig, run_dir: Path, resume: dict | None = None) -> dict:
     bar.close()
     collector.shutdown()
     summary = summarise(agent, tracker, progress)
-    save_policy(run_dir / "agent.pt", agent.actor, env=run.env, ae=run.ae, agent=run.agent, checkpoint=checkpoint,
-                summary=summary)  # fmt: skip
+    save_policy(run_dir / "agent.pt", agent.actor, env=run.env, obs=run.obs, ae=run.ae, agent=run.agent,
+                checkpoint=checkpoint, summary=summary)  # fmt: skip
     (run_dir / "metrics.json").write_text(json.dumps(summary, indent=2) + "\n")
     return summary
 

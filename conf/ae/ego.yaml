@@ -1,7 +1,6 @@
 # An egocentric patch (patch_size x patch_size cells around the robot's cell; cells beyond the border
 # count as occupied) compressed by its own stacked autoencoder. Not in the paper: sizes are ours.
 kind: ego
-grid_size: ${oc.select:env.grid_size,40}
 patch_size: 15
 hidden: [256]
 code_size: 32

@@ -1,7 +1,6 @@
 # The paper's stacked autoencoder (Tables 2-3): 1600 -> 100 ReLU -> 10 ReLU -> 100 ReLU -> 1600,
 # NAdam lr 1e-4, MSE, 100 epochs, on 100k random maps (80/20 split).
 kind: paper
-grid_size: ${oc.select:env.grid_size,40}
 hidden: [100]
 code_size: 10
 n_maps: 100000

@@ -1,21 +1,4 @@
-# The paper's agent (Tables 4-6) on the paper's autoencoder code: actor 14 -> 1024 tanh -> 256 tanh -> 1 (pi*tanh),
-# critic (state, phi) -> 256 ReLU -> 1, TD(0) gamma 0.9, soft updates tau 0.001 every update, Adam 1e-4 / 1e-3,
-# replay 10000, batch 128, 500 random initial frames, noise std 0.5 * 0.995^episodes.
+# The name the project's first command used (python train.py env=grid40 agent=ddpg_ae): the paper's DDPG,
+# which with the default obs=paper learns from the paper's autoencoder code. The agent itself is agent=ddpg.
 defaults:
-  - override /ae@_global_.ae: paper
-
-name: ddpg
-actor_hidden: [1024, 256]
-actor_activation: tanh
-critic_hidden: [256]
-critic_activation: relu
-gamma: 0.9
-tau: 0.001
-target_update_every: 1
-actor_lr: 1.0e-4
-critic_lr: 1.0e-3
-buffer_size: 10000
-batch_size: 128
-init_random_frames: 500
-noise_std: 0.5
-noise_decay: 0.995
+  - ddpg

@@ -1,10 +1,11 @@
 # @package _global_
 # The navigating configuration on static maps: TD3 on the local view with the episode's visit counts
-# (agent=td3_local, ae=local, ae.visits=true), 32 robots, one update per two env steps, one thread (two runs
+# (agent=td3, obs=local, obs.visits=true), 32 robots, one update per two env steps, one thread (two runs
 # share a 2-core machine). python train.py experiment=local_td3 [seed=S]
 defaults:
   - override /env: grid40
-  - override /agent: td3_local
+  - override /obs: local
+  - override /agent: td3
   - override /logger: csv
 
 train:
@@ -17,7 +18,7 @@ train:
   eval_episodes: 200
   checkpoint_every: 100000
 
-ae:
+obs:
   visits: true
 
 # How the agent acts and is rewarded (the env's side): a 2-D action whose atan2 is the heading, the progress

@@ -7,3 +7,4 @@ train:
   total_frames: 6400
   eval_every: 2000
   eval_episodes: 100
+  compile: false  # a one-minute run would spend on compiling about what compiling saves

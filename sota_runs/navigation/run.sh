@@ -12,7 +12,9 @@ PY="${PY:-$([ -x .venv/bin/python ] && echo .venv/bin/python || echo python)}"
 train() {  # group row seed overrides...
   local dir="$OUT/$1/$2/seed$3" seed=$3
   shift 3
-  $PY train.py "$@" seed="$seed" logger=none progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1 \
+  # train.compile=false: these runs were made eager, before compiling was the default (compiled runs are the
+  # same up to float reordering, so they reproduce the figures statistically, not to the bit)
+  $PY train.py "$@" train.compile=false seed="$seed" logger=none progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1 \
     || { echo "failed: $dir (see $dir.log)"; return 0; }
   rm -rf "$dir/checkpoint.pt" "$dir/checkpoints" "$dir.log"
 }
@@ -34,7 +36,7 @@ ablation() {
   local f="train.total_frames=$ABLATION_FRAMES"
   pairs <<LIST
 ablation 1_local_td3 0 experiment=local_td3 $f
-ablation 2_no_visits 0 experiment=local_td3 $f ae.visits=false
+ablation 2_no_visits 0 experiment=local_td3 $f obs.visits=false
 ablation 3_no_step_cost 0 experiment=local_td3 $f env.step_cost=0
 ablation 4_heading_action 0 experiment=local_td3 $f env.action=heading
 ablation 5_task_reward 0 experiment=local_td3 $f env.reward=task

@@ -2,7 +2,7 @@
 
     python sota_runs/table1/compile_check.py [--frames 3000] [--speed-frames 20000] [--out DIR]
 
-Runs ``train.py experiment=table1 agent=ddpg_raw env=grid10 seed=0`` eagerly and compiled, one process
+Runs ``train.py experiment=table1 obs=raw env=grid10 seed=0`` eagerly and compiled, one process
 at a time, at one thread (torch, OpenMP and Inductor's compile workers), in DIR (default /tmp/aenav_compile):
 1. equivalence: ``--frames`` frames each; compares every tensor of the final training checkpoint (actor,
    critic, both targets, Adam moments) and every logged evaluation / loss;
@@ -28,7 +28,7 @@ import torch
 
 ROOT = Path(__file__).resolve().parents[2]
 REPORT = ROOT / "sota_runs" / "table1" / "paper_budget" / "compile_check.md"
-BASE = ["experiment=table1", "agent=ddpg_raw", "env=grid10", "seed=0", "logger=csv", "progress=false"]
+BASE = ["experiment=table1", "obs=raw", "env=grid10", "seed=0", "logger=csv", "progress=false"]
 ENV = {"OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1", "TORCHINDUCTOR_COMPILE_THREADS": "1"}
 
 
@@ -106,7 +106,7 @@ def series_diff(a: Path, b: Path) -> dict[str, tuple[float, int | None, int, int
 
 
 def per_update(steps: int, seed: int = 0, rounds: int = 0, block: int = 0):
-    """Two copies of the same agent (``experiment=table1 agent=ddpg_raw env=grid10``), one eager, one
+    """Two copies of the same agent (``experiment=table1 obs=raw env=grid10``), one eager, one
     compiled, fed the same batches: (update, max abs loss diff, max abs parameter diff, max |param|)."""
     import copy
 
@@ -123,7 +123,7 @@ def per_update(steps: int, seed: int = 0, rounds: int = 0, block: int = 0):
     run: TrainConfig = OmegaConf.to_object(cfg)
     torch.set_num_threads(1)
     torch.manual_seed(seed)
-    env = make_env(run.env, run.ae, None, batch_size=run.train.num_envs, seed=seed, for_agent=True)
+    env = make_env(run.env, run.obs, None, batch_size=run.train.num_envs, seed=seed, for_agent=True)
     eager = build_agent(run.agent, env)
     compiled = build_agent(run.agent, env)
     compiled.loss.load_state_dict(copy.deepcopy(eager.loss.state_dict()))

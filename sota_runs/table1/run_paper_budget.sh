@@ -9,8 +9,8 @@
 # Runs LANES at a time (one thread each) from the queue below. Each run is skipped if its metrics.json says it
 # is complete, resumed (resume=<run dir>/checkpoint.pt) if it has a checkpoint, else started afresh; once
 # complete, its checkpoint and (large) raw 40x40 actor are deleted. Each run writes metrics.json, csv/ and
-# .hydra/ to sota_runs/table1/paper_budget/<agent>_grid<N>/seed<k>/; its console log goes to
-# sota_runs/table1/paper_budget_<agent>_grid<N>_seed<k>.log (git-ignored); runs that had to start again from
+# .hydra/ to sota_runs/table1/paper_budget/ddpg_<obs>_grid<N>/seed<k>/; its console log goes to
+# sota_runs/table1/paper_budget_ddpg_<obs>_grid<N>_seed<k>.log (git-ignored); runs that had to start again from
 # scratch (stopped before a checkpoint) are listed in sota_runs/table1/paper_budget/restarts.txt.
 set -uo pipefail
 cd "$(dirname "$0")/../.."
@@ -25,15 +25,15 @@ COMPILE=true  # equivalent up to float reordering and faster: sota_runs/table1/p
 export OMP_NUM_THREADS=1 MKL_NUM_THREADS=1 TORCHINDUCTOR_COMPILE_THREADS=1
 
 QUEUE=(  # the raw 40x40 run last: its 1604-input actor makes it several times slower than the others
-  "ddpg_ae grid40 0"
-  "ddpg_raw grid10 0"
-  "ddpg_ae grid40 1"
-  "ddpg_raw grid10 1"
-  "ddpg_ae grid40 2"
-  "ddpg_raw grid10 2"
-  "ddpg_raw grid40 0"
+  "paper grid40 0"
+  "raw grid10 0"
+  "paper grid40 1"
+  "raw grid10 1"
+  "paper grid40 2"
+  "raw grid10 2"
+  "raw grid40 0"
 )
-# PB_OUT, PB_LOGS, PB_TOTAL, PB_EVAL_EVERY, PB_CHECKPOINT_EVERY and PB_QUEUE ("agent env seed;agent env seed")
+# PB_OUT, PB_LOGS, PB_TOTAL, PB_EVAL_EVERY, PB_CHECKPOINT_EVERY and PB_QUEUE ("obs env seed;obs env seed")
 # exist to test this script on a tiny budget; the defaults are the paper-budget runs.
 if [ -n "${PB_QUEUE:-}" ]; then IFS=';' read -r -a QUEUE <<< "$PB_QUEUE"; fi
 
@@ -58,22 +58,22 @@ print(f"checkpoint at {frames} frames: dropped {dropped} csv rows logged after i
 EOF
 }
 
-clean() {  # $1: run dir, $2: agent, $3: env
+clean() {  # $1: run dir, $2: obs, $3: env
   rm -rf "$1/checkpoint.pt" "$1/checkpoints"
-  if [ "$2" = ddpg_raw ] && [ "$3" = grid40 ]; then rm -f "$1/agent.pt"; fi  # 1604x1024 actor: ~7 MB
+  if [ "$2" = raw ] && [ "$3" = grid40 ]; then rm -f "$1/agent.pt"; fi  # 1604x1024 actor: ~7 MB
   find "$1" -maxdepth 1 -name train.log -size 0 -delete  # Hydra's empty job log
 }
 
-run_one() {  # $1 agent, $2 env, $3 seed
-  local agent=$1 env=$2 seed=$3
-  local dir="$OUT/${agent}_${env}/seed$seed"
-  local log="$LOGS/paper_budget_${agent}_${env}_seed${seed}.log"
-  local args=(experiment=table1 "agent=$agent" "env=$env" "seed=$seed" "train.total_frames=$TOTAL"
+run_one() {  # $1 obs, $2 env, $3 seed
+  local obs=$1 env=$2 seed=$3
+  local dir="$OUT/ddpg_${obs}_${env}/seed$seed"
+  local log="$LOGS/paper_budget_ddpg_${obs}_${env}_seed${seed}.log"
+  local args=(experiment=table1 "obs=$obs" "env=$env" "seed=$seed" "train.total_frames=$TOTAL"
               "train.eval_every=$EVAL_EVERY" "train.checkpoint_every=$CHECKPOINT_EVERY" "train.compile=$COMPILE"
               logger=csv progress=false)
   if complete "$dir"; then
     echo "$(date -Is) skip   $dir (complete)"
-    clean "$dir" "$agent" "$env"
+    clean "$dir" "$obs" "$env"
     return 0
   fi
   mkdir -p "$dir"
@@ -92,7 +92,7 @@ run_one() {  # $1 agent, $2 env, $3 seed
   local rc=$?
   if [ $rc -eq 0 ] && complete "$dir"; then
     echo "$(date -Is) done   $dir: $(tail -n 4 "$log" | head -n 3 | tr '\n' ' ')"
-    clean "$dir" "$agent" "$env"
+    clean "$dir" "$obs" "$env"
   else
     echo "$(date -Is) FAILED $dir (exit $rc, no complete metrics.json): see $log; rerun this script to resume it"
   fi

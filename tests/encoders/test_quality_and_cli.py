@@ -69,5 +69,7 @@ def test_train_command_with_wandb_offline(tmp_path):
 
 
 def test_train_command_refuses_ae_none(tmp_path):
+    """The raw observations are obs=raw|local: there is no ae=none to train, and Hydra says which there are."""
     done = run_train(tmp_path, "ae=none")
-    assert done.returncode != 0 and "no autoencoder to train" in done.stderr
+    assert done.returncode != 0 and "Could not find 'ae/none'" in done.stderr
+    assert "Traceback" not in done.stderr and "\tego\n\tpaper" in done.stderr

@@ -8,23 +8,23 @@ import pytest
 import torch
 from torchrl.envs.utils import check_env_specs
 
-from aenav.encoders.config import AEConfig
+from aenav.encoders.config import ObsConfig
 from aenav.envs.action import vector_to_heading
 from aenav.envs.factory import make_env
 from aenav.task import NavConfig
 from aenav.task.window import egocentric_patch
 
-LOCAL = AEConfig(kind="local", patch_size=11, pose="relative")
+LOCAL = ObsConfig(kind="local", patch_size=11, pose="relative")
 
 
-def local_env(nav=None, ae=LOCAL, **kwargs):
-    return make_env(nav or NavConfig(), ae, None, batch_size=8, seed=0, **kwargs)
+def local_env(nav=None, obs=LOCAL, **kwargs):
+    return make_env(nav or NavConfig(), obs, None, batch_size=8, seed=0, **kwargs)
 
 
 @pytest.mark.parametrize("moving, history", [(False, 1), (True, 2)])
 def test_specs_hold_for_the_local_view_with_vector_actions(moving, history):
-    ae = AEConfig(kind="local", patch_size=11, pose="relative", history=history)
-    env = local_env(NavConfig(moving=moving), ae, for_agent=True, action="vector", reward="progress")
+    obs = ObsConfig(kind="local", patch_size=11, pose="relative", history=history)
+    env = local_env(NavConfig(moving=moving), obs, for_agent=True, action="vector", reward="progress")
     check_env_specs(env)
     assert env.observation_spec["observation"].shape[-1] == 8 + history * 121
     assert env.full_action_spec["action"].shape[-1] == 2
@@ -70,8 +70,8 @@ def test_local_view_is_the_egocentric_patch_and_the_relative_goal():
 
 
 def test_history_shows_the_previous_grid_from_the_current_cell():
-    ae = AEConfig(kind="local", patch_size=11, pose="relative", history=2)
-    env = local_env(NavConfig(moving=True, v_max=1.0), ae, for_agent=True, action="vector")
+    obs = ObsConfig(kind="local", patch_size=11, pose="relative", history=2)
+    env = local_env(NavConfig(moving=True, v_max=1.0), obs, for_agent=True, action="vector")
     td = env.reset()
     assert torch.equal(td["observation"][:, 8:129], td["observation"][:, 129:])  # at reset: no motion yet
     grid_before = td["grid"].clone()
@@ -89,17 +89,18 @@ def test_unknown_action_or_reward_is_named(key, value):
 
 @pytest.mark.parametrize(
     "kwargs, match",
-    [({"pose": "polar"}, "ae.pose"), ({"history": 3, "kind": "local"}, "ae.history"),
-     ({"history": 2, "kind": "paper"}, "ae.history")],
+    [({"pose": "polar"}, "obs.pose"), ({"history": 3, "kind": "local"}, "obs.history"),
+     ({"history": 2, "kind": "paper"}, "obs.history"), ({"visits": True, "kind": "raw"}, "obs.visits"),
+     ({"kind": "local", "patch_size": 10}, "obs.patch_size"), ({"kind": "none"}, "obs.kind")],
 )  # fmt: skip
 def test_bad_local_view_settings_are_named(kwargs, match):
     with pytest.raises(ValueError, match=match):
-        AEConfig(**kwargs)
+        ObsConfig(**kwargs)
 
 
 def test_visit_counts_follow_each_episode_through_partial_resets():
-    ae = AEConfig(kind="local", patch_size=5, pose="relative", visits=True)
-    env = local_env(ae=ae, for_agent=True, action="vector")
+    obs = ObsConfig(kind="local", patch_size=5, pose="relative", visits=True)
+    env = local_env(obs=obs, for_agent=True, action="vector")
     td = env.reset()
     assert torch.equal(td["visits"].sum((1, 2)), torch.ones(8))
     expected = td["visits"].clone()

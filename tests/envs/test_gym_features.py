@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from aenav.encoders.checkpoint import AECheckpoint
-from aenav.encoders.config import AEConfig
+from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.training import build_model
 from aenav.envs.factory import make_env
 from aenav.envs.gym_env import NavGymEnv
@@ -16,14 +16,14 @@ from aenav.envs.gym_features import FeatureObservation
 from aenav.task import NavConfig
 
 
-@pytest.mark.parametrize("kind", ["paper", "none", "local"])
+@pytest.mark.parametrize("kind", ["paper", "raw", "local"])
 def test_features_equal_the_torchrl_envs_for_the_same_episode(kind):
-    nav = NavConfig(grid_size=40) if kind != "none" else NavConfig(grid_size=10)
-    ae = AEConfig(kind=kind)
+    nav = NavConfig(grid_size=40) if kind != "raw" else NavConfig(grid_size=10)
+    obs_cfg, ae = ObsConfig(kind=kind), AEConfig()
     checkpoint = AECheckpoint(build_model(ae), ae.identity()) if kind == "paper" else None
-    genv = FeatureObservation(NavGymEnv(grid_size=nav.grid_size), ae, checkpoint)
+    genv = FeatureObservation(NavGymEnv(grid_size=nav.grid_size), obs_cfg, checkpoint)
     assert isinstance(genv.observation_space, gym.spaces.Box)
-    tenv = make_env(nav, ae, checkpoint, batch_size=1, seed=5, for_agent=True)
+    tenv = make_env(nav, obs_cfg, checkpoint, batch_size=1, seed=5, for_agent=True)
     obs, _ = genv.reset(seed=5)
     td = tenv.reset()
     assert obs.shape == genv.observation_space.shape == (td["observation"].shape[-1],)
@@ -40,4 +40,4 @@ def test_features_equal_the_torchrl_envs_for_the_same_episode(kind):
 @pytest.mark.parametrize("memory", [{"history": 2}, {"visits": True}])
 def test_memories_are_refused_not_dropped(memory):
     with pytest.raises(ValueError, match="keeps no memory"):
-        FeatureObservation(NavGymEnv(), AEConfig(kind="local", **memory))
+        FeatureObservation(NavGymEnv(), ObsConfig(kind="local", **memory))

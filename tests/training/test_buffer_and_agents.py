@@ -10,7 +10,7 @@ from tensordict import TensorDict
 
 from aenav.agents import build_agent
 from aenav.config import CONF_DIR, register_configs
-from aenav.encoders.config import AEConfig
+from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.transforms import ObservationLayout
 from aenav.envs.factory import feature_layout, make_env
 from aenav.task import NavConfig
@@ -20,7 +20,7 @@ from aenav.training.loop import train
 TINY_TD3 = ["experiment=local_td3", "train.total_frames=384", "train.eval_every=384", "train.eval_episodes=8",
             "train.num_envs=8", "train.frames_per_batch=64", "train.updates_per_batch=4",
             "agent.init_random_frames=128", "agent.buffer_size=1000", "agent.batch_size=32", "logger=none",
-            "progress=false", "train.threads=1"]  # fmt: skip
+            "progress=false", "train.threads=1", "train.compile=false"]  # fmt: skip
 
 
 def composed(*overrides):
@@ -29,14 +29,14 @@ def composed(*overrides):
         return OmegaConf.to_object(compose(config_name="train", overrides=list(overrides)))
 
 
-@pytest.mark.parametrize("ae, nav", [(AEConfig(kind="local", patch_size=7, pose="relative", visits=True, history=2),
-                                      NavConfig(moving=True)),
-                                     (AEConfig(kind="none", grid_size=10), NavConfig(grid_size=10))])  # fmt: skip
-def test_compact_buffer_samples_exactly_what_the_float_one_does(ae, nav):
-    env = make_env(nav, ae, None, batch_size=16, seed=0, for_agent=True)
+@pytest.mark.parametrize("obs, nav", [(ObsConfig(kind="local", patch_size=7, pose="relative", visits=True, history=2),
+                                       NavConfig(moving=True)),
+                                      (ObsConfig(kind="raw"), NavConfig(grid_size=10))])  # fmt: skip
+def test_compact_buffer_samples_exactly_what_the_float_one_does(obs, nav):
+    env = make_env(nav, obs, None, batch_size=16, seed=0, for_agent=True)
     data = env.rollout(12, break_when_any_done=False).reshape(-1).select(*BUFFER_KEYS)
     batches = []
-    for layout in (None, feature_layout(nav, ae)):
+    for layout in (None, feature_layout(nav, obs, AEConfig(grid_size=nav.grid_size))):
         buffer = make_buffer(500, 64, layout=layout)
         buffer.extend(data)
         torch.manual_seed(1)
@@ -69,20 +69,19 @@ def test_a_seeded_run_learns_the_same_with_and_without_the_compact_buffer(tmp_pa
 
 def test_each_agent_carries_its_own_fields_and_compiles_its_own_losses():
     run = composed("experiment=local_td3", "agent.actor_hidden=[16]", "agent.critic_hidden=[16]")
-    env = make_env(run.env, run.ae, None, batch_size=8, for_agent=True, **run.env.learning())
+    env = make_env(run.env, run.obs, None, batch_size=8, for_agent=True, **run.env.learning())
     td3 = build_agent(run.agent, env)
-    assert td3.value_loss == td3.loss.value_loss and td3.policy_delay == run.agent.policy_delay
-    td3.compile()  # compiled lazily, on the first update: wiring only here (sota_runs times it)
-    assert td3.compiled and td3.value_loss != td3.loss.value_loss and td3.actor_loss != td3.loss.actor_loss
-    paper = composed("env=grid10", "agent=ddpg_raw")
-    ddpg = build_agent(paper.agent, make_env(paper.env, paper.ae, None, batch_size=2, for_agent=True))
-    assert ddpg.value_loss == ddpg.loss.loss_value and ddpg.target_update_every == 1
+    assert td3.halves == ("value_loss", "actor_loss") and td3.policy_delay == run.agent.policy_delay
+    assert not td3.compiled and td3.compile() is td3 and td3.compiled  # compiled on the first update (test_compile)
+    paper = composed("env=grid10", "agent=ddpg", "obs=raw")
+    ddpg = build_agent(paper.agent, make_env(paper.env, paper.obs, None, batch_size=2, for_agent=True))
+    assert ddpg.halves == ("loss_value", "loss_actor") and ddpg.target_update_every == 1
     assert not hasattr(ddpg, "policy_delay") and not hasattr(td3, "target_update_every")
 
 
 def test_configs_saved_before_the_move_resume_with_the_action_on_the_env_side():
-    from aenav.envs.config import migrate
+    from aenav.envs.config import migrate_learning
 
     old = {"agent": {"name": "td3", "action": "vector", "reward": "progress", "step_cost": 0.1}, "env": {}}
-    assert migrate(old) == {"agent": {"name": "td3"},
+    assert migrate_learning(old) == {"agent": {"name": "td3"},
                             "env": {"action": "vector", "reward": "progress", "step_cost": 0.1}}  # fmt: skip

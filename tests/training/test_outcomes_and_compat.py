@@ -8,7 +8,7 @@ import torch
 from tensordict.nn import TensorDictModule
 from torchrl.collectors import Collector
 
-from aenav.encoders.config import AEConfig
+from aenav.encoders.config import ObsConfig
 from aenav.envs.factory import make_env
 from aenav.evaluation.rollout import rollout
 from aenav.planners import StraightLine
@@ -31,7 +31,7 @@ def straight_actor() -> TensorDictModule:
 @pytest.mark.parametrize("moving", [False, True])
 def test_training_and_evaluation_count_the_same_episodes_alike(moving):
     nav = NavConfig(grid_size=20, moving=moving, max_steps=60)
-    env = make_env(nav, AEConfig(kind="none", grid_size=20), None, batch_size=64, seed=5, for_agent=True)
+    env = make_env(nav, ObsConfig(kind="raw"), None, batch_size=64, seed=5, for_agent=True)
     training = Evaluator(env, seed=5, max_steps=nav.max_steps)(straight_actor())
     evaluation = rollout(NavTask(nav, seed=5), StraightLine(), 64).rates()
     assert set(OUTCOMES) <= training.keys() and sum(evaluation.values()) == pytest.approx(1.0)
@@ -49,8 +49,7 @@ def test_outcome_index_orders_events_and_marks_running_episodes():
 
 
 def test_collector_carrier_round_trip():
-    env = make_env(NavConfig(grid_size=10), AEConfig(kind="none", grid_size=10), None, batch_size=4, seed=0,
-                   for_agent=True)  # fmt: skip
+    env = make_env(NavConfig(grid_size=10), ObsConfig(kind="raw"), None, batch_size=4, seed=0, for_agent=True)
     collector = Collector(env, straight_actor(), frames_per_batch=8, total_frames=16)
     next(iter(collector))
     saved = torchrl_compat.collector_carrier(collector)

@@ -14,7 +14,7 @@ import torch
 
 from aenav.training.checkpoint import load_training_state
 
-RUN = ["experiment=quick", "env=grid10", "agent=ddpg_raw", "train.total_frames=3200", "train.eval_every=3200",
+RUN = ["experiment=quick", "env=grid10", "obs=raw", "train.total_frames=3200", "train.eval_every=3200",
        "train.checkpoint_every=320", "train.eval_episodes=8", "train.updates_per_batch=16", "train.threads=1",
        "progress=false"]  # fmt: skip
 

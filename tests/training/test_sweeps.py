@@ -8,7 +8,7 @@ import sys
 
 import pytest
 
-TINY = ["experiment=quick", "env=grid10", "agent=ddpg_raw", "train.total_frames=640", "train.eval_every=640",
+TINY = ["experiment=quick", "env=grid10", "obs=raw", "train.total_frames=640", "train.eval_every=640",
         "train.eval_episodes=8", "train.updates_per_batch=2", "train.threads=1", "progress=false"]  # fmt: skip
 
 

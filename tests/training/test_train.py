@@ -17,7 +17,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 import aenav
 from aenav.agents import AgentConfig, build_agent, build_ddpg
 from aenav.config import CONF_DIR, register_configs
-from aenav.encoders.config import AEConfig
+from aenav.encoders.config import AE_KINDS, AEConfig, ObsConfig
 from aenav.envs.factory import make_env
 from aenav.task import NavConfig
 from aenav.training.config import ConvergenceConfig
@@ -33,25 +33,61 @@ def composed(*overrides):
 
 
 @pytest.mark.parametrize("env", ENVS)
-@pytest.mark.parametrize("agent, kind", [("ddpg_ae", "paper"), ("ddpg_raw", "none")])
+@pytest.mark.parametrize("agent, obs", [("ddpg_ae", "paper"), ("ddpg", "raw"), ("ddpg", "ego"), ("td3", "local")])
 @pytest.mark.parametrize("logger", ["wandb", "csv", "none"])
-def test_every_group_combination_composes(env, agent, kind, logger):
-    run = composed(f"env={env}", f"agent={agent}", f"logger={logger}")
-    assert run.ae.kind == kind and run.ae.grid_size == run.env.grid_size and run.logger.kind == logger
+def test_every_group_combination_composes(env, agent, obs, logger):
+    run = composed(f"env={env}", f"agent={agent}", f"obs={obs}", f"logger={logger}")
+    assert run.obs.kind == obs and run.ae.grid_size == run.env.grid_size and run.logger.kind == logger
+    assert run.ae.kind == (obs if obs in AE_KINDS else "paper")  # obs=ego picks its autoencoder
+
+
+def test_the_default_is_the_papers_method_and_ddpg_ae_is_ddpg():
+    run = composed()
+    assert (run.obs.kind, run.ae.kind, run.agent) == ("paper", "paper", AgentConfig())
+    assert composed("agent=ddpg_ae").agent == composed("agent=ddpg").agent == AgentConfig()
+    assert composed("agent=ddpg_ae", "obs=raw").obs.kind == "raw"
 
 
 @pytest.mark.parametrize("experiment, moving, history", [("local_td3", False, 1), ("local_td3_moving", True, 2)])
 def test_navigating_experiments_compose(experiment, moving, history):
     run = composed(f"experiment={experiment}")
-    assert (run.agent.name, run.env.action, run.env.reward, run.ae.kind) == ("td3", "vector", "progress", "local")
-    assert (run.env.moving, run.ae.history) == (moving, history)
+    assert (run.agent.name, run.env.action, run.env.reward, run.obs.kind) == ("td3", "vector", "progress", "local")
+    assert (run.env.moving, run.obs.history, run.obs.visits) == (moving, history, True)
     assert composed("agent=ddpg_ae").agent == AgentConfig()  # the reproduction stays the paper's
 
 
-def test_ae_override_beats_the_agents_default_and_experiment_composes():
-    assert composed("agent=ddpg_raw", "ae=ego").ae.kind == "ego"
+def test_ae_override_beats_the_observations_default_and_experiment_composes():
+    assert composed("obs=raw", "ae=ego").ae.kind == "ego"  # unused by obs=raw, but still the user's choice
+    ego = composed("obs=ego", "ae.patch_size=7")
+    assert (ego.ae.kind, ego.obs.patch_size) == ("ego", 7)  # obs=ego picks ae=ego and reads its patch size
     quick = composed("experiment=quick")
     assert quick.train.total_frames < 20_000 and quick.logger.kind == "csv"
+
+
+def test_an_observation_without_its_autoencoder_is_refused():
+    with pytest.raises(ValueError, match="obs=ego reads the code of ae=ego, got ae=paper"):
+        composed("obs=ego", "ae=paper")
+    with pytest.raises(ValueError, match="obs=paper reads the code of ae=paper, got ae=ego"):
+        composed("obs=paper", "ae=ego")
+    with pytest.raises(ValueError, match=r"obs\.patch_size=9 must equal ae\.patch_size=15"):
+        composed("obs=ego", "obs.patch_size=9")
+
+
+@pytest.mark.parametrize("obs, env, subdir", [("raw", "grid10", "ddpg_raw_grid10"),
+                                              ("paper", "grid40", "ddpg_paper_grid40")])  # fmt: skip
+def test_table1_pins_the_papers_ddpg_and_names_runs_by_observation(obs, env, subdir):
+    from hydra.core.hydra_config import HydraConfig
+
+    with initialize_config_dir(config_dir=CONF_DIR, version_base="1.3"):
+        cfg = compose(config_name="train", overrides=["experiment=table1", f"obs={obs}", f"env={env}"],
+                      return_hydra_config=True)  # fmt: skip
+    HydraConfig.instance().set_config(cfg)
+    try:
+        assert cfg.hydra.sweep.subdir == f"{subdir}/seed0"
+    finally:
+        HydraConfig.instance().cfg = None
+    run = composed("experiment=table1", f"obs={obs}", f"env={env}")
+    assert (run.agent.name, run.agent, run.obs.kind) == ("ddpg", AgentConfig(), obs)
 
 
 @pytest.mark.parametrize("override, key", [("agent.gama=0.5", "gama"), ("train.total_frame=9", "total_frame"),
@@ -72,7 +108,7 @@ def test_paper_agent_defaults():
     from aenav.encoders.checkpoint import AECheckpoint
     from aenav.encoders.training import build_model
 
-    env = make_env(NavConfig(), ae, AECheckpoint(build_model(ae), ae.identity()), batch_size=4, for_agent=True)
+    env = make_env(NavConfig(), ObsConfig(), AECheckpoint(build_model(ae), ae.identity()), batch_size=4, for_agent=True)
     agent = build_ddpg(cfg, env)
     linears = [m for m in agent.actor.modules() if isinstance(m, torch.nn.Linear)]
     assert [(m.in_features, m.out_features) for m in linears] == [(14, 1024), (1024, 256), (256, 1)]
@@ -94,8 +130,7 @@ def test_paper_agent_defaults():
 
 
 def test_soft_update_moves_targets_by_tau():
-    ae = AEConfig(kind="none", grid_size=10)
-    env = make_env(NavConfig(grid_size=10), ae, None, batch_size=4, for_agent=True)
+    env = make_env(NavConfig(grid_size=10), ObsConfig(kind="raw"), None, batch_size=4, for_agent=True)
     agent = build_ddpg(AgentConfig(), env)
     data = env.rollout(20, break_when_any_done=False).reshape(-1)
     target = agent.loss.target_value_network_params.clone()
@@ -127,8 +162,9 @@ def run_train(tmp_path, *overrides):
 
 @pytest.mark.parametrize(
     "agent, env, extra",
-    [("ddpg_ae", "grid40", []), ("ddpg_raw", "grid10", []), ("td3_local", "grid40_moving", ["ae.history=2"])],
-)
+    [("ddpg_ae", "grid40", []), ("ddpg", "grid10", ["obs=raw"]),
+     ("td3", "grid40_moving", ["obs=local", "obs.history=2"])],
+)  # fmt: skip
 def test_tiny_run_writes_metrics_and_checkpoint(tmp_path, agent, env, extra):
     done = run_train(tmp_path, f"agent={agent}", f"env={env}", "agent.init_random_frames=128", *extra)
     assert done.returncode == 0, done.stderr[-3000:]
@@ -145,8 +181,19 @@ def test_tiny_run_writes_metrics_and_checkpoint(tmp_path, agent, env, extra):
     assert heading.shape == (3,) and (heading.abs() <= math.pi).all()
 
 
+def test_a_missing_autoencoder_stops_the_run_with_how_to_make_one(tmp_path):
+    """No checkpoint for this ae config anywhere (a fresh install, say): a message, not a long training
+    or a traceback."""
+    done = run_train(tmp_path / "run", "ae.epochs=3", f"ae.cache_dir={tmp_path / 'cache'}",
+                     f"+hydra.job.env_set.AENAV_SOTA_RUNS={tmp_path / 'nowhere'}")  # fmt: skip
+    assert done.returncode != 0 and "Traceback" not in done.stderr
+    assert "aenav train: no autoencoder checkpoint made by this ae config" in done.stderr
+    assert "aenav train-ae ae=paper" in done.stderr and "ae.train_missing=true" in done.stderr
+    assert not (tmp_path / "cache").exists()
+
+
 def test_wandb_offline_logging_needs_no_network(tmp_path):
-    done = run_train(tmp_path, "agent=ddpg_raw", "env=grid10", "logger=wandb")
+    done = run_train(tmp_path, "obs=raw", "env=grid10", "logger=wandb")
     assert done.returncode == 0, done.stderr[-3000:]
     runs = list(tmp_path.glob("wandb/offline-run-*"))
     assert runs and list(runs[0].glob("*.wandb"))
@@ -154,7 +201,7 @@ def test_wandb_offline_logging_needs_no_network(tmp_path):
 
 def test_td3_steps_the_actor_and_targets_every_policy_delay_updates():
     cfg = AgentConfig(name="td3", actor_hidden=[16], critic_hidden=[16], policy_delay=2, tau=0.5)
-    env = make_env(NavConfig(), AEConfig(kind="local", patch_size=5, pose="relative"), None, batch_size=8,
+    env = make_env(NavConfig(), ObsConfig(kind="local", patch_size=5, pose="relative"), None, batch_size=8,
                    for_agent=True, action="vector", reward="progress")  # fmt: skip
     agent = build_agent(cfg, env)
     batch = env.rollout(4, break_when_any_done=False).reshape(-1)
@@ -180,4 +227,4 @@ def test_td3_steps_the_actor_and_targets_every_policy_delay_updates():
                                            ("agent.policy_delay=0", "agent.policy_delay")])  # fmt: skip
 def test_bad_agent_choices_name_the_key(override, key):
     with pytest.raises(ValueError, match=key):
-        composed("agent=td3_local", override)
+        composed("agent=td3", "obs=local", override)
