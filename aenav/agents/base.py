@@ -56,7 +56,9 @@ def compiled_step_losses() -> Callable[..., Losses]:
     """:func:`step_losses` through ``torch.compile`` (one graph per loss type and kind of step). Random
     draws (TD3's target-policy noise) come from torch's generator, as in eager mode, not from
     inductor's own: a seeded run draws the same noise either way."""
-    compiled = torch.compile(step_losses, options={"fallback_random": True})
+    # dynamic=False: every shape is fixed within a run, and a second agent in the same process (another
+    # batch size) must get its own static graph, not turn both into one slower dynamic-shape graph.
+    compiled = torch.compile(step_losses, dynamic=False, options={"fallback_random": True})
 
     def run(*args) -> Losses:
         try:

@@ -20,7 +20,7 @@ from aenav.encoders.training import build_model
 from aenav.encoders.transforms import ObservationLayout
 from aenav.envs.factory import feature_layout, make_env
 from aenav.task import NavConfig
-from aenav.training.buffer import BUFFER_KEYS, make_buffer
+from aenav.training.buffer import add_batch, make_buffer
 
 FILL = 10_000
 """Random frames put in a pipeline's replay buffer before its updates are timed."""
@@ -49,15 +49,15 @@ def td3_env(run: TrainConfig, batch: int):
 
 
 def pipeline(cfg: AgentConfig, env, layout: ObservationLayout | None, compile: bool = False):
-    """``train.py``'s update: a sample from its replay buffer (``layout``: compact, as by default) and
-    the agent's ``update``."""
+    """``train.py``'s update: a sample from its replay buffer (``layout``: compact with linked next
+    observations, as by default; ``None``: float32) and the agent's ``update``."""
     agent = build_agent(cfg, env)
     if compile:
         agent.compile()
-    buffer = make_buffer(cfg.buffer_size, cfg.batch_size, layout=layout)
-    frames = min(cfg.buffer_size, FILL)  # sampling costs the same from a part-full buffer
-    buffer.extend(env.rollout(max(frames // env.batch_size[0], 1), break_when_any_done=False)
-                  .reshape(-1).select(*BUFFER_KEYS))  # fmt: skip
+    buffer = make_buffer(cfg.buffer_size, cfg.batch_size, layout=layout, linked=layout is not None)
+    steps = max(min(cfg.buffer_size, FILL) // env.batch_size[0], 2)  # a part-full buffer samples as fast as a full one
+    for batch in env.rollout(steps, break_when_any_done=False).split(2, dim=1):  # collector-sized, in order
+        add_batch(buffer, batch)
     return lambda: agent.update(buffer.sample())
 
 

@@ -50,6 +50,7 @@ def load_training_state(path: str | Path) -> dict[str, Any]:
     payload["path"] = path
     # Checkpoints written before the compact replay buffer hold float32 observations: resume them so.
     payload["config"]["train"].setdefault("compact_buffer", False)
+    payload["config"]["train"].setdefault("link_next", False)  # nor, before it, linked next observations
     migrate(payload["config"])  # agent.{action, reward, ...} moved to env, ae.{kind, pose, ...} to obs
     return payload
 

@@ -31,6 +31,10 @@ class LoopConfig:
     compact_buffer: bool = True
     """Store the replay buffer's observations compactly (0/1 cells and visit counts as uint8), as float32
     again when sampled: the same batches, a fraction of the memory and of the checkpoint."""
+    link_next: bool = True
+    """With ``compact_buffer`` (no effect without it): store each next observation once, as a link to the
+    frame whose observation it is (``aenav.training.buffer.LinkedTransitions``): the same batches again,
+    about half the memory."""
 
     def __post_init__(self) -> None:
         for key in ("num_envs", "frames_per_batch", "total_frames", "eval_every", "eval_episodes", "threads",

@@ -17,7 +17,6 @@ from pathlib import Path
 import torch
 from omegaconf import OmegaConf
 from torchrl.collectors import Collector
-from torchrl.data import TensorDictReplayBuffer
 from tqdm.auto import tqdm
 
 from aenav.agents import OffPolicyAgent, build_agent
@@ -26,7 +25,7 @@ from aenav.encoders.provider import resolve_autoencoder
 from aenav.envs.factory import feature_layout, make_env
 from aenav.logger import make_logger
 from aenav.policy import save_policy
-from aenav.training.buffer import BUFFER_KEYS, make_buffer
+from aenav.training.buffer import ReplayBuffer, add_batch, make_buffer
 from aenav.training.checkpoint import (
     parameter_checksum,
     restore_episodes,
@@ -98,7 +97,7 @@ class Progress:
         self.started = time.perf_counter()
 
 
-def update_agent(agent: OffPolicyAgent, buffer: TensorDictReplayBuffer, run: TrainConfig, progress: Progress) -> dict:
+def update_agent(agent: OffPolicyAgent, buffer: ReplayBuffer, run: TrainConfig, progress: Progress) -> dict:
     """``updates_per_batch`` gradient steps once the random warm-up frames are in."""
     if progress.frames < run.agent.init_random_frames or len(buffer) < run.agent.batch_size:
         return {}
@@ -159,7 +158,13 @@ def train(run: TrainConfig, run_dir: Path, resume: dict | None = None) -> dict:
     if run.train.compile:
         agent.compile()
     layout = feature_layout(run.env, run.obs, run.ae) if run.train.compact_buffer else None
-    buffer = make_buffer(run.agent.buffer_size, run.agent.batch_size, run.device, layout=layout)
+    buffer = make_buffer(
+        run.agent.buffer_size,
+        run.agent.batch_size,
+        run.device,
+        layout=layout,
+        linked=run.train.compact_buffer and run.train.link_next,
+    )
     tracker = ConvergenceTracker(run.convergence)
     evaluate = Evaluator(eval_env, run.train.eval_seed, run.env.max_steps)
     progress = Progress(next_eval=run.train.eval_every, next_checkpoint=run.train.checkpoint_every)
@@ -190,7 +195,7 @@ def train(run: TrainConfig, run_dir: Path, resume: dict | None = None) -> dict:
         metrics = episode_stats(data)
         progress.episodes += int(data["next", "done"].sum())
         agent.exploration.set_episodes(progress.episodes)
-        buffer.extend(data.select(*BUFFER_KEYS).reshape(-1))
+        add_batch(buffer, data)
         metrics.update(update_agent(agent, buffer, run, progress))
         last = progress.frames >= run.train.total_frames
         if progress.frames >= progress.next_eval or last:

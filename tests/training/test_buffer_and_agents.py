@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import io
+
 import pytest
 import torch
 from hydra import compose, initialize_config_dir
@@ -14,7 +16,7 @@ from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.transforms import ObservationLayout
 from aenav.envs.factory import feature_layout, make_env
 from aenav.task import NavConfig
-from aenav.training.buffer import BUFFER_KEYS, make_buffer
+from aenav.training.buffer import BUFFER_KEYS, add_batch, make_buffer
 from aenav.training.loop import train
 
 TINY_TD3 = ["experiment=local_td3", "train.total_frames=384", "train.eval_every=384", "train.eval_episodes=8",
@@ -48,6 +50,61 @@ def test_compact_buffer_samples_exactly_what_the_float_one_does(obs, nav):
     assert "observation" not in stored.keys() and stored["observation_cells"].dtype == torch.uint8  # noqa: SIM118
 
 
+def _batches(env, robots_steps, count):
+    """``count`` consecutive collector batches of ``robots_steps[1]`` steps (episodes end and restart inside)."""
+    return (
+        env.rollout(robots_steps[1] * count, break_when_any_done=False).select(*BUFFER_KEYS).split(robots_steps[1], 1)
+    )
+
+
+def test_linked_buffer_samples_exactly_what_the_plain_one_does_through_wraps_and_a_checkpoint():
+    obs, nav = (
+        ObsConfig(kind="local", patch_size=5, pose="relative", visits=True, history=2),
+        NavConfig(moving=True, max_steps=6),
+    )
+    env = make_env(nav, obs, None, batch_size=4, seed=0, for_agent=True)
+    layout = feature_layout(nav, obs, AEConfig())
+    plain, linked = make_buffer(40, 16, layout=layout), make_buffer(40, 16, layout=layout, linked=True)
+    for k, batch in enumerate(_batches(env, (4, 3), 30)):  # 360 frames through 40 places: many wraps
+        plain.extend(batch.reshape(-1))
+        add_batch(linked, batch)
+        torch.manual_seed(k)
+        expected = plain.sample()
+        torch.manual_seed(k)
+        got = linked.sample()
+        for key in BUFFER_KEYS:
+            assert torch.equal(got[key], expected[key]), (k, key)
+    assert linked.side_tail > linked.side_head  # some next observations are episodes' last: kept aside
+    restored = make_buffer(40, 16, layout=layout, linked=True)
+    restored.load_state_dict(torch.load(_saved(linked.state_dict()), weights_only=False))
+    torch.manual_seed(7)
+    expected = linked.sample()
+    torch.manual_seed(7)
+    got = restored.sample()
+    assert all(torch.equal(got[key], expected[key]) for key in BUFFER_KEYS)
+    stored = linked.frames.storage[: len(linked)]
+    assert ("next", "observation_cells") not in stored.keys(True) and "next_offset" in stored.keys()  # noqa: SIM118
+
+
+def _saved(state) -> io.BytesIO:
+    out = io.BytesIO()
+    torch.save(state, out)
+    out.seek(0)
+    return out
+
+
+def test_linked_buffer_refuses_a_batch_that_does_not_follow_and_writes_nothing():
+    obs, nav = ObsConfig(kind="raw"), NavConfig(grid_size=10)
+    env = make_env(nav, obs, None, batch_size=4, seed=0, for_agent=True)
+    linked = make_buffer(64, 8, layout=feature_layout(nav, obs, AEConfig(grid_size=10)), linked=True)
+    add_batch(linked, env.rollout(3, break_when_any_done=False))
+    with pytest.raises(ValueError, match="does not follow the previous one"):
+        add_batch(linked, env.rollout(3, break_when_any_done=False))  # rollout() starts new episodes
+    assert len(linked) == 12 and linked.written == 12
+    with pytest.raises(ValueError, match=r"\[robots, steps\]"):
+        linked.extend(env.rollout(3, break_when_any_done=False).reshape(-1))
+
+
 def test_compact_buffer_refuses_an_observation_that_does_not_fit():
     buffer = make_buffer(100, 4, layout=ObservationLayout(floats=1, cells=2))
     bad = torch.tensor([[0.3, 1.0, 0.5]] * 4)  # 0.5 is not a cell value
@@ -58,13 +115,17 @@ def test_compact_buffer_refuses_an_observation_that_does_not_fit():
 
 def test_a_seeded_run_learns_the_same_with_and_without_the_compact_buffer(tmp_path):
     summaries, actors = [], []
-    for compact in (True, False):
-        run_dir = tmp_path / str(compact)
-        summary = train(composed(*TINY_TD3, f"train.compact_buffer={compact}"), run_dir)
+    for name, flags in (
+        ("linked", []),
+        ("compact", ["train.link_next=false"]),
+        ("float", ["train.compact_buffer=false"]),
+    ):
+        run_dir = tmp_path / name
+        summary = train(composed(*TINY_TD3, *flags), run_dir)
         summaries.append([{k: v for k, v in e.items() if k != "seconds"} for e in summary["evaluations"]])
         actors.append(torch.load(run_dir / "agent.pt", weights_only=False)["actor"])
-    assert summaries[0] == summaries[1]
-    assert all(torch.equal(actors[0][k], actors[1][k]) for k in actors[0])
+    assert summaries[0] == summaries[1] == summaries[2]
+    assert all(torch.equal(actors[0][k], actors[j][k]) for k in actors[0] for j in (1, 2))
 
 
 def test_each_agent_carries_its_own_fields_and_compiles_its_own_losses():

@@ -50,7 +50,7 @@ def test_kill_minus_nine_then_resume(tmp_path):
     summary = json.loads((tmp_path / "metrics.json").read_text())
     assert summary["frames"] >= 3200 and summary["updates"] > state["updates"]
     final = load_training_state(checkpoint)
-    assert final["progress"]["frames"] == summary["frames"] and len(final["buffer"]["_storage"]) > 0
+    assert final["progress"]["frames"] == summary["frames"] and len(final["buffer"]["frames"]["_storage"]) > 0
 
 
 def test_bad_checkpoint_is_a_clear_error(tmp_path):
