@@ -17,7 +17,7 @@ from pathlib import Path
 from aenav.evaluation.policies import load_policy
 from aenav.plots import plot_curves, plot_paths, plot_success_vs_speed
 from aenav.reports.common import BASELINE_ORDER, shown, suite_metrics, variant_of, variants
-from aenav.reports.paper import ROOT, TABLE1, dynamic_results, seed_dirs
+from aenav.reports.runs import ROOT, TABLE1, dynamic_results, seed_dirs
 
 PAPER_AGENT = "table1/runs/ddpg_paper_grid40/seed0/agent.pt"
 BEST_AGENT = "navigation/final/static/seed0/agent.pt"

@@ -16,22 +16,20 @@ from pathlib import Path
 
 import yaml
 
-from aenav.artifacts import output_dir
 from aenav.evaluation.suites import SPEEDS
 from aenav.reports.cli import report_main
 from aenav.reports.common import (
     BASELINE_ORDER,
     best_classical,
-    load_evals,
     oracle_success,
     shown,
     spread,
     suite_metrics,
     variants,
 )
+from aenav.reports.runs import DYNAMIC, ROOT, TABLE1, dynamic_results, read_json, seed_dirs
 from aenav.task.outcomes import OUTCOMES
 
-ROOT = output_dir("")
 PAPER_LIMIT_S = 0.07
 """The paper's inference-time claim (s)."""
 STRAIGHT = "straight"
@@ -41,36 +39,10 @@ PAPER_STEPS = {"ddpg_raw_grid10": 462_815, "ddpg_raw_grid20": 5_849_234}
 """Table 1 of the paper: total time steps before convergence."""
 
 
-def _json(path: Path) -> dict | None:
-    return json.loads(path.read_text()) if path.is_file() else None
-
-
-def seed_dirs(group: Path) -> list[Path]:
-    return sorted(p for p in group.glob("seed*") if (p / "metrics.json").is_file() or (p / "eval.json").is_file())
-
-
 def eval_every(run_dir: Path) -> int | None:
     """``train.eval_every`` of a run, from the config Hydra saved beside it."""
     config = run_dir / ".hydra" / "config.yaml"
     return yaml.safe_load(config.read_text())["train"]["eval_every"] if config.is_file() else None
-
-
-# (label, run group under the root, grid, the paper's Table 1 row: time, steps, episodes); the Table 1 groups are
-# experiment=table1's sweep folders, ddpg_<obs>_grid<N> (the paper's DDPG on what obs= shows it)
-TABLE1 = (
-    ("raw grid, `obs=raw`", "table1/runs/ddpg_raw_grid10", "10×10", ("0.14", "462,815", "2,437")),
-    ("raw grid, `obs=raw`", "table1/runs/ddpg_raw_grid20", "20×20", ("1.38", "5,849,234", "11,843")),
-    ("raw grid, `obs=raw`", "table1/runs/ddpg_raw_grid40", "40×40", ("diverges", "–", "–")),
-    ("AE code, `obs=paper` (the paper's method)", "table1/runs/ddpg_paper_grid40", "40×40",
-     ("converges (no figure given)", "–", "–")),
-    ("local view + TD3, `experiment=local_td3`", "navigation/final/static", "40×40", None),
-    ("local view + TD3, `experiment=local_td3_moving`", "navigation/final/moving", "40×40, moving", None),
-)  # fmt: skip
-DYNAMIC = (
-    ("paper (`obs=paper`)", "dynamic/paper"),
-    ("best static (`experiment=local_td3`)", "dynamic/local_td3"),
-    ("best moving (`experiment=local_td3_moving`)", "dynamic/local_td3_moving"),
-)
 
 
 def table1_rows(root: Path) -> list[dict]:
@@ -103,16 +75,6 @@ def table1(rows: list[dict]) -> list[str]:
             f"{spread([r['final_eval']['success'] for r in runs])} | {paper} |"
         )
     return lines
-
-
-def dynamic_results(root: Path) -> tuple[dict, dict]:
-    """``({label: [eval per seed]}, baselines eval)`` for the speeds suites."""
-    learned = {}
-    for label, group in DYNAMIC:
-        evals = [e for d in seed_dirs(root / group) if (e := _json(d / "eval.json"))]
-        if evals:
-            learned[label] = evals
-    return learned, load_evals(root / "dynamic" / "baselines")
 
 
 def speed_suite(speed: float) -> str:
@@ -150,7 +112,7 @@ def baseline_success(baselines: dict, suite: str, name: str) -> float | None:
 
 
 def inference_lines(root: Path) -> tuple[list[str], dict[str, float]]:
-    bench = _json(root / "benchmarks" / "inference.json")
+    bench = read_json(root / "benchmarks" / "inference.json")
     if bench is None:
         return ["(no inference benchmark yet)"], {}
     lines = [f"`{bench['command']}` · {bench['machine']['cpu']} · {bench['machine']['torch_threads']} torch threads · "
@@ -298,7 +260,7 @@ def render(root: Path = ROOT) -> str:
     rows = table1_rows(root)
     learned, baselines = dynamic_results(root)
     inference, p99 = inference_lines(root)
-    perf = _json(root / "performance" / "side_by_side.json")
+    perf = read_json(root / "performance" / "side_by_side.json")
     facts = None if perf is None else perf["machine"]
     hardware = "the project's CPU machine"
     if facts is not None:
