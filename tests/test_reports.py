@@ -130,6 +130,42 @@ def test_paper_report_fills_every_section_from_run_files(tmp_path):
     assert "![curves_ddpg_paper_grid40](table1/curves_ddpg_paper_grid40.png)" in paper.render(tmp_path)
 
 
+def test_paper_budget_runs_settle_the_convergence_claims(tmp_path):
+    """Runs at the paper's own budget (table1/paper_budget/) take over the verdicts: no "at this budget"."""
+    from aenav.reports import figures, paper
+
+    for k in range(2):
+        _metrics(tmp_path / "table1/runs/ddpg_raw_grid10" / f"seed{k}", [0.1, 0.2])
+        short = tmp_path / "table1/runs/ddpg_raw_grid20" / f"seed{k}"
+        _metrics(short, [0.1, 0.2])
+        (short / "metrics.json").write_text(json.dumps({**json.loads((short / "metrics.json").read_text()),
+                                                        "updates_per_s": 50.0}))  # fmt: skip
+        for group, converged_at in (("ddpg_raw_grid10", 1), ("ddpg_paper_grid40", None), ("ddpg_raw_grid40", None)):
+            run = tmp_path / "table1/paper_budget" / group / f"seed{k}"
+            _metrics(run, [0.5, 0.95, 0.96, 0.97], converged_at=converged_at)
+            metrics = json.loads((run / "metrics.json").read_text())
+            metrics.update(frames=480_000, updates_per_s=100.0)
+            (run / "metrics.json").write_text(json.dumps(metrics))
+    text = paper.render(tmp_path)
+    verdicts = text.split("## 8.")[1]
+    assert "| Raw-grid DDPG converges at 10×10 | holds | Table 1: 2 of 2 seeds converged within 480,000" in verdicts
+    assert (
+        "| Raw-grid DDPG does not converge at 40×40 | holds | Table 1: 0 of 2 seeds converged within 480,000"
+        in verdicts
+    )
+    assert "| The AE state makes 40×40 converge | does not hold | Table 1: 0 of 2 seeds converged within 480,000" in (
+        verdicts
+    )
+    # 20×20 has only the short runs: not settled, with the time a paper-budget run would take
+    assert "| Raw-grid DDPG converges at 20×20 | not reproduced at this budget |" in verdicts
+    assert "at the paper's 5,849,234 steps a run would take about 32 h" in verdicts  # at 50 updates/s
+    assert "| raw grid, `obs=raw`, the paper's budget | 10×10 | 2 | 480,000 (1,000) |" in text
+    written = {p.name for p in figures.make_figures(tmp_path)}
+    assert {"curves_ddpg_raw_grid10.png", "curves_paper_budget_ddpg_raw_grid10.png"} <= written
+    shown = "![curves_paper_budget_ddpg_paper_grid40](table1/curves_paper_budget_ddpg_paper_grid40.png)"
+    assert shown in paper.render(tmp_path)  # once the figure is drawn
+
+
 def test_committed_sota_readme_is_what_the_runs_give():
     from aenav.reports import paper
 

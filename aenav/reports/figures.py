@@ -17,7 +17,7 @@ from pathlib import Path
 from aenav.evaluation.policies import load_policy
 from aenav.plots import plot_curves, plot_paths, plot_success_vs_speed
 from aenav.reports.common import BASELINE_ORDER, shown, suite_metrics, variant_of, variants
-from aenav.reports.runs import ROOT, TABLE1, dynamic_results, seed_dirs
+from aenav.reports.runs import ROOT, TABLE1, curves_name, dynamic_results, seed_dirs
 
 PAPER_AGENT = "table1/runs/ddpg_paper_grid40/seed0/agent.pt"
 BEST_AGENT = "navigation/final/static/seed0/agent.pt"
@@ -38,7 +38,7 @@ def make_figures(root: Path = ROOT) -> list[Path]:
     for _, group, _, _ in TABLE1:
         dirs = [d for d in seed_dirs(root / group) if (d / "metrics.json").is_file()]
         if dirs and group.startswith("table1/"):
-            written.append(plot_curves(dirs, root / "table1" / f"curves_{group.rsplit('/', 1)[-1]}.png"))
+            written.append(plot_curves(dirs, root / "table1" / curves_name(group)))
     specs = {"replanning A*": "astar", "paper (AE code)": root / PAPER_AGENT, "best (local_td3)": root / BEST_AGENT}
     policies = dict(load_policy(f"{k}={v}") for k, v in specs.items() if v == "astar" or Path(v).is_file())
     written.append(plot_paths(policies, root / "figures" / "fig7_paths.png"))

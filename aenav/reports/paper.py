@@ -27,7 +27,16 @@ from aenav.reports.common import (
     suite_metrics,
     variants,
 )
-from aenav.reports.runs import DYNAMIC, ROOT, TABLE1, dynamic_results, read_json, seed_dirs
+from aenav.reports.runs import (
+    DYNAMIC,
+    PAPER_BUDGET,
+    ROOT,
+    TABLE1,
+    curves_name,
+    dynamic_results,
+    read_json,
+    seed_dirs,
+)  # fmt: skip
 from aenav.task.outcomes import OUTCOMES
 
 PAPER_LIMIT_S = 0.07
@@ -176,33 +185,45 @@ def ae_section(root: Path) -> list[str]:
 
 def verdicts(rows: list[dict], learned: dict, baselines: dict, p99_ms: dict[str, float]) -> list[str]:
     """One line per claim: holds / does not hold / partly / not reproduced, and the evidence."""
-    by_group = {row["group"].rsplit("/", 1)[-1]: row for row in rows}
+    by_group = {row["group"]: row for row in rows}
+    paper_budget = PAPER_STEPS["ddpg_raw_grid10"]  # the budget the paper-budget runs are held to
 
-    def converged(group: str) -> tuple[int, int, int] | None:
-        row = by_group.get(group)
+    def converged(name: str) -> tuple[int, int, int, dict] | None:
+        """(seeds converged, seeds, frames per run, row) of a Table 1 configuration, at the paper's
+        budget where those runs exist, else at the short budget."""
+        row = by_group.get(PAPER_BUDGET + name) or by_group.get("table1/runs/" + name)
         if row is None:
             return None
-        return sum(r["convergence"]["converged"] for r in row["runs"]), len(row["runs"]), row["runs"][0]["frames"]
+        runs = row["runs"]
+        return sum(r["convergence"]["converged"] for r in runs), len(runs), min(r["frames"] for r in runs), row
+
+    def within(c) -> str:
+        return f"Table 1: {c[0]} of {c[1]} seeds converged within {c[2]:,} frames"
 
     out = ["| claim of the paper | verdict | evidence |", "| --- | --- | --- |"]
-    small = [(g, c) for g in ("ddpg_raw_grid10", "ddpg_raw_grid20") if (c := converged(g))]
-    if small:
-        ok = all(c[0] > 0 for _, c in small)
-        evidence = "; ".join(
-            f"{g[-6:]}: {c[0]} of {c[1]} seeds converged within {c[2]:,} frames (the paper converged after "
-            f"{PAPER_STEPS[g]:,}, {PAPER_STEPS[g] / c[2]:.0f}× more)"
-            for g, c in small
-        )
-        verdict = "holds" if ok else "not reproduced at this budget"
-        out.append(f"| Raw-grid DDPG converges at 10×10 and 20×20 | {verdict} | Table 1: {evidence} |")
+    for name, grid in (("ddpg_raw_grid10", "10×10"), ("ddpg_raw_grid20", "20×20")):
+        if (c := converged(name)) is None:
+            continue
+        steps, full = PAPER_STEPS[name], c[2] >= PAPER_STEPS[name]
+        verdict = "holds" if c[0] else ("does not hold" if full else "not reproduced at this budget")
+        more = ")" if full else f", {steps / c[2]:.0f}× more)"
+        evidence = f"{within(c)} (the paper converged after {steps:,}{more}"
+        if not full:
+            rates = [r["updates_per_s"] for r in c[3]["runs"] if r.get("updates_per_s")]
+            if rates:
+                rate = statistics.mean(rates)
+                hours = steps / rate / 3600
+                evidence += (f"; at the paper's {steps:,} steps a run would take about {hours:.0f} h on the CPU "
+                             f"these runs were made on ({rate:.0f} updates/s measured in them, one update per "
+                             "step)")  # fmt: skip
+        out.append(f"| Raw-grid DDPG converges at {grid} | {verdict} | {evidence} |")
     if (c := converged("ddpg_raw_grid40")) is not None:
-        verdict = "holds (at this budget)" if c[0] == 0 else "does not hold"
-        out.append(f"| Raw-grid DDPG does not converge at 40×40 | {verdict} | Table 1: {c[0]} of {c[1]} seeds "
-                   f"converged within {c[2]:,} frames |")  # fmt: skip
+        verdict = ("holds" if c[2] >= paper_budget else "holds (at this budget)") if c[0] == 0 else "does not hold"
+        out.append(f"| Raw-grid DDPG does not converge at 40×40 | {verdict} | {within(c)} |")
     if (c := converged("ddpg_paper_grid40")) is not None:
-        verdict = "holds" if c[0] == c[1] else ("partly" if c[0] else "does not hold (at this budget)")
-        out.append(f"| The AE state makes 40×40 converge | {verdict} | Table 1: {c[0]} of {c[1]} seeds converged "
-                   f"within {c[2]:,} frames, the same budget as the raw grid |")  # fmt: skip
+        short = "" if c[2] >= paper_budget else " (at this budget)"
+        verdict = "holds" if c[0] == c[1] else ("partly" if c[0] else f"does not hold{short}")
+        out.append(f"| The AE state makes 40×40 converge | {verdict} | {within(c)}, the same budget as the raw grid |")
     paper = learned.get(DYNAMIC[0][0])
     if paper:
         ours, straight = mean_success(paper, speed_suite(0.0)), baseline_success(baselines, speed_suite(0.0), STRAIGHT)
@@ -266,7 +287,7 @@ def render(root: Path = ROOT) -> str:
     if facts is not None:
         hardware = f"{facts['cpu']}, {facts['cores']} cores, torch {facts['torch']}"
     script = (root / "run.sh").read_text().rstrip() if (root / "run.sh").is_file() else ""
-    curves = [f"curves_{row['group'].rsplit('/', 1)[-1]}.png" for row in rows]
+    curves = [curves_name(row["group"]) for row in rows]
     out = [
         "# sota_runs: the paper's experiments, reproduced side by side", "",
         "Generated by `python -m aenav.reports.paper` from the run outputs in this folder (a test checks that it "

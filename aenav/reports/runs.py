@@ -29,9 +29,25 @@ TABLE1 = (
     ("raw grid, `obs=raw`", "table1/runs/ddpg_raw_grid40", "40×40", ("diverges", "–", "–")),
     ("AE code, `obs=paper` (the paper's method)", "table1/runs/ddpg_paper_grid40", "40×40",
      ("converges (no figure given)", "–", "–")),
+    ("raw grid, `obs=raw`, the paper's budget", "table1/paper_budget/ddpg_raw_grid10", "10×10",
+     ("0.14", "462,815", "2,437")),
+    ("raw grid, `obs=raw`, the paper's budget", "table1/paper_budget/ddpg_raw_grid40", "40×40", ("diverges", "–", "–")),
+    ("AE code, `obs=paper`, the paper's budget", "table1/paper_budget/ddpg_paper_grid40", "40×40",
+     ("converges (no figure given)", "–", "–")),
     ("local view + TD3, `experiment=local_td3`", "navigation/final/static", "40×40", None),
     ("local view + TD3, `experiment=local_td3_moving`", "navigation/final/moving", "40×40, moving", None),
 )  # fmt: skip
+PAPER_BUDGET = "table1/paper_budget/"
+"""The Table 1 runs at the paper's own budget (``sota_runs/table1/run_paper_budget.sh``)."""
+
+
+def curves_name(group: str) -> str:
+    """The convergence-curve figure of a Table 1 group (``curves_ddpg_raw_grid10.png``; the paper-budget
+    runs ``curves_paper_budget_ddpg_raw_grid10.png``), under ``sota_runs/table1/``."""
+    name = group.rsplit("/", 1)[-1]
+    return f"curves_paper_budget_{name}.png" if group.startswith(PAPER_BUDGET) else f"curves_{name}.png"
+
+
 DYNAMIC = (
     ("paper (`obs=paper`)", "dynamic/paper"),
     ("best static (`experiment=local_td3`)", "dynamic/local_td3"),
