@@ -21,6 +21,7 @@ from torch import nn
 from torchrl.data import Bounded, Composite, Unbounded
 from torchrl.envs import CatTensors, Compose, ObservationNorm, Transform
 
+from aenav.encoders.config import AE_KINDS
 from aenav.task.window import egocentric_patch, window_around
 
 POSE_KEYS = ("position", "target")
@@ -262,7 +263,7 @@ def observation_transforms(
     (``code_size`` is the width of one frame's grid features): an autoencoder's code under
     ``grid_code`` (``paper``, ``ego``), raw cells under ``grid_cells`` (``raw``, ``local``)."""
     steps: list[Transform] = []
-    feature_keys = ["grid_code" if kind in ("paper", "ego") else "grid_cells"]
+    feature_keys = ["grid_code" if kind in AE_KINDS else "grid_cells"]
     if kind == "ego":
         steps += [EgoPatch(patch_size, cell_size), GridEncoder(encoder, code_size, in_key="ego_patch")]
     elif kind == "local":
@@ -318,7 +319,7 @@ class ObservationLayout:
 def observation_layout(kind: str, *, code_size: int, patch_size: int = 15, pose: str = "absolute", history: int = 1,
                        visits: bool = False) -> ObservationLayout:  # fmt: skip
     """The layout of the observation that :func:`observation_transforms` builds with the same arguments."""
-    raw = kind in ("local", "raw")  # the grid features are the cells themselves
+    raw = kind not in AE_KINDS  # the grid features are the cells themselves
     cells = (code_size if raw else 0) + (patch_size**2 if history == 2 else 0)
     return ObservationLayout(floats=POSE_DIMS[pose] + (0 if raw else code_size), cells=cells,
                              counts=patch_size**2 if visits else 0)  # fmt: skip

@@ -39,7 +39,13 @@ class CompactObservations(Transform):
         return floats, cells.to(torch.uint8), (counts * self.layout.cap).round().to(torch.uint8)
 
     def decode(self, floats: torch.Tensor, cells: torch.Tensor, counts: torch.Tensor) -> torch.Tensor:
-        return torch.cat([floats, cells.to(floats.dtype), counts.to(floats.dtype) / self.layout.cap], dim=-1)
+        """The float observation, each part converted straight into its place in one tensor."""
+        f, c, _ = self.widths
+        out = torch.empty(*floats.shape[:-1], sum(self.widths), dtype=floats.dtype, device=floats.device)
+        out[..., :f] = floats
+        out[..., f : f + c] = cells
+        torch.div(counts, self.layout.cap, out=out[..., f + c :])
+        return out
 
     def checked_encode(self, obs: torch.Tensor, key) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         """:meth:`encode`, refusing an observation that would not decode to itself (``key`` names it)."""
@@ -111,8 +117,7 @@ class LinkedTransitions:
         if 2 * n * t > self.size:
             raise ValueError(f"the buffer ({self.size} frames) must hold at least two batches of {n * t}")
         obs, nxt = data["observation"], data["next", "observation"]
-        waits = self.waits if self.pending is not None else None
-        if waits is not None and not torch.equal(self.pending[waits], obs[waits, 0]):
+        if self.waits is not None and not torch.equal(self.pending[self.waits], obs[self.waits, 0]):
             raise ValueError(
                 "this batch does not follow the previous one: its first observations are not the previous "
                 "batch's last next observations (batches must come from one collector, in order)"
@@ -123,8 +128,7 @@ class LinkedTransitions:
         follows[:, -1] = ~done[:, -1]  # the same robot's first frame of the next batch
         offset = torch.where(follows, 1, 0)
         offset[:, -1] = torch.where(follows[:, -1], n * t - t + 1, 0)  # from (e, t-1) here to (e, 0) there
-        first = self.written
-        frame_ids = first + torch.arange(n * t, device=obs.device).view(n, t)
+        frame_ids = self.written + torch.arange(n * t, device=obs.device).view(n, t)
         slots = self._to_side(nxt[~follows], frame_ids[~follows])
         side_slot = torch.full((n, t), -1, dtype=torch.long, device=obs.device)
         side_slot[~follows] = slots
@@ -162,14 +166,8 @@ class LinkedTransitions:
         )  # fmt: skip
 
     def _decode(self, store: TensorDictBase, index: torch.Tensor) -> torch.Tensor:
-        """:meth:`CompactObservations.decode` of the rows ``index``, written straight into one tensor."""
-        floats, cells, counts = (torch.index_select(store.get(name), 0, index) for name in PARTS)
-        f, c, _ = self.codec.widths
-        out = torch.empty(index.shape[0], sum(self.codec.widths), dtype=floats.dtype, device=floats.device)
-        out[:, :f] = floats
-        out[:, f : f + c] = cells
-        torch.div(counts, self.codec.layout.cap, out=out[:, f + c :])
-        return out
+        """The float observations of the rows ``index`` of ``store`` (the frames or the side table)."""
+        return self.codec.decode(*(torch.index_select(store.get(name), 0, index) for name in PARTS))
 
     @property
     def _leaves(self) -> TensorDictBase:
@@ -187,24 +185,23 @@ class LinkedTransitions:
             self.side_head += 1
         if k == 0:
             return torch.zeros(0, dtype=torch.long, device=self.device)
+        parts = dict(zip(PARTS, self.codec.checked_encode(observations, ("next", "observation")), strict=True))
         live = self.side_tail - self.side_head
         if live + k > self.side.shape[0]:
-            self._grow(max(2 * self.side.shape[0], live + k, 64))
+            self._grow(max(2 * self.side.shape[0], live + k, 64), parts)
         ids = self.side_tail + torch.arange(k, device=self.device)
         pos = ids % self.side.shape[0]
-        parts = self.codec.checked_encode(observations, ("next", "observation"))
-        for name, part in zip(PARTS, parts, strict=True):
+        for name, part in parts.items():
             self.side.get(name)[pos] = part
         self.side_owner[pos] = owners
         self.side_tail += k
         return ids
 
-    def _grow(self, capacity: int) -> None:
-        """A larger ring, the live entries moved to their slots in it (their ids do not change)."""
-        widths = dict(zip(PARTS, self.codec.widths, strict=True))
-        dtypes = dict(zip(PARTS, (torch.float32, torch.uint8, torch.uint8), strict=True))
-        side = TensorDict({name: torch.zeros(capacity, widths[name], dtype=dtypes[name], device=self.device)
-                           for name in PARTS}, batch_size=[capacity], device=self.device)  # fmt: skip
+    def _grow(self, capacity: int, parts: dict[str, torch.Tensor]) -> None:
+        """A larger ring, shaped like ``parts`` (encoded observations), the live entries moved to their
+        slots in it (their ids do not change)."""
+        side = TensorDict({name: part.new_zeros(capacity, part.shape[-1]) for name, part in parts.items()},
+                          batch_size=[capacity], device=self.device)  # fmt: skip
         owner = torch.zeros(capacity, dtype=torch.long, device=self.device)
         if self.side_tail > self.side_head:
             ids = torch.arange(self.side_head, self.side_tail, device=self.device)
