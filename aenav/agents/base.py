@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import torch
 from tensordict import TensorDictBase
@@ -51,18 +51,31 @@ def step_losses(loss: LossModule, halves: tuple[str, str], batch: TensorDictBase
     return value_loss, actor_loss, metadata["pred_value"]
 
 
+def _value_and_actor_losses(loss: LossModule, halves: tuple[str, str], batch: TensorDictBase) -> Losses:
+    return step_losses(loss, halves, batch, True)
+
+
+def _value_losses(loss: LossModule, halves: tuple[str, str], batch: TensorDictBase) -> Losses:
+    return step_losses(loss, halves, batch, False)
+
+
 @functools.cache
 def compiled_step_losses() -> Callable[..., Losses]:
-    """:func:`step_losses` through ``torch.compile`` (one graph per loss type and kind of step). Random
-    draws (TD3's target-policy noise) come from torch's generator, as in eager mode, not from
-    inductor's own: a seeded run draws the same noise either way."""
+    """:func:`step_losses` through ``torch.compile``, one compiled function per kind of step (with and
+    without the actor), so that each call checks the guards of one graph only: TorchDynamo caches
+    graphs per code object and tries a code object's graphs in turn, each against a few thousand
+    guards over the loss module's TensorDicts. Random draws (TD3's target-policy noise) come from
+    torch's generator, as in eager mode, not from inductor's own: a seeded run draws the same noise."""
     # dynamic=False: every shape is fixed within a run, and a second agent in the same process (another
     # batch size) must get its own static graph, not turn both into one slower dynamic-shape graph.
-    compiled = torch.compile(step_losses, dynamic=False, options={"fallback_random": True})
+    compiled = {
+        with_actor: torch.compile(fn, dynamic=False, options={"fallback_random": True})
+        for with_actor, fn in ((True, _value_and_actor_losses), (False, _value_losses))
+    }
 
-    def run(*args) -> Losses:
+    def run(loss: LossModule, halves: tuple[str, str], batch: TensorDictBase, with_actor: bool) -> Losses:
         try:
-            return compiled(*args)
+            return compiled[with_actor](loss, halves, batch)
         except torch._dynamo.exc.BackendCompilerFailed as err:  # e.g. no working C++ compiler on a CPU
             raise RuntimeError(
                 f"train.compile=true: torch.compile could not build the update on this machine ({err}); "
@@ -70,6 +83,11 @@ def compiled_step_losses() -> Callable[..., Losses]:
             ) from err
 
     return run
+
+
+GUARDED_CALLS = 3
+"""Compiled calls of each kind per agent run with every guard checked, before the later calls check
+only the guards that tell compiled graphs apart (:meth:`OffPolicyAgent.compile`)."""
 
 
 @dataclass(kw_only=True)
@@ -93,15 +111,30 @@ class OffPolicyAgent:
     optimiser: torch.optim.Optimizer
     updates: int = 0
     compiled: bool = False
+    _guarded_calls: dict[bool, int] = field(default_factory=lambda: {True: 0, False: 0}, repr=False)
 
     def losses(self, batch: TensorDictBase, with_actor: bool) -> Losses:
-        step = compiled_step_losses() if self.compiled else step_losses
-        return step(self.loss, self.halves, batch, with_actor)
+        if not self.compiled:
+            return step_losses(self.loss, self.halves, batch, with_actor)
+        if self._guarded_calls[with_actor] < GUARDED_CALLS:
+            self._guarded_calls[with_actor] += 1
+            return compiled_step_losses()(self.loss, self.halves, batch, with_actor)
+        with torch.compiler.set_stance("default", skip_guard_eval_unsafe=True):
+            return compiled_step_losses()(self.loss, self.halves, batch, with_actor)
 
     def compile(self) -> OffPolicyAgent:
         """Run :meth:`losses` through ``torch.compile``: each kind of step compiles on its first call
         (seconds to tens of seconds, once per process); the updates are the eager ones up to float
-        reordering."""
+        reordering.
+
+        Checking a graph's guards (a few thousand, over the loss module's TensorDicts) costs about a
+        tenth of a small network's update on a CPU, and nothing they check changes during a run: the
+        loss module, its settings and the batch's keys and shapes are fixed. So each agent's first
+        :data:`GUARDED_CALLS` calls of each kind run with every guard checked, compiling whatever graph
+        they need (another agent's graph is never reused for this one's settings), and its later calls
+        check only the guards that tell the graphs already compiled apart
+        (``torch.compiler.set_stance(skip_guard_eval_unsafe=True)``). Changing the loss module's
+        settings in place after that is not supported: build a new agent."""
         self.compiled = True
         return self
 

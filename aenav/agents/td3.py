@@ -5,7 +5,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from tensordict import TensorDict, TensorDictBase
+import torch
+from tensordict import TensorDict, TensorDictBase, TensorDictParams
 from torchrl.envs import EnvBase
 from torchrl.objectives import TD3Loss
 
@@ -13,11 +14,47 @@ from aenav.agents.base import OffPolicyAgent, make_networks, shared_parts
 from aenav.agents.config import AgentConfig
 
 
+class LoopedTD3Loss(TD3Loss):
+    """TorchRL's ``TD3Loss`` with its critics called one after another instead of through ``vmap``,
+    and its actor loss reading only the first critic, the one it uses.
+
+    Why: on a CPU, ``vmap`` over the critics' stacked parameters becomes batched matrix products over
+    an expanded input, about twice as slow as one plain product per critic, eager and compiled alike;
+    and ``TD3Loss.actor_loss`` evaluates every critic, forwards and backwards, to keep the first.
+    The losses are ``TD3Loss``'s up to float reordering, the target-policy noise the same draws."""
+
+    def _make_vmap(self) -> None:
+        super()._make_vmap()
+        self._vmap_qvalue_network00 = self._critics_in_turn
+
+    def _critics_in_turn(self, tensordict: TensorDictBase, params: TensorDictParams) -> TensorDictBase:
+        """Critic k on ``tensordict[k]`` with ``params[k]``, stacked: the call ``vmap`` would make."""
+        outputs = []
+        for k in range(tensordict.shape[0]):
+            with params[k].to_module(self.qvalue_network, preserve_module_state=False):
+                outputs.append(self.qvalue_network(tensordict[k].clone(False)))
+        return torch.stack(outputs)
+
+    def actor_loss(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, dict]:
+        """−Q₁(s, π(s)), with the critic's parameters detached, as ``TD3Loss.actor_loss``."""
+        weights = self._maybe_get_priority_weight(tensordict)
+        actor_td = tensordict.select(*self.actor_network.in_keys, strict=False)
+        with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
+            actor_td = self.actor_network(actor_td)
+        critic_td = actor_td.select(*self.qvalue_network.in_keys, strict=False)
+        with self._cached_detach_qvalue_network_params[0].to_module(self.qvalue_network, preserve_module_state=False):
+            value = self.qvalue_network(critic_td).get(self.tensor_keys.state_action_value).squeeze(-1)
+        loss = self._reduce_loss(-value, tensordict=tensordict, weights=weights)
+        self._clear_weakrefs(tensordict, "actor_network_params", "qvalue_network_params",
+                             "target_actor_network_params", "target_qvalue_network_params")  # fmt: skip
+        return loss, {"state_action_value_actor": value.detach()}
+
+
 @dataclass(kw_only=True)
 class TD3Agent(OffPolicyAgent):
     """A critic step every update; an actor step and the soft target update every ``policy_delay``-th."""
 
-    loss: TD3Loss
+    loss: LoopedTD3Loss
     policy_delay: int
 
     def update(self, batch: TensorDictBase) -> TensorDictBase:
@@ -39,7 +76,7 @@ class TD3Agent(OffPolicyAgent):
 
 def build_td3(cfg: AgentConfig, env: EnvBase) -> TD3Agent:
     actor, critic, action_spec = make_networks(cfg, env)
-    loss = TD3Loss(
+    loss = LoopedTD3Loss(
         actor, critic, action_spec=action_spec, num_qvalue_nets=2, policy_noise=cfg.policy_noise,
         noise_clip=cfg.noise_clip, loss_function="l2", delay_actor=True, delay_qvalue=True,
     )  # fmt: skip

@@ -1,5 +1,6 @@
 """``train.compile=true`` (the default): the compiled update is the eager one up to float reordering,
-for both agents and both kinds of TD3 step, and one compiled form serves every agent of a kind."""
+for both agents and both kinds of TD3 step, also once an agent's calls stop checking every guard,
+and one compiled form serves every agent of a kind."""
 
 from __future__ import annotations
 
@@ -7,7 +8,7 @@ import pytest
 import torch
 
 from aenav.agents import AgentConfig, build_agent
-from aenav.agents.base import compiled_step_losses
+from aenav.agents.base import GUARDED_CALLS, compiled_step_losses
 from aenav.encoders.config import ObsConfig
 from aenav.envs.factory import make_env
 from aenav.task import NavConfig
@@ -29,7 +30,8 @@ def _agents_and_batches(cfg: AgentConfig, updates: int):
     return agents, [buffer.sample() for _ in range(updates)]
 
 
-@pytest.mark.parametrize("name, updates", [("ddpg", 3), ("td3", 4)])  # TD3: steps with and without the actor
+# past the guarded calls of each kind (TD3: steps with and without the actor)
+@pytest.mark.parametrize("name, updates", [("ddpg", GUARDED_CALLS + 2), ("td3", 2 * GUARDED_CALLS + 4)])
 def test_compiled_updates_match_eager_ones(name, updates):
     cfg = AgentConfig(name=name, **TINY)
     (eager, compiled), batches = _agents_and_batches(cfg, updates)
@@ -51,3 +53,18 @@ def test_compiled_updates_match_eager_ones(name, updates):
 
 def test_one_compiled_form_serves_every_agent():
     assert compiled_step_losses() is compiled_step_losses()
+
+
+def test_an_agent_built_after_another_gets_its_own_settings():
+    """A second agent of the same kind and shapes but another discount, built after the first one's
+    calls have stopped checking every guard, must not run the first one's graph (its discount baked in)."""
+    runs = []
+    for gamma in (0.99, 0.5):
+        cfg = AgentConfig(name="ddpg", gamma=gamma, **TINY)
+        (eager, compiled), batches = _agents_and_batches(cfg, GUARDED_CALLS + 2)
+        compiled.compile()
+        for batch in batches:
+            expected, got = eager.update(batch.clone()), compiled.update(batch.clone())
+            torch.testing.assert_close(got["loss_value"], expected["loss_value"], rtol=1e-4, atol=1e-5)
+        runs.append(got["loss_value"])
+    assert not torch.allclose(runs[0], runs[1])
