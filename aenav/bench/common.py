@@ -57,7 +57,8 @@ def interleaved_rates(
     runs: dict[str, Callable[[], None]], items_per_call: int, calls: int, repeats: int, warmup: int = 3
 ) -> dict[str, dict]:
     """Like :func:`median_rate` for several implementations, timed in turns (A, B, A, B …)
-    so that a shared, noisy machine slows them alike."""
+    so that a shared, noisy machine slows them alike; ``rates`` keeps each round's figure, in
+    order, for ratios taken within a round (:func:`paired_ratio`)."""
     for run in runs.values():
         for _ in range(warmup):
             run()
@@ -69,9 +70,16 @@ def interleaved_rates(
                 run()
             rates[name].append(items_per_call * calls / (time.perf_counter() - start))
     return {
-        name: {"median": statistics.median(r), "min": min(r), "max": max(r), "repeats": repeats}
+        name: {"median": statistics.median(r), "min": min(r), "max": max(r), "repeats": repeats, "rates": r}
         for name, r in rates.items()
     }
+
+
+def paired_ratio(a: dict, b: dict) -> float:
+    """Median over the rounds of :func:`interleaved_rates` of a's rate / b's in the same round: timed
+    seconds apart, the two share the machine's load of the moment, which a ratio of the two medians
+    (taken from different rounds) does not cancel."""
+    return statistics.median(x / y for x, y in zip(a["rates"], b["rates"], strict=True))
 
 
 def machine() -> dict:

@@ -14,7 +14,7 @@ Adam and a ``torch._foreach_lerp_`` soft update, sampling by index from plain fl
 from __future__ import annotations
 
 from aenav.agents import AgentConfig
-from aenav.bench.common import bench_args, interleaved_rates, machine, write_results
+from aenav.bench.common import bench_args, interleaved_rates, machine, paired_ratio, write_results
 from aenav.bench.update_workloads import (
     bare_torch,
     bare_torch_td3,
@@ -48,7 +48,7 @@ def main(argv: list[str] | None = None) -> None:
     rows = interleaved_rates(runs, 1, calls, repeats, warmup=2 * run.agent.policy_delay)
     for name, row in rows.items():
         print(f"{name:36s}: {row['median']:.1f} updates/s", flush=True)
-    ratios = {f"{algo}{variant}": rows[f"{algo}: pipeline{variant}"]["median"] / rows[f"{algo}: bare torch"]["median"]
+    ratios = {f"{algo}{variant}": paired_ratio(rows[f"{algo}: pipeline{variant}"], rows[f"{algo}: bare torch"])
               for algo in ("DDPG", "TD3") for variant in VARIANTS}  # fmt: skip
     frames = collection(calls, repeats)
     for name, ratio in ratios.items():
@@ -65,7 +65,8 @@ def main(argv: list[str] | None = None) -> None:
         f"DDPG: the paper's networks (actor 14 → 1024 → 256 → 1, critic 15 → 256 → 1), batch {ddpg.batch_size}. "
         f"TD3: `experiment=local_td3` (observation {obs}, actor {td3.actor_hidden}, twin critics {td3.critic_hidden}, "
         f"action {act}, policy delay {td3.policy_delay}), batch {td3.batch_size}. Median of {repeats} timings of "
-        f"{calls} updates, the implementations timed in turns; compile time is not counted.",
+        f"{calls} updates, the implementations timed in turns; pipeline / bare torch is the median over the "
+        f"{repeats} rounds of the two rates' ratio within a round; compile time is not counted.",
         "",
         "| implementation | updates/s | range | pipeline / bare torch |",
         "| --- | ---: | --- | ---: |",
