@@ -19,9 +19,9 @@ import torch
 
 from aenav.evaluation.policies import load_policy
 from aenav.evaluation.rollout import rollout
-from aenav.planners.octile import reference_length, reference_path
 from aenav.plots import plot_plan
 from aenav.task import NavConfig, NavTask, load_map, place_centered
+from aenav.task.octile import reference_length, reference_path
 from aenav.task.outcomes import OUTCOMES
 
 OUTCOME_WORDS = {"success": "reached the goal", "collision": "collided", "out_of_map": "left the map",

@@ -18,9 +18,9 @@ from matplotlib.patches import Circle
 
 from aenav.evaluation.policies import load_policy
 from aenav.evaluation.rollout import Episodes, rollout
-from aenav.planners.octile import reference_path
 from aenav.task import NavConfig, NavTask
 from aenav.task.obstacles import rasterise
+from aenav.task.octile import reference_path
 from aenav.task.outcomes import OUTCOMES
 
 OUTCOME_COLOURS = {

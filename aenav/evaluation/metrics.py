@@ -7,8 +7,8 @@ import time
 import torch
 
 from aenav.evaluation.rollout import Episodes, decide
-from aenav.planners.octile import reference_length
 from aenav.task import NavConfig, NavTask
+from aenav.task.octile import reference_length
 from aenav.task.outcomes import outcome_rates
 
 

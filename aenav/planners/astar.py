@@ -2,7 +2,7 @@
 
 Every call replans on the current grid (on moving maps it sees only the current
 snapshot): a shortest octile path from the robot's cell to the target's cell
-(:mod:`aenav.planners.octile`), then the robot heads for the farthest of the next
+(:mod:`aenav.task.octile`), then the robot heads for the farthest of the next
 ``lookahead`` path cells that it can see, by the env's own exact segment test. Static
 maps reuse the distance field while the grid and the target stay the same.
 """
@@ -13,8 +13,8 @@ import math
 
 import torch
 
-from aenav.planners.octile import cell_centre, cell_of, descend, distance_field
 from aenav.task.collision import segment_hits_grid, window_size
+from aenav.task.octile import cell_centre, cell_of, descend, distance_field
 
 
 class FieldCache:

@@ -16,7 +16,7 @@ import torch
 from aenav.planners.astar import FieldCache
 from aenav.planners.search import check_search, euclidean_cost, field_cost, search_headings
 from aenav.task import NavConfig, NavState, NavTask
-from aenav.task.obstacles import move_obstacles, rasterise
+from aenav.task.obstacles import move_obstacles
 
 
 class OraclePlanner:
@@ -51,7 +51,7 @@ class OraclePlanner:
             grids, obstacles, velocities = [], state.obstacles, state.velocities
             for _ in range(self.horizon):  # step d + 1 meets the grid after d + 1 obstacle moves
                 obstacles, velocities = move_obstacles(obstacles, velocities, config.dt, config.map_size)
-                grids.append(rasterise(obstacles, state.active, config.grid_size, config.cell_size))
+                grids.append(task.occupancy(obstacles, state.active, state.walls))
             cost = euclidean_cost(state.target)
         else:
             grids = [state.grid] * self.horizon

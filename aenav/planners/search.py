@@ -17,8 +17,8 @@ from collections.abc import Callable, Sequence
 
 import torch
 
-from aenav.planners.octile import cell_of
 from aenav.task import NavTask
+from aenav.task.octile import cell_of
 
 CostToGo = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
 """``cost(points [P, 2], rows [P]) -> [P]``: metres still to go from each point for robot ``rows[p]``.

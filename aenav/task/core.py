@@ -18,6 +18,7 @@ import torch
 
 from aenav.task.collision import segment_hits_grid, window_size
 from aenav.task.config import NavConfig
+from aenav.task.generators import draw_walls
 from aenav.task.maps import as_grid_batch
 from aenav.task.obstacles import (
     cell_centres,
@@ -27,12 +28,15 @@ from aenav.task.obstacles import (
     sample_obstacle_cells,
     sample_velocities,
 )
+from aenav.task.octile import cell_of, reachable_from
 
 _CELL_MARGIN = 1e-3
 """Sampled start/target positions keep this fraction of a cell from its border, so
 that rounding never puts them on (or across) the edge of an occupied neighbour."""
 _PLACEMENT_CANDIDATES = 16
 _PLACEMENT_ROUNDS = 32
+_EPISODE_CHUNK = 256
+"""Episodes on generated maps drawn at once (:meth:`NavTask._served`)."""
 
 
 @dataclass(frozen=True)
@@ -46,6 +50,13 @@ class NavState:
     obstacles: torch.Tensor  # [B, K_max, 2] obstacle centres (moving maps; else empty)
     velocities: torch.Tensor  # [B, K_max, 2] obstacle velocities (moving maps; else empty)
     active: torch.Tensor  # [B, K_max] bool, which obstacle slots are real
+    walls: torch.Tensor | None = None
+    """[B, N, N] float 0/1: the walls under moving obstacles (generated moving maps); else [B, 0, 0]
+    (``None`` is taken for that)."""
+
+    def __post_init__(self) -> None:
+        if self.walls is None:
+            object.__setattr__(self, "walls", torch.zeros(self.position.shape[0], 0, 0, device=self.position.device))
 
     @property
     def batch_size(self) -> int:
@@ -54,6 +65,10 @@ class NavState:
     def rows(self, rows: torch.Tensor) -> NavState:
         """The episodes of ``rows`` (indices or a bool mask), as a state of their own."""
         return NavState(**{f.name: getattr(self, f.name)[rows] for f in fields(self)})
+
+    @staticmethod
+    def cat(states: Sequence[NavState]) -> NavState:
+        return NavState(**{f.name: torch.cat([getattr(x, f.name) for x in states]) for f in fields(NavState)})
 
     def index_update(self, rows: torch.Tensor, other: NavState) -> NavState:
         """A new state whose ``rows`` come from ``other`` (``other`` has len(rows) rows)."""
@@ -103,6 +118,10 @@ class NavTask:
                 raise ValueError(
                     "moving=True cannot be combined with user maps: TASK.md uses a given grid as it is, static"
                 )
+            if cfg.maps != "scatter":
+                raise ValueError(
+                    f"maps={cfg.maps!r} draws random maps; it cannot be combined with user maps (use maps=scatter)"
+                )
             self.maps = as_grid_batch(maps, cfg.grid_size, name="maps").to(self.device)
         self._next_map = 0
         self._window = window_size(cfg.step_size, cfg.cell_size)
@@ -116,41 +135,79 @@ class NavTask:
             seed = int(torch.randint(0, 2**62, ()).item())
         self.generator.manual_seed(int(seed))
         self._next_map = 0
+        self._chunk: NavState | None = None  # generated maps' episodes drawn and not all served yet
+        self._next_episode = 0
 
     def sampler_state(self) -> dict:
-        """Where the episode sampler stands (the generator and, with user maps, the next map):
+        """Where the episode sampler stands (the generator and, with user maps, the next map; on
+        generated maps, the generator as the current chunk began and how much of it was served):
         what a training checkpoint saves so that a resumed run draws the same episodes."""
+        if self._chunk is not None:
+            return {"generator": self._chunk_generator, "next_map": self._next_map, "chunk_served": self._next_episode}
         return {"generator": self.generator.get_state(), "next_map": self._next_map}
 
     def load_sampler_state(self, state: dict) -> None:
         self.generator.set_state(state["generator"])
         self._next_map = int(state["next_map"])
+        self._chunk, self._next_episode = None, 0
+        if "chunk_served" in state:  # draw the chunk again, then skip what was served
+            self._chunk_generator = self.generator.get_state()
+            self._chunk, self._next_episode = self._draw(_EPISODE_CHUNK), int(state["chunk_served"])
 
     # ------------------------------------------------------------------- reset
     def reset(self, batch_size: int) -> NavState:
         """Fresh episodes for a whole batch."""
         if batch_size < 1:
             raise ValueError(f"batch_size must be ≥ 1, got {batch_size}")
+        if self.maps is None and self.config.maps != "scatter":
+            return self._served(batch_size)
+        return self._draw(batch_size)
+
+    def _served(self, batch_size: int) -> NavState:
+        """Episodes on generated maps, served in order from chunks of :data:`_EPISODE_CHUNK` drawn at
+        once: drawing walls and checking reachability cost about the same for one map as for
+        hundreds. The episodes depend on the seed alone, not on how many each reset asks for."""
+        parts, need = [], batch_size
+        while need:
+            if self._chunk is None or self._next_episode == self._chunk.batch_size:
+                self._chunk_generator = self.generator.get_state()
+                self._chunk, self._next_episode = self._draw(_EPISODE_CHUNK), 0
+            take = min(need, self._chunk.batch_size - self._next_episode)
+            parts.append(self._chunk.rows(torch.arange(self._next_episode, self._next_episode + take)))
+            self._next_episode += take
+            need -= take
+        return parts[0] if len(parts) == 1 else NavState.cat(parts)
+
+    def _draw(self, batch_size: int) -> NavState:
         cfg = self.config
         gen, dev = self.generator, self.device
         obstacles = torch.zeros(batch_size, 0, 2, device=dev)  # static maps need only their grid
         velocities, active = obstacles, torch.zeros(batch_size, 0, dtype=torch.bool, device=dev)
+        walls = no_walls = torch.zeros(batch_size, 0, 0, device=dev)
         if self.maps is not None:
             index = torch.arange(self._next_map, self._next_map + batch_size, device=dev)
             self._next_map += batch_size
             grid = self.maps[index % self.maps.shape[0]]
         else:
+            if cfg.maps != "scatter":
+                walls = draw_walls(cfg.maps, batch_size, cfg.grid_size, generator=gen, device=dev).float()
             cells, slots = sample_obstacle_cells(
                 batch_size, cfg.grid_size, cfg.k_min, cfg.k_max, generator=gen, device=dev
             )
             grid = cells_to_grid(cells, slots, cfg.grid_size)
+            if walls.numel():
+                grid = torch.maximum(grid, walls)
             if cfg.moving:  # obstacles start at their cells' centres
                 obstacles, active = cell_centres(cells, cfg.grid_size, cfg.cell_size), slots
                 velocities = sample_velocities(active, cfg.v_max, generator=gen)
         occupied = grid.flatten(1) > 0.5
         # Moving maps: no obstacle within one cell (8-neighbourhood) of the start cell.
-        start = self._sample_positions(occupied, name="start", clearance=1 if cfg.moving else 0)
-        target = self._sample_positions(occupied, name="target", away_from=start)
+        clearance = 1 if cfg.moving else 0
+        if walls.numel():  # generated maps: a target the start can reach (past walls alone if obstacles move)
+            start, target = self._reachable_pair(occupied, walls if cfg.moving else grid, clearance)
+        else:
+            start = self._sample_positions(occupied, name="start", clearance=clearance)
+            target = self._sample_positions(occupied, name="target", away_from=start)
         return NavState(
             grid=grid,
             position=start,
@@ -159,6 +216,33 @@ class NavTask:
             obstacles=obstacles,
             velocities=velocities,
             active=active,
+            walls=walls if cfg.moving else no_walls,
+        )
+
+    def _reachable_pair(
+        self, occupied: torch.Tensor, routes: torch.Tensor, clearance: int
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """A start and a target per map that an octile path over the free cells of ``routes``
+        ``[B, N, N]`` joins; a start from which no target can be reached is drawn again."""
+        cfg = self.config
+        start = self._sample_positions(occupied, name="start", clearance=clearance)
+        target = torch.empty_like(start)
+        pending = torch.arange(occupied.shape[0], device=self.device)
+        for _ in range(_PLACEMENT_ROUNDS):
+            reachable = reachable_from(routes[pending], cell_of(start[pending], cfg.cell_size, cfg.grid_size))
+            found, left = self._sample_positions(
+                occupied[pending], name="target", away_from=start[pending], allowed=reachable, partial=True
+            )
+            done = torch.ones(len(pending), dtype=torch.bool, device=self.device)
+            done[left] = False
+            target[pending[done]] = found[done]
+            pending = pending[~done]
+            if pending.numel() == 0:
+                return start, target
+            start[pending] = self._sample_positions(occupied[pending], name="start", clearance=clearance)
+        raise ValueError(
+            f"could not place a reachable start and target on {pending.numel()} map(s) of maps={cfg.maps!r} "
+            f"(first: row {int(pending[0])}): the map has too little connected free space"
         )
 
     def start_at(self, start: torch.Tensor, target: torch.Tensor, grid: torch.Tensor) -> NavState:
@@ -174,6 +258,7 @@ class NavTask:
             obstacles=empty,
             velocities=empty,
             active=torch.zeros(batch, 0, dtype=torch.bool, device=self.device),
+            walls=torch.zeros(batch, 0, 0, device=self.device),
         )
 
     def reset_rows(self, state: NavState, rows: torch.Tensor) -> NavState:
@@ -191,12 +276,16 @@ class NavTask:
         name: str,
         clearance: int = 0,
         away_from: torch.Tensor | None = None,
-    ) -> torch.Tensor:
+        allowed: torch.Tensor | None = None,
+        partial: bool = False,
+    ) -> torch.Tensor | tuple[torch.Tensor, torch.Tensor]:
         """One position per row, uniform over the free cells' area, by rejection.
 
         A candidate is kept if its cell and every cell within ``clearance`` cells
         (8-neighbourhood) is free, and, given ``away_from``, if it lies at least
-        ``min_start_target_distance`` from it. Candidates are drawn uniformly over the
+        ``min_start_target_distance`` from it, and, given ``allowed`` ``[B, N²]`` (bool), if its
+        cell is allowed; with ``partial``, the rows left unplaced are returned (with the positions)
+        instead of raised. Candidates are drawn uniformly over the
         map, then, for maps with little free space, uniformly over free cells; the
         loop runs over rounds of candidates for the unfinished rows, never over rows.
         """
@@ -215,13 +304,15 @@ class NavTask:
                     device=self.device,
                 )
             else:
-                free = ~blocked
+                free = ~blocked if allowed is None else ~blocked & allowed[pending]
                 if not free.any(1).all():
                     break
                 cells = torch.multinomial(
                     free.float(), _PLACEMENT_CANDIDATES, replacement=True, generator=self.generator
                 )
             ok = ~_blocked_near(blocked, cells, cfg.grid_size, clearance)
+            if allowed is not None:
+                ok &= allowed[pending].gather(1, cells)
             candidates = self._position_in_cell(cells)  # [P, C, 2]
             if away_from is not None:
                 distance = (candidates - away_from[pending, None]).norm(dim=-1)
@@ -232,7 +323,9 @@ class NavTask:
             out[pending[found]] = chosen[found]
             pending = pending[~found]
             if pending.numel() == 0:
-                return out
+                return (out, pending) if partial else out
+        if partial:
+            return out, pending
         rule = f" with {clearance} free cell(s) around it" if clearance else ""
         if away_from is not None:
             rule += f" at least min_start_target_distance={cfg.min_start_target_distance} m from the start"
@@ -257,7 +350,7 @@ class NavTask:
         # 1. Obstacles move and the grid is rebuilt.
         if cfg.moving:
             obstacles, velocities = move_obstacles(state.obstacles, state.velocities, cfg.dt, cfg.map_size)
-            grid = rasterise(obstacles, state.active, cfg.grid_size, cfg.cell_size)
+            grid = self.occupancy(obstacles, state.active, state.walls)
         else:
             obstacles, velocities, grid = state.obstacles, state.velocities, state.grid
         # 2.–4. The robot moves; out of map; collision with the current grid.
@@ -286,6 +379,13 @@ class NavTask:
             collision=collision,
             out_of_map=out,
         )
+
+    def occupancy(self, obstacles: torch.Tensor, active: torch.Tensor, walls: torch.Tensor) -> torch.Tensor:
+        """The grid ``[B, N, N]`` of moving obstacles at ``obstacles`` over the map's ``walls``
+        (``[B, 0, 0]``: none): step rule 1's rebuilt grid, and a privileged planner's future one."""
+        cfg = self.config
+        grid = rasterise(obstacles, active, cfg.grid_size, cfg.cell_size)
+        return torch.maximum(grid, walls) if walls.numel() else grid
 
     def move_robot(
         self,

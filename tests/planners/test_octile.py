@@ -7,7 +7,7 @@ import math
 
 import torch
 
-from aenav.planners.octile import distance_field, reference_length
+from aenav.task.octile import distance_field, reference_length
 
 
 def dijkstra(grid: list[list[float]], goal: tuple[int, int]) -> list[list[float]]:
@@ -69,7 +69,7 @@ def test_unreachable_and_reference_length():
 def test_both_solvers_give_the_same_bits():
     """The raster sweeps (large batches) and the whole-grid sweeps (small ones) reach the same
     fixed point with the same float32 additions: bit-identical fields, on random and walled maps."""
-    from aenav.planners.octile import DIAGONAL, _jacobi, _shift, _sweeping
+    from aenav.task.octile import DIAGONAL, _jacobi, _shift, _sweeping
 
     gen = torch.Generator().manual_seed(1)
     grids = (torch.rand(24, 20, 20, generator=gen) < torch.linspace(0.05, 0.45, 24)[:, None, None]).float()

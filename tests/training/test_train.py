@@ -100,6 +100,8 @@ def test_bad_override_names_the_key(override, key):
 def test_impossible_value_names_the_key():
     with pytest.raises(ValueError, match=r"agent\.tau"):
         composed("agent.tau=0")
+    with pytest.raises(ValueError, match=r"maps must be one of .*'room'"):
+        composed("env.maps=room")
 
 
 def test_paper_agent_defaults():
@@ -163,7 +165,7 @@ def run_train(tmp_path, *overrides):
 @pytest.mark.parametrize(
     "agent, env, extra",
     [("ddpg_ae", "grid40", []), ("ddpg", "grid10", ["obs=raw"]),
-     ("td3", "grid40_moving", ["obs=local", "obs.history=2"])],
+     ("td3", "grid40_moving", ["obs=local", "obs.history=2", "env.maps=mixed"])],
 )  # fmt: skip
 def test_tiny_run_writes_metrics_and_checkpoint(tmp_path, agent, env, extra):
     done = run_train(tmp_path, f"agent={agent}", f"env={env}", "agent.init_random_frames=128", *extra)

@@ -51,6 +51,41 @@ def distance_field(grid: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
     return _jacobi(dist, free, diagonal_ok)
 
 
+def reachable_from(grid: torch.Tensor, cell: torch.Tensor) -> torch.Tensor:
+    """Which cells ``[B, N²]`` (bool) an octile path on ``grid`` ``[B, N, N]`` joins to ``cell`` ``[B]``
+    (flat index): exactly where :func:`distance_field` is finite, at a fraction of its cost (a
+    diagonal move needs both side cells free, so octile paths join what 4-connected ones do)."""
+    batch, n = grid.shape[0], grid.shape[-1]
+    labels = components(grid < 0.5).reshape(batch, n * n)
+    own = labels.gather(1, cell[:, None])
+    free = (grid < 0.5).reshape(batch, n * n)
+    return (labels == own) & free & free.gather(1, cell[:, None])
+
+
+def components(free: torch.Tensor) -> torch.Tensor:
+    """A label ``[B, N, N]`` per cell, equal for 4-connected free cells of a map and for no others
+    (a blocked cell is alone): hooking and pointer jumping over the whole batch at once
+    (Shiloach–Vishkin), about log₂(N²) rounds of a few tensor ops, where a flood fill needs as many
+    sweeps as the longest corridor is long."""
+    shape = free.shape
+    index = torch.arange(free.numel(), device=free.device).view(shape)
+    right = free[..., :, :-1] & free[..., :, 1:]
+    up = free[..., :-1, :] & free[..., 1:, :]
+    u = torch.cat([index[..., :, :-1][right], index[..., :-1, :][up]])
+    v = torch.cat([index[..., :, 1:][right], index[..., 1:, :][up]])
+    parent = index.flatten()
+    while True:
+        pu, pv = parent[u], parent[v]
+        if torch.equal(pu, pv):
+            return parent.view(shape)
+        parent = parent.scatter_reduce(0, torch.maximum(pu, pv), torch.minimum(pu, pv), reduce="amin")
+        while True:  # every cell to its root: the next hooking joins roots only
+            jumped = parent[parent]
+            if torch.equal(jumped, parent):
+                break
+            parent = jumped
+
+
 SWEEP_FROM = 1280
 """Rows × columns from which raster sweeps beat whole-grid sweeps (measured on this CPU: at
 B = 1000 40×40 maps the sweeps take about a seventh of the time; at B = 1 three times as long)."""
