@@ -24,7 +24,7 @@ from aenav.agents.networks import make_actor
 from aenav.compat import migrate
 from aenav.encoders.checkpoint import AECheckpoint, model_from_payload, model_payload
 from aenav.encoders.config import ObsConfig
-from aenav.encoders.transforms import VisitCounts
+from aenav.encoders.transforms import GoalField, VisitCounts
 from aenav.envs.action import HeadingFromVector
 from aenav.envs.factory import feature_transforms
 from aenav.io import atomic_torch_save, load_versioned
@@ -50,8 +50,10 @@ class Policy:
         self.transforms = feature_transforms(nav, obs, checkpoint).to(self.device)
         self.history = obs.history
         self.visit_counter = next((t for t in self.transforms if isinstance(t, VisitCounts)), None)
+        self.goal_field = next((t for t in self.transforms if isinstance(t, GoalField)), None)
         self._previous: torch.Tensor | None = None
         self._visits: torch.Tensor | None = None
+        self._field: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None  # static grid, field, target
         # The action parameterisation is the env's; older files keep it under agent, the oldest nowhere.
         action = env.get("action", agent.get("action", "heading"))
         self.to_heading = None if action == "heading" else HeadingFromVector(goal_frame=action == "goal_frame")
@@ -75,10 +77,11 @@ class Policy:
         return cls(payload, device, path)
 
     def reset(self, batch_size: int | None = None) -> None:
-        """Start new episodes: forget the previous grid (``obs.history=2``) and the visit counts
-        (``obs.visits``). Policies with either keep per-robot memory between calls to :meth:`act`,
-        so call this before each new batch of episodes."""
-        self._previous = self._visits = None
+        """Start new episodes: forget the previous grid (``obs.history=2``), the visit counts
+        (``obs.visits``) and the goal's distance field (``obs.field``). Policies with any of them keep
+        per-robot memory between calls to :meth:`act`, so call this before each new batch of episodes
+        (a new target also restarts a robot's field)."""
+        self._previous = self._visits = self._field = None
 
     @torch.inference_mode()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
@@ -101,6 +104,15 @@ class Policy:
             fresh = self._visits is None or self._visits.shape != here.shape
             self._visits = here if fresh else self._visits + here
             td.set("visits", self._visits)
+        if self.goal_field is not None:
+            fresh = self._field is None or self._field[0].shape != grid.shape or not torch.equal(self._field[2], target)
+            if fresh:
+                static, field = self.goal_field.start(grid, target)
+            else:
+                static, field = self.goal_field.advance(self._field[0], self._field[1], grid, target)
+            self._field = (static, field, target.clone())
+            td.set("static_grid", static)
+            td.set("goal_field", field)
         return self.transforms(td)
 
     def _checked(self, grid, position, target) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:

@@ -45,6 +45,9 @@ class ObsConfig:
     visits: bool = False
     """Add the episode's visit counts around the robot (``local``): a memory that lets a
     deterministic policy see that it is going round in circles."""
+    field: bool = False
+    """Add the octile distance to the goal around the robot, relative to its own cell (``local``;
+    :class:`aenav.encoders.transforms.GoalField`): the routing that a local patch cannot see."""
 
     def __post_init__(self) -> None:
         if self.kind not in OBS_KINDS:
@@ -55,6 +58,8 @@ class ObsConfig:
             raise ValueError(f"obs.history must be 1 or 2, got {self.history!r}")
         if self.visits and self.kind != "local":
             raise ValueError(f"obs.visits=true needs obs=local, got obs={self.kind}")
+        if self.field and self.kind != "local":
+            raise ValueError(f"obs.field=true needs obs=local, got obs={self.kind}")
         if self.history > 1 and self.kind != "local":
             raise ValueError(f"obs.history={self.history} needs obs=local, got obs={self.kind}")
         if self.egocentric and (isinstance(self.patch_size, bool) or self.patch_size < 1 or self.patch_size % 2 == 0):

@@ -13,6 +13,7 @@ on reset unless ``_reset`` is overridden, so both transforms here override it).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import torch
@@ -22,6 +23,7 @@ from torchrl.data import Bounded, Composite, Unbounded
 from torchrl.envs import CatTensors, Compose, ObservationNorm, Transform
 
 from aenav.encoders.config import AE_KINDS
+from aenav.task.octile import cell_of, distance_field
 from aenav.task.window import egocentric_patch, window_around
 
 POSE_KEYS = ("position", "target")
@@ -238,6 +240,87 @@ class VisitPatch(ObservationTransform):
         return observation_spec
 
 
+class GoalField(Transform):
+    """``field_code`` ``[*B, P²]``: the octile distance to the goal over the P×P cells around the
+    robot, relative to the robot's own cell, clipped to ±P//2 cells and scaled to [-1, 1]
+    (unreachable cells and cells beyond the border: 1; everywhere 0 when the goal cannot be
+    reached). What the local patch lacks: which way round a wall is shorter, and out of which door.
+
+    The distances are over the cells occupied in every grid of the episode so far
+    (``static_grid``): on a static map the grid itself; on a moving one the walls and the obstacles
+    that have not moved off their cell yet. So the field is computed once at reset and changes only
+    when a cell frees up, when it is relaxed from its last values (distances only shrink), batched
+    over the robots that need it. Both are carried in the tensordict, like the visit counts;
+    outside an env (``aenav.Policy``) the caller keeps them, or the field is the current grid's."""
+
+    def __init__(self, patch_size: int, cell_size: float) -> None:
+        super().__init__(in_keys=["grid", "position", "target"], out_keys=["field_code"])
+        self.patch_size, self.cell_size = patch_size, cell_size
+
+    def start(self, grid: torch.Tensor, target: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """``static_grid`` and ``goal_field`` for episodes that begin on ``grid``."""
+        return grid.clone(), distance_field(grid, cell_of(target, self.cell_size, grid.shape[-1]))
+
+    def advance(
+        self, static: torch.Tensor, field: torch.Tensor, grid: torch.Tensor, target: torch.Tensor
+    ) -> tuple[torch.Tensor, torch.Tensor]:
+        """The two after a step onto ``grid``: cells free now leave ``static_grid``; the field is
+        relaxed where that happened (the old field bounds the new one)."""
+        now = torch.minimum(static, grid)
+        changed = (now != static).flatten(1).any(1).nonzero().squeeze(1)
+        if changed.numel() == 0:
+            return static, field
+        goal = cell_of(target[changed], self.cell_size, grid.shape[-1])
+        return now, field.index_copy(0, changed, distance_field(now[changed], goal, bound=field[changed]))
+
+    def code(self, field: torch.Tensor, position: torch.Tensor) -> torch.Tensor:
+        half = self.patch_size // 2
+        window = window_around(field, position, self.patch_size, self.cell_size, outside=math.inf).flatten(-2)
+        own = window[..., half * self.patch_size + half, None]
+        relative = ((window - own).clamp(-half, half) / half).nan_to_num(1.0)  # inf - finite = inf -> 1
+        return torch.where(torch.isfinite(own), relative, torch.zeros_like(relative))
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        static, field = tensordict.get("static_grid", None), tensordict.get("goal_field", None)
+        if static is None or field is None:
+            raise KeyError("GoalField needs 'static_grid' and 'goal_field' in the step's input (do not exclude them)")
+        static, field = self.advance(static, field, next_tensordict.get("grid"), next_tensordict.get("target"))
+        return self._write(next_tensordict, static, field)
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        grid, target = tensordict_reset.get("grid"), tensordict_reset.get("target")
+        mask = None if tensordict is None else tensordict.get("_reset", None)
+        if mask is None:
+            return self._write(tensordict_reset, *self.start(grid, target))
+        # A partial reset: TorchRL keeps the rows that go on from before, so only the episodes
+        # that restart get a field (it is not cheap); the other rows are placeholders.
+        rows = mask.reshape(-1).nonzero().squeeze(1)
+        field = torch.full_like(grid, math.inf)
+        field[rows] = self.start(grid[rows], target[rows])[1]
+        return self._write(tensordict_reset, grid.clone(), field)
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        static, field = tensordict.get("static_grid", None), tensordict.get("goal_field", None)
+        if static is None or field is None:
+            static, field = self.start(tensordict.get("grid"), tensordict.get("target"))
+        return self._write(tensordict, static, field)
+
+    def _write(self, tensordict: TensorDictBase, static: torch.Tensor, field: torch.Tensor) -> TensorDictBase:
+        tensordict.set("static_grid", static)
+        tensordict.set("goal_field", field)
+        tensordict.set(self.out_keys[0], self.code(field, tensordict.get("position")))
+        return tensordict
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        grid = observation_spec["grid"]
+        observation_spec["static_grid"] = grid.clone()
+        observation_spec["goal_field"] = Unbounded(shape=grid.shape, dtype=grid.dtype, device=grid.device)
+        observation_spec[self.out_keys[0]] = Bounded(
+            -1.0, 1.0, shape=(*observation_spec.shape, self.patch_size**2), dtype=grid.dtype, device=grid.device
+        )
+        return observation_spec
+
+
 def pose_norm(map_size: float) -> ObservationNorm:
     """Position and target from [0, L] to [-1, 1], as new keys (the metres stay for evaluation)."""
     return ObservationNorm(
@@ -257,6 +340,7 @@ def observation_transforms(
     pose: str = "absolute",
     history: int = 1,
     visits: bool = False,
+    field: bool = False,
     grid_size: int | None = None,
 ) -> Compose:
     """The chain that builds ``observation`` = [pose features, grid features] for ``obs=kind``
@@ -286,6 +370,8 @@ def observation_transforms(
             raise ValueError("visits=True needs the grid size")
         steps += [VisitCounts(grid_size, cell_size), VisitPatch(patch_size, cell_size)]
         feature_keys.append("visits_code")
+    if field:  # real-valued: laid out with the pose features, before the cells (ObservationLayout)
+        steps.append(GoalField(patch_size, cell_size))
     if pose == "absolute":
         steps.append(pose_norm(map_size))
         pose_keys = list(NORMALISED_POSE_KEYS)
@@ -294,12 +380,15 @@ def observation_transforms(
         pose_keys = ["goal_features"]
     else:
         raise ValueError(f"unknown pose features {pose!r}")
+    if field:
+        pose_keys.append("field_code")
     steps.append(CatTensors(in_keys=[*pose_keys, *feature_keys], out_key="observation", del_keys=False, sort=False))
     return Compose(*steps)
 
 
 INTERMEDIATE_KEYS = (
     "grid_code", "grid_cells", "grid_cells_prev", "ego_patch", "ego_patch_prev", "grid_prev", "visits_code",
+    "field_code",
 )  # fmt: skip
 """What the chain writes on the way to ``observation`` (dropped before a collector carries it)."""
 
@@ -317,9 +406,9 @@ class ObservationLayout:
 
 
 def observation_layout(kind: str, *, code_size: int, patch_size: int = 15, pose: str = "absolute", history: int = 1,
-                       visits: bool = False) -> ObservationLayout:  # fmt: skip
+                       visits: bool = False, field: bool = False) -> ObservationLayout:  # fmt: skip
     """The layout of the observation that :func:`observation_transforms` builds with the same arguments."""
     raw = kind not in AE_KINDS  # the grid features are the cells themselves
     cells = (code_size if raw else 0) + (patch_size**2 if history == 2 else 0)
-    return ObservationLayout(floats=POSE_DIMS[pose] + (0 if raw else code_size), cells=cells,
-                             counts=patch_size**2 if visits else 0)  # fmt: skip
+    floats = POSE_DIMS[pose] + (patch_size**2 if field else 0) + (0 if raw else code_size)
+    return ObservationLayout(floats=floats, cells=cells, counts=patch_size**2 if visits else 0)

@@ -21,16 +21,16 @@ from aenav.envs.factory import feature_transforms
 class FeatureObservation(gym.ObservationWrapper):
     """``Dict(grid, position, target)`` → ``Box`` of the features ``obs`` makes.
 
-    Memories (``obs.history=2``, ``obs.visits``) need per-episode state that a stateless
+    Memories (``obs.history=2``, ``obs.visits``, ``obs.field``) need per-episode state that a stateless
     observation wrapper does not keep, so they are refused rather than silently dropped.
     """
 
     def __init__(self, env: gym.Env, obs: ObsConfig, checkpoint: AECheckpoint | None = None) -> None:
         super().__init__(env)
-        if obs.history > 1 or obs.visits:
+        if obs.history > 1 or obs.visits or obs.field:
             raise ValueError(
-                f"FeatureObservation keeps no memory: obs.history={obs.history}, obs.visits={obs.visits} are not "
-                "supported (use NavEnv, or aenav.Policy, for those)"
+                f"FeatureObservation keeps no memory: obs.history={obs.history}, obs.visits={obs.visits}, "
+                f"obs.field={obs.field} are not supported (use NavEnv, or aenav.Policy, for those)"
             )
         self.transforms = feature_transforms(env.unwrapped.config, obs, checkpoint)
         size = self.observation(env.observation_space.sample()).shape[0]

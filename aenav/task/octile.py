@@ -30,9 +30,12 @@ def _shift(x: torch.Tensor, di: int, dj: int, fill: float) -> torch.Tensor:
     return out
 
 
-def distance_field(grid: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
+def distance_field(grid: torch.Tensor, goal: torch.Tensor, bound: torch.Tensor | None = None) -> torch.Tensor:
     """Octile path length (in cells) from every cell to ``goal`` ``[B]`` (flat cell index i·N + j);
     ``inf`` where the goal cannot be reached or the cell is occupied. ``grid`` is ``[B, N, N]``.
+    ``bound`` (``[B, N, N]``): known upper bounds, such as the field of a grid that had more cells
+    occupied, from which the relaxation starts (it then needs only as many sweeps as the new
+    shortcuts are long); the result is the same.
 
     Both solvers below relax the same equations with the same float32 additions and stop at their
     unique fixed point, so they return the same bits; which is faster depends on the batch."""
@@ -40,6 +43,8 @@ def distance_field(grid: torch.Tensor, goal: torch.Tensor) -> torch.Tensor:
     free = grid < 0.5
     dist = torch.full(grid.shape, math.inf, device=grid.device)
     dist.view(batch, -1)[torch.arange(batch, device=grid.device), goal] = 0.0
+    if bound is not None:
+        dist = torch.minimum(dist, bound)
     dist = torch.where(free, dist, math.inf)
     # A diagonal move from cell c to c + (di, dj) needs both side cells free.
     diagonal_ok = {
@@ -86,22 +91,28 @@ def components(free: torch.Tensor) -> torch.Tensor:
             parent = jumped
 
 
-SWEEP_FROM = 1280
-"""Rows × columns from which raster sweeps beat whole-grid sweeps (measured on this CPU: at
-B = 1000 40×40 maps the sweeps take about a seventh of the time; at B = 1 three times as long)."""
+SWEEP_FROM = 1920
+"""Rows × columns from which raster sweeps beat whole-grid sweeps (measured on a 2-core EPYC, one
+thread, 40×40 maps: whole-grid sweeps are 6× faster at B = 4, even at B = 48, and raster sweeps
+3.5× faster at B = 256)."""
 
 
 def _jacobi(dist: torch.Tensor, free: torch.Tensor, diagonal_ok: dict) -> torch.Tensor:
     """Whole-grid Bellman–Ford sweeps: every cell from its 8 neighbours at once, one cell of
-    progress per sweep (few, large tensor ops: best for small batches)."""
-    n = dist.shape[-1]
+    progress per sweep (best for small batches). The 8 neighbours are views into one inf-padded
+    copy, relaxed in one stacked operation: a handful of tensor ops per sweep, since at small
+    batches each op's fixed cost, not its arithmetic, is what a sweep costs."""
+    batch, n = dist.shape[0], dist.shape[-1]
+    moves = STRAIGHT + DIAGONAL
+    cost = torch.tensor([1.0] * len(STRAIGHT) + [math.sqrt(2.0)] * len(DIAGONAL), device=dist.device)
+    cost = cost.to(dist.dtype).view(-1, 1, 1, 1)
+    barred = torch.stack([torch.zeros_like(free)] * len(STRAIGHT) + [~diagonal_ok[move] for move in DIAGONAL])
+    padded = torch.full((batch, n + 2, n + 2), math.inf, dtype=dist.dtype, device=dist.device)
+    inner = padded[:, 1:-1, 1:-1]
     for sweep in range(n * n):
-        best = dist
-        for di, dj in STRAIGHT:
-            best = torch.minimum(best, _shift(dist, di, dj, math.inf) + 1.0)
-        for di, dj in DIAGONAL:
-            step = torch.where(diagonal_ok[(di, dj)], _shift(dist, di, dj, math.inf) + math.sqrt(2.0), math.inf)
-            best = torch.minimum(best, step)
+        inner.copy_(dist)
+        neighbours = torch.stack([padded[:, 1 + di : n + 1 + di, 1 + dj : n + 1 + dj] for di, dj in moves])
+        best = torch.minimum(dist, (neighbours + cost).masked_fill_(barred, math.inf).amin(0))
         best = torch.where(free, best, math.inf)
         if sweep % CHECK_EVERY == 0 and torch.equal(best, dist):
             return best

@@ -48,11 +48,14 @@ def test_the_default_is_the_papers_method_and_ddpg_ae_is_ddpg():
     assert composed("agent=ddpg_ae", "obs=raw").obs.kind == "raw"
 
 
-@pytest.mark.parametrize("experiment, moving, history", [("local_td3", False, 1), ("local_td3_moving", True, 2)])
-def test_navigating_experiments_compose(experiment, moving, history):
+@pytest.mark.parametrize("experiment, moving, history, maps", [("local_td3", False, 1, "scatter"),
+                                                               ("local_td3_moving", True, 2, "scatter"),
+                                                               ("routed_td3", False, 1, "mixed")])  # fmt: skip
+def test_navigating_experiments_compose(experiment, moving, history, maps):
     run = composed(f"experiment={experiment}")
     assert (run.agent.name, run.env.action, run.env.reward, run.obs.kind) == ("td3", "vector", "progress", "local")
-    assert (run.env.moving, run.obs.history, run.obs.visits) == (moving, history, True)
+    assert (run.env.moving, run.obs.history, run.obs.visits, run.env.maps) == (moving, history, True, maps)
+    assert run.obs.field == (experiment == "routed_td3")
     assert composed("agent=ddpg_ae").agent == AgentConfig()  # the reproduction stays the paper's
 
 
