@@ -38,3 +38,12 @@ def step_once(task: NavTask, position, heading: float, target=(3.9, 3.9), steps:
 
 def heading_towards(a, b) -> float:
     return math.atan2(b[1] - a[1], b[0] - a[0])
+
+
+def random_grids(batch: int, n: int, density: float, seed: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """``batch`` random ``n``×``n`` grids and a free goal cell (flat index) on each."""
+    gen = torch.Generator().manual_seed(seed)
+    grids = (torch.rand(batch, n, n, generator=gen) < density).float()
+    goals = torch.randint(0, n * n, (batch,), generator=gen)
+    grids.view(batch, -1)[torch.arange(batch), goals] = 0.0
+    return grids, goals

@@ -59,16 +59,6 @@ def test_the_carried_field_is_the_cold_one_through_steps_and_partial_resets(movi
     assert resets > 0  # partial resets happened
 
 
-def test_relaxing_from_the_old_field_gives_the_cold_bits():
-    gen = torch.Generator().manual_seed(0)
-    grid = (torch.rand(16, 40, 40, generator=gen) < 0.3).float()
-    goal = torch.randint(0, 1600, (16,), generator=gen)
-    grid.view(16, -1)[torch.arange(16), goal] = 0.0
-    old = distance_field(grid, goal)
-    freed = grid * (torch.rand(16, 40, 40, generator=gen) < 0.7)
-    assert torch.equal(distance_field(freed, goal, bound=old), distance_field(freed, goal))
-
-
 def test_field_needs_the_local_view():
     with pytest.raises(ValueError, match=r"obs\.field=true needs obs=local"):
         ObsConfig(kind="raw", field=True)

@@ -8,6 +8,7 @@ import math
 import torch
 
 from aenav.task.octile import distance_field, reference_length
+from tests.helpers import random_grids
 
 
 def dijkstra(grid: list[list[float]], goal: tuple[int, int]) -> list[list[float]]:
@@ -35,10 +36,7 @@ def dijkstra(grid: list[list[float]], goal: tuple[int, int]) -> list[list[float]
 
 
 def test_matches_dijkstra_on_random_maps():
-    gen = torch.Generator().manual_seed(0)
-    grids = (torch.rand(12, 16, 16, generator=gen) < 0.3).float()
-    goals = torch.randint(0, 256, (12,), generator=gen)
-    grids.view(12, -1)[torch.arange(12), goals] = 0.0
+    grids, goals = random_grids(12, 16, 0.3, seed=0)
     field = distance_field(grids, goals)
     for b in range(12):
         expected = torch.tensor(dijkstra(grids[b].tolist(), (int(goals[b]) // 16, int(goals[b]) % 16))).float()
@@ -86,3 +84,11 @@ def test_both_solvers_give_the_same_bits():
     a, b = _jacobi(dist, free, ok), _sweeping(dist, free, ok)
     assert torch.equal(a, b)
     assert torch.isfinite(a).sum() > 24 * 100
+
+
+def test_relaxing_from_an_old_field_gives_the_cold_bits():
+    """``bound``: the field of a grid with more cells occupied bounds the new one from above."""
+    grid, goal = random_grids(16, 40, 0.3, seed=0)
+    old = distance_field(grid, goal)
+    freed = grid * (torch.rand(16, 40, 40, generator=torch.Generator().manual_seed(1)) < 0.7)
+    assert torch.equal(distance_field(freed, goal, bound=old), distance_field(freed, goal))
