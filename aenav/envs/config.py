@@ -22,12 +22,20 @@ class EnvConfig(NavConfig):
     reward_terminal: float = 10.0
     step_cost: float = 0.0
     """Subtracted from the progress reward every step."""
+    shield: bool = False
+    """Train with the safety shield in the loop: every step takes the shield's heading
+    (:class:`aenav.envs.shielded.ShieldedNavEnv`); training logs how often it intervenes."""
+    shield_penalty: float = 0.0
+    """Subtracted from the training reward on each step the shield turned (needs ``shield``)."""
 
     def __post_init__(self) -> None:
         super().__post_init__()
         for key, allowed in (("action", ACTIONS), ("reward", REWARDS)):
             if getattr(self, key) not in allowed:
                 raise ValueError(f"env.{key} must be one of {allowed}, got {getattr(self, key)!r}")
+        if self.shield_penalty < 0 or (self.shield_penalty and not self.shield):
+            raise ValueError(f"env.shield_penalty must be ≥ 0 and needs env.shield=true, got {self.shield_penalty}"
+                             f" with env.shield={self.shield}")  # fmt: skip
         if self.step_cost < 0 or self.reward_terminal < 0:
             raise ValueError(
                 f"env.step_cost and env.reward_terminal must be ≥ 0, got {self.step_cost}, {self.reward_terminal}"
@@ -40,7 +48,7 @@ class EnvConfig(NavConfig):
 
     def learning(self) -> dict:
         """The keyword arguments of :func:`aenav.envs.factory.make_env` that these fields set."""
-        return {key: getattr(self, key) for key in LEARNING_FIELDS}
+        return {key: getattr(self, key) for key in (*LEARNING_FIELDS, "shield", "shield_penalty")}
 
 
 LEARNING_FIELDS = ("action", "reward", "reward_terminal", "step_cost")

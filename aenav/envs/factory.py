@@ -11,7 +11,8 @@ from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.transforms import INTERMEDIATE_KEYS, ObservationLayout, observation_layout, observation_transforms
 from aenav.envs.action import ACTIONS, HeadingFromVector
 from aenav.envs.nav_env import NavEnv
-from aenav.envs.reward import REWARDS, ProgressReward
+from aenav.envs.reward import REWARDS, ProgressReward, ShieldPenalty
+from aenav.envs.shielded import ShieldedNavEnv
 from aenav.task import NavConfig
 
 
@@ -58,6 +59,8 @@ def make_env(
     reward: str = "task",
     reward_terminal: float = 10.0,
     step_cost: float = 0.0,
+    shield: bool = False,
+    shield_penalty: float = 0.0,
 ) -> TransformedEnv:
     """The task's env with ``observation`` as ``obs`` says.
 
@@ -66,18 +69,25 @@ def make_env(
     grid) once they are in ``observation``, so collectors do not carry 1600 floats per frame
     twice. ``action="vector"`` exposes a 2-D action turned into a heading by ``atan2``
     (``"goal_frame"``: the vector is read in the frame that points at the goal);
-    ``reward="progress"`` trains on :class:`~aenav.envs.reward.ProgressReward`.
+    ``reward="progress"`` trains on :class:`~aenav.envs.reward.ProgressReward`. ``shield`` steps
+    with the safety shield in the loop (:class:`~aenav.envs.shielded.ShieldedNavEnv`), each step it
+    turns costing ``shield_penalty`` of training reward.
     """
     if action not in ACTIONS:
         raise ValueError(f"action must be one of {ACTIONS}, got {action!r}")
     if reward not in REWARDS:
         raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
-    base = NavEnv(getattr(nav, "task", nav), batch_size=batch_size, device=device, seed=seed, maps=maps)
+    if shield_penalty and not shield:
+        raise ValueError(f"shield_penalty={shield_penalty} needs shield=true")
+    env_class = ShieldedNavEnv if shield else NavEnv
+    base = env_class(getattr(nav, "task", nav), batch_size=batch_size, device=device, seed=seed, maps=maps)
     transforms = feature_transforms(nav, obs, checkpoint)
     if action != "heading":
         transforms.append(HeadingFromVector(goal_frame=action == "goal_frame"))
     if reward == "progress":
         transforms.append(ProgressReward(nav.step_size, reward_terminal, step_cost))
+    if shield_penalty:
+        transforms.append(ShieldPenalty(shield_penalty))
     env = TransformedEnv(base, transforms)
     if for_agent:
         env.append_transform(StepCounter())

@@ -34,3 +34,21 @@ class ProgressReward(Transform):
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
         return tensordict_reset
+
+
+class ShieldPenalty(Transform):
+    """Takes ``penalty`` off the training reward of every step the shield turned
+    (``shield_intervened``, :class:`aenav.envs.shielded.ShieldedNavEnv`): the price of needing it."""
+
+    def __init__(self, penalty: float) -> None:
+        super().__init__(in_keys=["shield_intervened"], out_keys=["reward"])
+        self.penalty = penalty
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        reward = next_tensordict.get("reward")
+        charged = reward - self.penalty * next_tensordict.get("shield_intervened").to(reward.dtype)
+        next_tensordict.set("reward", charged)
+        return next_tensordict
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        return tensordict_reset

@@ -1,4 +1,5 @@
-"""``SafetyShield``: a heading filter around any policy of the Policy API.
+"""``SafetyShield``: a heading filter around any policy of the Policy API (``HeadingFilter``:
+the filter alone, which ``env.shield=true`` applies to every training step).
 
 A learned policy's few failures on static maps are mostly steps into an obstacle cell it
 can see. The shield asks the task's own rule (:meth:`NavTask.move_robot`: out of map,
@@ -33,22 +34,21 @@ from aenav.task.core import rules_for
 _CHUNK = 1 << 18  # candidate segments tested at once (bounds the lookahead's memory)
 
 
-class SafetyShield:
-    """``policy`` with unsafe steps turned to the nearest safe heading (``candidates`` of them
-    spread evenly over the circle); ``lookahead`` adds the one-step-later check on moving maps.
-    After each call, ``level[b]`` says which check passed robot b's heading (0 = the
-    strictest; the number of checks = none, the policy's own heading was kept)."""
+class HeadingFilter:
+    """The shield's check without a policy: :meth:`filter` turns unsafe headings to the nearest
+    safe one (``candidates`` of them spread evenly over the circle); ``lookahead`` adds the
+    one-step-later check on moving maps. After each call, ``level[b]`` says which check passed
+    robot b's heading (0 = the strictest; the number of checks = none, the heading was kept).
+    What :class:`SafetyShield` puts around a policy, and what an env applies during training
+    (:class:`aenav.envs.shielded.ShieldedNavEnv`)."""
 
-    def __init__(self, policy: HeadingPolicy, *, candidates: int = 36, lookahead: bool = True) -> None:
+    def __init__(self, *, candidates: int = 36, lookahead: bool = True, map_size: float = NavConfig.map_size,
+                 step_size: float = NavConfig.step_size) -> None:  # fmt: skip
         if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 2:
             raise ValueError(f"candidates must be an integer ≥ 2, got {candidates!r}")
         if not isinstance(lookahead, bool):
             raise ValueError(f"lookahead must be true or false, got {lookahead!r}")
-        self.policy, self.lookahead = policy, lookahead
-        if hasattr(policy, "grid_size"):  # a trained Policy's grid, for callers that ask (evaluation)
-            self.grid_size = policy.grid_size
-        self.map_size = getattr(policy, "map_size", NavConfig.map_size)
-        self.step_size = getattr(policy, "step_size", NavConfig.step_size)
+        self.lookahead, self.map_size, self.step_size = lookahead, map_size, step_size
         k = torch.arange(1, candidates)
         # 0, +δ, −δ, +2δ, −2δ, …: the first safe one is the smallest turn.
         self.offsets = torch.cat([torch.zeros(1), ((k + 1) // 2) * torch.where(k % 2 == 1, 1.0, -1.0)])
@@ -56,41 +56,16 @@ class SafetyShield:
         self.history = GridHistory()
 
     def reset(self, batch_size: int | None = None) -> None:
-        """New episodes: forget the previous grids (and reset the wrapped policy)."""
-        self.policy.reset(batch_size)
+        """New episodes: forget the previous grids."""
         self.history.reset()
 
     def _task(self, grid_size: int) -> NavTask:
         return rules_for(grid_size, self.map_size, self.step_size)
 
-    @property
-    def keep(self):
-        """``keep(mask)`` where the wrapped policy has one (both then follow only running robots), else None."""
-        inner = getattr(self.policy, "keep", None)
-        if not callable(inner):
-            return None
-
-        def keep(mask: torch.Tensor) -> None:
-            self.history.keep(mask)
-            inner(mask)
-
-        return keep
-
-    @property
-    def privileged(self) -> bool:
-        """A shield around a privileged planner (the oracle) is privileged too: it hands on the state."""
-        return is_privileged(self.policy)
-
     @torch.no_grad()
-    def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-        return self._filter(self.policy.act(grid, position, target), grid, position)
-
-    @torch.no_grad()
-    def act_privileged(self, state: NavState, config: NavConfig) -> torch.Tensor:
-        """The privileged planner's heading, filtered as any other (the shield itself sees only the grid)."""
-        return self._filter(act_with_state(self.policy, state, config), state.grid, state.position)
-
-    def _filter(self, heading: torch.Tensor, grid: torch.Tensor, position: torch.Tensor) -> torch.Tensor:
+    def filter(self, heading: torch.Tensor, grid: torch.Tensor, position: torch.Tensor) -> torch.Tensor:
+        """Safe headings ``[B]`` for the robots at ``position`` on ``grid``, the grid they see now
+        (it also enters the history of grids)."""
         grid, position = grid.float().to(heading.device), position.float().to(heading.device)
         task = self._task(grid.shape[-1])
         moving = self.history.update(grid)
@@ -150,3 +125,47 @@ class SafetyShield:
             escape[part] = (~out2 & ~hit2).view(-1, k).any(1)
         ok[which] = escape
         return ok
+
+
+class SafetyShield(HeadingFilter):
+    """``policy`` behind a :class:`HeadingFilter`: its unsafe steps turned to the nearest safe heading."""
+
+    def __init__(self, policy: HeadingPolicy, *, candidates: int = 36, lookahead: bool = True) -> None:
+        super().__init__(candidates=candidates, lookahead=lookahead,
+                         map_size=getattr(policy, "map_size", NavConfig.map_size),
+                         step_size=getattr(policy, "step_size", NavConfig.step_size))  # fmt: skip
+        self.policy = policy
+        if hasattr(policy, "grid_size"):  # a trained Policy's grid, for callers that ask (evaluation)
+            self.grid_size = policy.grid_size
+
+    def reset(self, batch_size: int | None = None) -> None:
+        """New episodes: forget the previous grids (and reset the wrapped policy)."""
+        self.policy.reset(batch_size)
+        self.history.reset()
+
+    @property
+    def keep(self):
+        """``keep(mask)`` where the wrapped policy has one (both then follow only running robots), else None."""
+        inner = getattr(self.policy, "keep", None)
+        if not callable(inner):
+            return None
+
+        def keep(mask: torch.Tensor) -> None:
+            self.history.keep(mask)
+            inner(mask)
+
+        return keep
+
+    @property
+    def privileged(self) -> bool:
+        """A shield around a privileged planner (the oracle) is privileged too: it hands on the state."""
+        return is_privileged(self.policy)
+
+    @torch.no_grad()
+    def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        return self.filter(self.policy.act(grid, position, target), grid, position)
+
+    @torch.no_grad()
+    def act_privileged(self, state: NavState, config: NavConfig) -> torch.Tensor:
+        """The privileged planner's heading, filtered as any other (the shield itself sees only the grid)."""
+        return self.filter(act_with_state(self.policy, state, config), state.grid, state.position)

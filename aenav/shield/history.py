@@ -26,27 +26,53 @@ class GridHistory:
         self.frames: list[torch.Tensor] = []
         self.moving: torch.Tensor | None = None
         self._changed: torch.Tensor | None = None
-        self._seen = 0
+        self._seen: torch.Tensor | None = None  # [B]: grids seen this episode
+        self._fresh: torch.Tensor | None = None  # [B]: restarted since the last grid
 
     def reset(self) -> None:
-        self.frames, self.moving, self._changed, self._seen = [], None, None, 0
+        self.frames, self.moving, self._changed, self._seen, self._fresh = [], None, None, None, None
+
+    def state_dict(self) -> dict:
+        """What the history holds (a training checkpoint of a shielded env saves it)."""
+        return {"frames": [f.cpu() for f in self.frames], "moving": self.moving, "changed": self._changed,
+                "seen": self._seen, "fresh": self._fresh}  # fmt: skip
+
+    def load_state_dict(self, state: dict, device: torch.device | str = "cpu") -> None:
+        self.frames = [f.to(device) for f in state["frames"]]
+        self.moving, self._changed, self._seen, self._fresh = (
+            None if state[k] is None else state[k].to(device) for k in ("moving", "changed", "seen", "fresh")
+        )
 
     def keep(self, mask: torch.Tensor) -> None:
         """Go on with the robots of ``mask`` ``[B]`` only (the others' episodes are over)."""
         self.frames = [f[mask] for f in self.frames]
         if self.moving is not None:
             self.moving, self._changed = self.moving[mask], self._changed[mask]
+            self._seen, self._fresh = self._seen[mask], self._fresh[mask]
+
+    def restart(self, rows: torch.Tensor) -> None:
+        """New episodes for the robots ``rows`` (indices) while the others go on (an env's partial
+        reset): they forget their grids. Their older frames become all occupied, which allows every
+        motion, so the bounds are those of no history until they have seen grids of their own."""
+        if not self.frames:
+            return
+        self.frames = [f.index_fill(0, rows, 1.0) for f in self.frames]
+        self._changed, self._seen = self._changed.index_fill(0, rows, False), self._seen.index_fill(0, rows, 0)
+        self._fresh = self._fresh.index_fill(0, rows, True)
 
     def update(self, grid: torch.Tensor) -> torch.Tensor:
         """Remember ``grid`` ``[B, N, N]``; returns ``moving`` ``[B]``."""
         if not self.frames or self.frames[-1].shape != grid.shape:  # a new batch of episodes
-            self.frames, self.moving = [], torch.ones(grid.shape[0], dtype=torch.bool, device=grid.device)
-            self._seen = 0
-            self._changed = torch.zeros(grid.shape[0], dtype=torch.bool, device=grid.device)
+            batch, device = grid.shape[0], grid.device
+            self.frames, self.moving = [], torch.ones(batch, dtype=torch.bool, device=device)
+            self._seen = torch.zeros(batch, dtype=torch.long, device=device)
+            self._changed = torch.zeros(batch, dtype=torch.bool, device=device)
         else:
-            self._changed = self._changed | (self.frames[-1] != grid).flatten(1).any(1)
+            differs = (self.frames[-1] != grid).flatten(1).any(1) & ~self._fresh
+            self._changed = self._changed | differs
             self.moving = self._changed | (self._seen < self.settle)
-        self._seen += 1
+        self._seen = self._seen + 1
+        self._fresh = torch.zeros_like(self._changed)
         self.frames = [*self.frames[-2:], grid.clone()]
         return self.moving
 

@@ -23,6 +23,7 @@ from aenav.agents import OffPolicyAgent, build_agent
 from aenav.config import TrainConfig
 from aenav.encoders.provider import resolve_autoencoder
 from aenav.envs.factory import feature_layout, make_env
+from aenav.envs.shielded import SHIELD_KEY
 from aenav.logger import make_logger
 from aenav.policy import save_policy
 from aenav.training.buffer import ReplayBuffer, add_batch, make_buffer
@@ -54,15 +55,17 @@ def log_all(logger, metrics: dict[str, float], frames: int) -> None:
 
 
 def episode_stats(data) -> dict[str, float]:
-    """Lengths and returns of the training episodes that ended in this batch."""
+    """Lengths and returns of the training episodes that ended in this batch, and (``env.shield``)
+    the share of its steps on which the shield turned the agent's heading."""
+    stats = {}
+    if ("next", SHIELD_KEY) in data.keys(True):
+        stats["train/shield_rate"] = data["next", SHIELD_KEY].float().mean().item()
     ended = data["next", "done"][..., 0]
-    if not ended.any():
-        return {}
-    return {
-        "train/episode_length": data["next", "step_count"][ended].float().mean().item(),
-        "train/return": data["next", "episode_reward"][ended].mean().item(),
-        "train/success": data["next", "success"][ended].float().mean().item(),
-    }
+    if ended.any():
+        stats["train/episode_length"] = data["next", "step_count"][ended].float().mean().item()
+        stats["train/return"] = data["next", "episode_reward"][ended].mean().item()
+        stats["train/success"] = data["next", "success"][ended].float().mean().item()
+    return stats
 
 
 @dataclass

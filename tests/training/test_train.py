@@ -168,7 +168,8 @@ def run_train(tmp_path, *overrides):
 @pytest.mark.parametrize(
     "agent, env, extra",
     [("ddpg_ae", "grid40", []), ("ddpg", "grid10", ["obs=raw"]),
-     ("td3", "grid40_moving", ["obs=local", "obs.history=2", "env.maps=mixed"])],
+     ("td3", "grid40_moving", ["obs=local", "obs.history=2", "env.maps=mixed", "obs.field=true", "env.shield=true",
+                               "env.shield_penalty=0.1"])],
 )  # fmt: skip
 def test_tiny_run_writes_metrics_and_checkpoint(tmp_path, agent, env, extra):
     done = run_train(tmp_path, f"agent={agent}", f"env={env}", "agent.init_random_frames=128", *extra)
@@ -180,6 +181,7 @@ def test_tiny_run_writes_metrics_and_checkpoint(tmp_path, agent, env, extra):
     assert sum(final[k] for k in ("success", "collision", "out_of_map", "truncated")) == pytest.approx(1.0)
     assert (tmp_path / "agent.pt").is_file() and (tmp_path / ".hydra" / "config.yaml").is_file()
     assert list(tmp_path.glob("csv/**/eval/success.csv"))
+    assert bool(list(tmp_path.glob("csv/**/train/shield_rate.csv"))) == ("env.shield=true" in extra)
     policy = aenav.Policy.load(tmp_path / "agent.pt")
     n = policy.grid_size
     heading = policy.act(torch.zeros(3, n, n), torch.full((3, 2), 0.5), torch.full((3, 2), 1.5))
