@@ -1,0 +1,4 @@
+- experiment=local_td3
+- env.maps=mixed
+- seed=0
+- progress=false

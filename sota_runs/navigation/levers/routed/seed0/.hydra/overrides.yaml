@@ -1,0 +1,2 @@
+- experiment=routed_td3
+- seed=0

@@ -1,0 +1,40 @@
+#!/usr/bin/env bash
+# Issue 15's first levers, one seed each, from the repository root (exploratory: one seed and 300 episodes
+# per suite, not the 3-seed, 1000-episode verdict the issue asks for):
+#   bash sota_runs/navigation/levers/run.sh [train|evaluate|all]
+# local_mixed:   experiment=local_td3 trained on env.maps=mixed (rooms, mazes, walls, clusters, scatter)
+# routed:        + the goal's distance field around the robot (experiment=routed_td3: obs.field=true)
+# routed_shield: + the shield in the training loop, 0.1 of reward per turned step
+# Each trains 240,000 frames (one thread, train.compile=true, the default) into levers/<row>/seed0/; the
+# evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* and the shielded
+# straight line on the same episodes (static and the four MovingAI maps) and writes levers/eval.{md,json}.
+set -euo pipefail
+cd "$(dirname "$0")/../../.."
+OUT=sota_runs/navigation/levers
+PY="${PY:-$([ -x .venv/bin/python ] && echo .venv/bin/python || echo python)}"
+export OMP_NUM_THREADS=1
+
+train() {  # row overrides...
+  local dir="$OUT/$1/seed0"
+  shift
+  $PY train.py "$@" seed=0 progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1
+  rm -rf "$dir/checkpoint.pt" "$dir/checkpoints" "$dir.log"
+}
+
+case "${1:-all}" in
+  train|all)
+    train local_mixed experiment=local_td3 env.maps=mixed &
+    train routed experiment=routed_td3 &
+    wait
+    train routed_shield experiment=routed_td3 env.shield=true env.shield_penalty=0.1 ;;&
+  evaluate|all)
+    committed=sota_runs/navigation/final/static/seed0/agent.pt
+    policies="committed=$committed,committed+shield=shield:$committed"
+    for row in local_mixed routed routed_shield; do
+      policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
+    done
+    $PY -m aenav.evaluate --policy "$policies,astar,shield:straight" --suites static,movingai --episodes 300 \
+      --threads 1 --out "$OUT" ;;
+  train) ;;
+  *) echo "usage: $0 [train|evaluate|all]" >&2; exit 2 ;;
+esac
