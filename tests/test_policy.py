@@ -68,7 +68,7 @@ def test_policy_matches_the_training_pipeline(tmp_path, obs, ae, nav, agent_cfg)
     [(ObsConfig(kind="local", patch_size=11, pose="relative", history=2), EnvConfig(moving=True, action="goal_frame")),
      (ObsConfig(kind="local", patch_size=11, pose="relative", visits=True), EnvConfig(action="goal_frame")),
      (ObsConfig(kind="local", patch_size=11, pose="relative", history=2, field=True),
-      EnvConfig(moving=True, maps="mixed", action="goal_frame"))],
+      EnvConfig(moving=True, map_kind="mixed", action="goal_frame"))],
     ids=["history", "visits", "field"],
 )  # fmt: skip
 def test_policy_with_memory_sees_what_the_env_showed_in_training(tmp_path, obs, nav):

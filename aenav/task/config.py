@@ -32,7 +32,7 @@ class NavConfig:
     """Smallest obstacle count K of a random map; ``None`` means min(1, k_max)."""
     max_obstacles: Optional[int] = None
     """Largest obstacle count K_max; ``None`` means ⌊N²/16⌋ − 1 (99 at N = 40, 24 at 20, 5 at 10)."""
-    maps: str = "scatter"
+    map_kind: str = "scatter"
     """Which generator draws a random map's walls, on which the K obstacle cells are then scattered
     (:mod:`aenav.task.generators`): ``scatter`` (no walls: the paper's maps, TASK.md's), ``clusters``,
     ``walls``, ``rooms``, ``mazes`` or ``mixed``. Walls stay where they are on moving maps; the
@@ -55,8 +55,8 @@ class NavConfig:
 
     def __post_init__(self) -> None:
         _check_int("grid_size", self.grid_size, minimum=1)
-        if self.maps not in MAP_KINDS:
-            raise ValueError(f"maps must be one of {', '.join(MAP_KINDS)}, got {self.maps!r}")
+        if self.map_kind not in MAP_KINDS:
+            raise ValueError(f"map_kind must be one of {', '.join(MAP_KINDS)}, got {self.map_kind!r}")
         _check_int("max_steps", self.max_steps, minimum=1)
         for name in ("map_size", "step_size", "goal_radius", "dt"):
             _check_real(name, getattr(self, name), positive=True)

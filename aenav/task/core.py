@@ -118,9 +118,10 @@ class NavTask:
                 raise ValueError(
                     "moving=True cannot be combined with user maps: TASK.md uses a given grid as it is, static"
                 )
-            if cfg.maps != "scatter":
+            if cfg.map_kind != "scatter":
                 raise ValueError(
-                    f"maps={cfg.maps!r} draws random maps; it cannot be combined with user maps (use maps=scatter)"
+                    f"map_kind={cfg.map_kind!r} draws random maps; it cannot be combined with user maps "
+                    "(use map_kind=scatter)"
                 )
             self.maps = as_grid_batch(maps, cfg.grid_size, name="maps").to(self.device)
         self._next_map = 0
@@ -159,7 +160,7 @@ class NavTask:
         """Fresh episodes for a whole batch."""
         if batch_size < 1:
             raise ValueError(f"batch_size must be ≥ 1, got {batch_size}")
-        if self.maps is None and self.config.maps != "scatter":
+        if self.maps is None and self.config.map_kind != "scatter":
             return self._served(batch_size)
         return self._draw(batch_size)
 
@@ -189,8 +190,8 @@ class NavTask:
             self._next_map += batch_size
             grid = self.maps[index % self.maps.shape[0]]
         else:
-            if cfg.maps != "scatter":
-                walls = draw_walls(cfg.maps, batch_size, cfg.grid_size, generator=gen, device=dev).float()
+            if cfg.map_kind != "scatter":
+                walls = draw_walls(cfg.map_kind, batch_size, cfg.grid_size, generator=gen, device=dev).float()
             cells, slots = sample_obstacle_cells(
                 batch_size, cfg.grid_size, cfg.k_min, cfg.k_max, generator=gen, device=dev
             )
@@ -241,7 +242,7 @@ class NavTask:
                 return start, target
             start[pending] = self._sample_positions(occupied[pending], name="start", clearance=clearance)
         raise ValueError(
-            f"could not place a reachable start and target on {pending.numel()} map(s) of maps={cfg.maps!r} "
+            f"could not place a reachable start and target on {pending.numel()} map(s) of map_kind={cfg.map_kind!r} "
             f"(first: row {int(pending[0])}): the map has too little connected free space"
         )
 

@@ -21,14 +21,14 @@ from __future__ import annotations
 import torch
 
 MAP_KINDS = ("scatter", "clusters", "walls", "rooms", "mazes", "mixed")
-"""``env.maps``: which generator draws a random map's walls (``scatter``: none, the paper's maps)."""
+"""``env.map_kind``: which generator draws a random map's walls (``scatter``: none, the paper's maps)."""
 _DRAWN = ("scatter", "clusters", "walls", "rooms", "mazes")  # what ``mixed`` picks from
 
 
 def draw_walls(kind: str, batch: int, n: int, *, generator: torch.Generator, device) -> torch.Tensor:
     """Walls ``[B, N, N]`` (bool) of ``batch`` random maps of ``kind``."""
     if kind not in MAP_KINDS:
-        raise ValueError(f"maps={kind!r} is not a map generator: choose from {', '.join(MAP_KINDS)}")
+        raise ValueError(f"map_kind={kind!r} is not a map generator: choose from {', '.join(MAP_KINDS)}")
     if kind == "mixed":
         pick = torch.randint(0, len(_DRAWN), (batch,), generator=generator, device=device)
         every = torch.stack([draw_walls(k, batch, n, generator=generator, device=device) for k in _DRAWN])

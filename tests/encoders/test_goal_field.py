@@ -17,9 +17,9 @@ from aenav.task.octile import cell_of, distance_field
 FIELD = ObsConfig(kind="local", patch_size=11, pose="relative", field=True)
 
 
-@pytest.mark.parametrize("maps, moving", [("scatter", False), ("mixed", False), ("mixed", True)])
-def test_specs_hold_and_the_field_comes_first_after_the_pose(maps, moving):
-    env = make_env(NavConfig(maps=maps, moving=moving), FIELD, None, batch_size=4, seed=0, for_agent=True,
+@pytest.mark.parametrize("map_kind, moving", [("scatter", False), ("mixed", False), ("mixed", True)])
+def test_specs_hold_and_the_field_comes_first_after_the_pose(map_kind, moving):
+    env = make_env(NavConfig(map_kind=map_kind, moving=moving), FIELD, None, batch_size=4, seed=0, for_agent=True,
                    action="vector", reward="progress")  # fmt: skip
     check_env_specs(env)
     td = env.reset()
@@ -44,7 +44,7 @@ def test_the_code_points_down_the_field():
 
 @pytest.mark.parametrize("moving", [False, True])
 def test_the_carried_field_is_the_cold_one_through_steps_and_partial_resets(moving):
-    nav = NavConfig(maps="mixed", moving=moving, v_max=1.0)
+    nav = NavConfig(map_kind="mixed", moving=moving, v_max=1.0)
     env = make_env(nav, FIELD, None, batch_size=8, seed=1, action="vector")
     td = env.reset()
     resets = 0

@@ -27,7 +27,7 @@ def _towards_target(td):
 
 @pytest.mark.parametrize("moving", [False, True])
 def test_a_step_the_shield_leaves_alone_is_the_plain_step(moving):
-    cfg = NavConfig(maps="mixed", moving=moving)
+    cfg = NavConfig(map_kind="mixed", moving=moving)
     plain, shielded = NavEnv(cfg, batch_size=64, seed=0), ShieldedNavEnv(cfg, batch_size=64, seed=0)
     plain.reset()
     td_shielded = shielded.reset()
@@ -81,7 +81,7 @@ def test_the_shields_memory_travels_in_a_snapshot():
 
 def test_the_penalty_charges_the_turned_steps_only():
     kwargs = {"batch_size": 32, "seed": 0, "action": "vector", "reward": "progress", "shield": True}
-    free, charged = (make_env(NavConfig(maps="rooms"), LOCAL, None, shield_penalty=p, **kwargs) for p in (0.0, 0.5))
+    free, charged = (make_env(NavConfig(map_kind="rooms"), LOCAL, None, shield_penalty=p, **kwargs) for p in (0.0, 0.5))
     td_free, td_charged = free.reset(), charged.reset()
     for _ in range(5):
         action = torch.randn(32, 2)

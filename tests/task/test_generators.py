@@ -1,4 +1,4 @@
-"""The training-map generators (``env.maps``): the maps they draw, the episodes on them (free,
+"""The training-map generators (``env.map_kind``): the maps they draw, the episodes on them (free,
 reachable start and target pairs; walls kept under moving obstacles), seeds, resumes and bad values."""
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ def test_reachable_from_is_where_the_distance_field_is_finite(seed):
 @pytest.mark.parametrize("kind", GENERATED)
 @pytest.mark.parametrize("moving", [False, True])
 def test_episodes_start_and_end_free_apart_and_joined(kind, moving):
-    cfg = NavConfig(maps=kind, moving=moving)
+    cfg = NavConfig(map_kind=kind, moving=moving)
     task = NavTask(cfg, seed=0)
     state = task.reset(300)  # more than one chunk
     n, c = cfg.grid_size, cfg.cell_size
@@ -78,7 +78,7 @@ def test_episodes_start_and_end_free_apart_and_joined(kind, moving):
 
 
 def test_episodes_follow_the_seed_not_the_reset_sizes():
-    cfg = NavConfig(maps="mixed", moving=True)
+    cfg = NavConfig(map_kind="mixed", moving=True)
     a, b = NavTask(cfg, seed=5), NavTask(cfg, seed=5)
     whole = a.reset(300)
     parts = [b.reset(k) for k in (1, 7, 200, 92)]
@@ -88,7 +88,7 @@ def test_episodes_follow_the_seed_not_the_reset_sizes():
 
 
 def test_a_resumed_sampler_draws_the_same_episodes():
-    cfg = NavConfig(maps="rooms")
+    cfg = NavConfig(map_kind="rooms")
     task = NavTask(cfg, seed=1)
     task.reset(100)
     saved = task.sampler_state()
@@ -100,22 +100,22 @@ def test_a_resumed_sampler_draws_the_same_episodes():
 
 
 def test_scatter_maps_are_the_papers_unchanged():
-    """maps=scatter (the default) draws exactly what the task drew before generators existed."""
-    a, b = NavTask(NavConfig(), seed=3), NavTask(NavConfig(maps="scatter"), seed=3)
+    """map_kind=scatter (the default) draws exactly what the task drew before generators existed."""
+    a, b = NavTask(NavConfig(), seed=3), NavTask(NavConfig(map_kind="scatter"), seed=3)
     sa, sb = a.reset(16), b.reset(16)
     assert torch.equal(sa.grid, sb.grid) and sa.walls.numel() == 0
     assert a.sampler_state().keys() == {"generator", "next_map"}
 
 
 def test_bad_map_kind_and_user_maps_are_refused():
-    with pytest.raises(ValueError, match=r"maps must be one of .*got 'room'"):
-        NavConfig(maps="room")
-    with pytest.raises(ValueError, match=r"maps='rooms'.*user maps"):
-        NavTask(NavConfig(maps="rooms", grid_size=10), maps=torch.zeros(10, 10))
+    with pytest.raises(ValueError, match=r"map_kind must be one of .*got 'room'"):
+        NavConfig(map_kind="room")
+    with pytest.raises(ValueError, match=r"map_kind='rooms'.*user maps"):
+        NavTask(NavConfig(map_kind="rooms", grid_size=10), maps=torch.zeros(10, 10))
 
 
 def test_generated_maps_keep_the_obstacle_count_rule():
-    cfg = NavConfig(maps="rooms", moving=True)
+    cfg = NavConfig(map_kind="rooms", moving=True)
     state = NavTask(cfg, seed=0).reset(64)
     counts = state.active.sum(1)
     assert (counts >= cfg.k_min).all() and (counts <= cfg.k_max).all()

@@ -54,7 +54,7 @@ def test_the_default_is_the_papers_method_and_ddpg_ae_is_ddpg():
 def test_navigating_experiments_compose(experiment, moving, history, maps):
     run = composed(f"experiment={experiment}")
     assert (run.agent.name, run.env.action, run.env.reward, run.obs.kind) == ("td3", "vector", "progress", "local")
-    assert (run.env.moving, run.obs.history, run.obs.visits, run.env.maps) == (moving, history, True, maps)
+    assert (run.env.moving, run.obs.history, run.obs.visits, run.env.map_kind) == (moving, history, True, maps)
     assert run.obs.field == (experiment == "routed_td3")
     assert composed("agent=ddpg_ae").agent == AgentConfig()  # the reproduction stays the paper's
 
@@ -103,8 +103,8 @@ def test_bad_override_names_the_key(override, key):
 def test_impossible_value_names_the_key():
     with pytest.raises(ValueError, match=r"agent\.tau"):
         composed("agent.tau=0")
-    with pytest.raises(ValueError, match=r"maps must be one of .*'room'"):
-        composed("env.maps=room")
+    with pytest.raises(ValueError, match=r"map_kind must be one of .*'room'"):
+        composed("env.map_kind=room")
 
 
 def test_paper_agent_defaults():
@@ -168,7 +168,7 @@ def run_train(tmp_path, *overrides):
 @pytest.mark.parametrize(
     "agent, env, extra",
     [("ddpg_ae", "grid40", []), ("ddpg", "grid10", ["obs=raw"]),
-     ("td3", "grid40_moving", ["obs=local", "obs.history=2", "env.maps=mixed", "obs.field=true", "env.shield=true",
+     ("td3", "grid40_moving", ["obs=local", "obs.history=2", "env.map_kind=mixed", "obs.field=true", "env.shield=true",
                                "env.shield_penalty=0.1"])],
 )  # fmt: skip
 def test_tiny_run_writes_metrics_and_checkpoint(tmp_path, agent, env, extra):

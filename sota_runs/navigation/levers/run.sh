@@ -2,7 +2,7 @@
 # Issue 15's first levers, one seed each, from the repository root (exploratory: one seed and 300 episodes
 # per suite, not the 3-seed, 1000-episode verdict the issue asks for):
 #   bash sota_runs/navigation/levers/run.sh [train|evaluate|all]
-# local_mixed:   experiment=local_td3 trained on env.maps=mixed (rooms, mazes, walls, clusters, scatter)
+# local_mixed:   experiment=local_td3 trained on env.map_kind=mixed (rooms, mazes, walls, clusters, scatter)
 # routed:        + the goal's distance field around the robot (experiment=routed_td3: obs.field=true)
 # routed_shield: + the shield in the training loop, 0.1 of reward per turned step
 # Each trains 240,000 frames (one thread, train.compile=true, the default) into levers/<row>/seed0/; the
@@ -23,7 +23,7 @@ train() {  # row overrides...
 
 case "${1:-all}" in
   train|all)
-    train local_mixed experiment=local_td3 env.maps=mixed &
+    train local_mixed experiment=local_td3 env.map_kind=mixed &
     train routed experiment=routed_td3 &
     wait
     train routed_shield experiment=routed_td3 env.shield=true env.shield_penalty=0.1 ;;&

@@ -114,13 +114,13 @@ hydra:
     - hydra.mode=RUN
     task:
     - experiment=local_td3
-    - env.maps=mixed
+    - env.map_kind=mixed
     - seed=0
     - progress=false
   job:
     name: train
     chdir: null
-    override_dirname: env.maps=mixed,experiment=local_td3,seed=0
+    override_dirname: env.map_kind=mixed,experiment=local_td3,seed=0
     id: ???
     num: ???
     config_name: train

@@ -1,4 +1,4 @@
 - experiment=local_td3
-- env.maps=mixed
+- env.map_kind=mixed
 - seed=0
 - progress=false

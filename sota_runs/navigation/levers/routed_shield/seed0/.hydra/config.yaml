@@ -6,7 +6,7 @@ env:
   max_steps: 200
   min_obstacles: null
   max_obstacles: null
-  maps: mixed
+  map_kind: mixed
   moving: false
   v_max: 1.0
   dt: 0.1
