@@ -223,7 +223,10 @@ def verdicts(rows: list[dict], learned: dict, baselines: dict, p99_ms: dict[str,
     if (c := converged("ddpg_paper_grid40")) is not None:
         short = "" if c[2] >= paper_budget else " (at this budget)"
         verdict = "holds" if c[0] == c[1] else ("partly" if c[0] else f"does not hold{short}")
-        out.append(f"| The AE state makes 40×40 converge | {verdict} | {within(c)}, the same budget as the raw grid |")
+        raw = converged("ddpg_raw_grid40")
+        budget = ("" if raw is None else ", the same budget as the raw grid" if raw[2] == c[2]
+                  else f" (the raw 40×40 grid's runs: {raw[2]:,} frames so far)")  # fmt: skip
+        out.append(f"| The AE state makes 40×40 converge | {verdict} | {within(c)}{budget} |")
     paper = learned.get(DYNAMIC[0][0])
     if paper:
         ours, straight = mean_success(paper, speed_suite(0.0)), baseline_success(baselines, speed_suite(0.0), STRAIGHT)
