@@ -127,8 +127,8 @@ class OffPolicyAgent:
         (seconds to tens of seconds, once per process); the updates are the eager ones up to float
         reordering.
 
-        Checking a graph's guards (a few thousand, over the loss module's TensorDicts) costs about a
-        tenth of a small network's update on a CPU, and nothing they check changes during a run: the
+        Checking a graph's guards (a few thousand, over the loss module's TensorDicts) is a sizeable
+        share of a small network's update on a CPU, and nothing they check changes during a run: the
         loss module, its settings and the batch's keys and shapes are fixed. So each agent's first
         :data:`GUARDED_CALLS` calls of each kind run with every guard checked, compiling whatever graph
         they need (another agent's graph is never reused for this one's settings), and its later calls

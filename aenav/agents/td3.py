@@ -19,7 +19,7 @@ class LoopedTD3Loss(TD3Loss):
     and its actor loss reading only the first critic, the one it uses.
 
     Why: on a CPU, ``vmap`` over the critics' stacked parameters becomes batched matrix products over
-    an expanded input, about twice as slow as one plain product per critic, eager and compiled alike;
+    an expanded input, slower than one plain product per critic (it dominated a profile of the compiled update);
     and ``TD3Loss.actor_loss`` evaluates every critic, forwards and backwards, to keep the first.
     The losses are ``TD3Loss``'s up to float reordering, the target-policy noise the same draws."""
 

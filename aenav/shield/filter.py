@@ -141,7 +141,7 @@ class SafetyShield(HeadingFilter):
     def reset(self, batch_size: int | None = None) -> None:
         """New episodes: forget the previous grids (and reset the wrapped policy)."""
         self.policy.reset(batch_size)
-        self.history.reset()
+        super().reset(batch_size)
 
     @property
     def keep(self):

@@ -60,11 +60,9 @@ def reachable_from(grid: torch.Tensor, cell: torch.Tensor) -> torch.Tensor:
     """Which cells ``[B, N²]`` (bool) an octile path on ``grid`` ``[B, N, N]`` joins to ``cell`` ``[B]``
     (flat index): exactly where :func:`distance_field` is finite, at a fraction of its cost (a
     diagonal move needs both side cells free, so octile paths join what 4-connected ones do)."""
-    batch, n = grid.shape[0], grid.shape[-1]
-    labels = components(grid < 0.5).reshape(batch, n * n)
-    own = labels.gather(1, cell[:, None])
-    free = (grid < 0.5).reshape(batch, n * n)
-    return (labels == own) & free & free.gather(1, cell[:, None])
+    free = grid < 0.5
+    labels, free = components(free).flatten(1), free.flatten(1)
+    return (labels == labels.gather(1, cell[:, None])) & free & free.gather(1, cell[:, None])
 
 
 def components(free: torch.Tensor) -> torch.Tensor:
@@ -92,9 +90,8 @@ def components(free: torch.Tensor) -> torch.Tensor:
 
 
 SWEEP_FROM = 1920
-"""Rows × columns from which raster sweeps beat whole-grid sweeps (measured on a 2-core EPYC, one
-thread, 40×40 maps: whole-grid sweeps are 6× faster at B = 4, even at B = 48, and raster sweeps
-3.5× faster at B = 256)."""
+"""Rows × columns from which raster sweeps beat whole-grid sweeps (a one-off timing on this
+project's 2-core CPU, one thread, 40×40 maps: the two were even near B = 48)."""
 
 
 def _jacobi(dist: torch.Tensor, free: torch.Tensor, diagonal_ok: dict) -> torch.Tensor:

@@ -6,7 +6,7 @@
 # routed:        + the goal's distance field around the robot (experiment=routed_td3: obs.field=true)
 # routed_shield: + the shield in the training loop, 0.1 of reward per turned step
 # Each trains 240,000 frames (one thread, train.compile=true, the default) into levers/<row>/seed0/; the
-# evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* and the shielded
+# evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* (bare and shielded) and the shielded
 # straight line on the same episodes (static and the four MovingAI maps) and writes levers/eval.{md,json}.
 set -euo pipefail
 cd "$(dirname "$0")/../../.."
@@ -33,7 +33,7 @@ case "${1:-all}" in
     for row in local_mixed routed routed_shield; do
       policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
     done
-    $PY -m aenav.evaluate --policy "$policies,astar,shield:straight" --suites static,movingai --episodes 300 \
+    $PY -m aenav.evaluate --policy "$policies,astar,shield:astar,shield:straight" --suites static,movingai --episodes 300 \
       --threads 1 --out "$OUT" ;;
   train) ;;
   *) echo "usage: $0 [train|evaluate|all]" >&2; exit 2 ;;
