@@ -69,6 +69,8 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         self.obs.check_autoencoder(self.ae)
+        if self.env.action == "route_frame" and not self.obs.field:
+            raise ValueError("env.action=route_frame reads the goal's distance field: it needs obs.field=true")
 
 
 def register_configs() -> None:

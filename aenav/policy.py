@@ -56,7 +56,7 @@ class Policy:
         self._field: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None  # static grid, field, target
         # The action parameterisation is the env's; older files keep it under agent, the oldest nowhere.
         action = env.get("action", agent.get("action", "heading"))
-        self.to_heading = None if action == "heading" else HeadingFromVector(goal_frame=action == "goal_frame")
+        self.to_heading = None if action == "heading" else HeadingFromVector(action, nav.map_size / nav.grid_size)
         action_spec = (
             Bounded(-math.pi, math.pi, shape=(1,), device=self.device)
             if self.to_heading is None
@@ -89,8 +89,9 @@ class Policy:
 
         Runs in inference mode (no autograd bookkeeping): the headings are plain values."""
         grid, position, target = self._checked(grid, position, target)
-        action = self.actor(self._observe(grid, position, target))["action"]
-        return (action if self.to_heading is None else self.to_heading.heading(action, position, target))[:, 0]
+        td = self.actor(self._observe(grid, position, target))
+        action = td["action"]
+        return (action if self.to_heading is None else self.to_heading.heading(action, td))[:, 0]
 
     def _observe(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> TensorDict:
         td = TensorDict({"grid": grid, "position": position, "target": target}, batch_size=[grid.shape[0]])

@@ -8,6 +8,12 @@ heading 0, which a trained policy never outputs exactly).
 ``goal_frame``: the vector is read in the frame whose x-axis points from the robot to the
 target, so "head straight for the goal" is the constant output (1, 0) wherever the robot
 is, and the policy learns only the detours that obstacles call for.
+
+``route_frame``: the x-axis points at the next waypoint of the shortest route to the target
+over the cells that have stayed occupied (:func:`aenav.task.route.waypoint`, replanning A*'s
+heading; needs ``obs.field``, whose distance field it reads), so (1, 0) follows the route round
+walls and out of rooms, and the policy learns what the route does not know: moving obstacles,
+corners it clips, the robot's own offset in its cell.
 """
 
 from __future__ import annotations
@@ -18,8 +24,11 @@ from torchrl.data import Bounded, Composite, TensorSpec
 from torchrl.envs import Transform
 
 from aenav.task.core import wrap_angle
+from aenav.task.route import route_heading
 
-ACTIONS = ("heading", "vector", "goal_frame")
+ACTIONS = ("heading", "vector", "goal_frame", "route_frame")
+FRAME_KEYS = {"goal_frame": ("position", "target"), "route_frame": ("position", "target", "goal_field", "static_grid")}
+"""What each frame reads from the step's input besides the action."""
 
 
 def vector_to_heading(
@@ -35,22 +44,40 @@ def vector_to_heading(
 
 
 class HeadingFromVector(Transform):
-    """Exposes a ``[*B, 2]`` action in [-1, 1]² and passes its heading to the env."""
+    """Exposes a ``[*B, 2]`` action in [-1, 1]² and passes its heading to the env.
+
+    ``frame``: ``vector`` (the world's axes), ``goal_frame`` or ``route_frame`` (see the module)."""
 
     invertible = True
 
-    def __init__(self, goal_frame: bool = False, key: str = "action") -> None:
+    def __init__(self, frame: str = "vector", cell_size: float | None = None, key: str = "action") -> None:
         super().__init__(in_keys=[], out_keys=[], in_keys_inv=[key], out_keys_inv=[key])
-        self.goal_frame = goal_frame
+        if frame not in ("vector", *FRAME_KEYS):
+            raise ValueError(f"frame must be one of {('vector', *FRAME_KEYS)}, got {frame!r}")
+        if frame == "route_frame" and cell_size is None:
+            raise ValueError("frame='route_frame' needs the grid's cell_size")
+        self.frame, self.cell_size = frame, cell_size
 
-    def heading(self, vector: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-        """The heading ``[..., 1]`` that the env is given for ``vector`` (also ``aenav.Policy``'s)."""
-        return vector_to_heading(vector, position, target) if self.goal_frame else vector_to_heading(vector)
+    def heading(self, vector: torch.Tensor, tensordict: TensorDictBase) -> torch.Tensor:
+        """The heading ``[..., 1]`` that the env is given for ``vector`` when it observes
+        ``tensordict`` (also ``aenav.Policy``'s)."""
+        if self.frame == "vector":
+            return vector_to_heading(vector)
+        missing = [key for key in FRAME_KEYS[self.frame] if key not in tensordict]
+        if missing:
+            raise KeyError(f"action {self.frame!r} needs {missing} in the step's input (obs.field=true keeps them)")
+        position, target = tensordict.get("position"), tensordict.get("target")
+        if self.frame == "goal_frame":
+            return vector_to_heading(vector, position, target)
+        batch = position.shape[:-1]
+        flat = [tensordict.get(key).reshape(-1, *tensordict.get(key).shape[len(batch):])
+                for key in ("goal_field", "static_grid", "position", "target")]  # fmt: skip
+        route = route_heading(*flat, self.cell_size).reshape(*batch, 1)
+        return wrap_angle(vector_to_heading(vector) + route)
 
     def _inv_call(self, tensordict: TensorDictBase) -> TensorDictBase:
         key = self.in_keys_inv[0]
-        heading = self.heading(tensordict.get(key), tensordict.get("position"), tensordict.get("target"))
-        tensordict.set(key, heading)
+        tensordict.set(key, self.heading(tensordict.get(key), tensordict))
         return tensordict
 
     def transform_action_spec(self, action_spec: TensorSpec) -> TensorSpec:

@@ -16,7 +16,9 @@ class EnvConfig(NavConfig):
 
     action: str = "heading"
     """``heading``: the paper's φ = π·tanh(·). ``vector``: a 2-D output whose ``atan2`` is φ
-    (no seam at ±π). ``goal_frame``: the same vector, read relative to the goal's direction."""
+    (no seam at ±π). ``goal_frame``: the same vector, read relative to the goal's direction.
+    ``route_frame``: relative to the direction of the shortest route's next waypoint (needs
+    ``obs.field=true``)."""
     reward: str = "task"
     """``task``: TASK.md's reward. ``progress``: (d_prev − d_new)/d0 ± ``reward_terminal``."""
     reward_terminal: float = 10.0

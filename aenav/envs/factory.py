@@ -68,7 +68,8 @@ def make_env(
     intermediate keys (patches, codes and, unless a transform needs the previous step's, the
     grid) once they are in ``observation``, so collectors do not carry 1600 floats per frame
     twice. ``action="vector"`` exposes a 2-D action turned into a heading by ``atan2``
-    (``"goal_frame"``: the vector is read in the frame that points at the goal);
+    (``"goal_frame"``: the vector is read in the frame that points at the goal; ``"route_frame"``:
+    at the next waypoint of the shortest route, which needs ``obs.field``);
     ``reward="progress"`` trains on :class:`~aenav.envs.reward.ProgressReward`. ``shield`` steps
     with the safety shield in the loop (:class:`~aenav.envs.shielded.ShieldedNavEnv`), each step it
     turns costing ``shield_penalty`` of training reward.
@@ -83,7 +84,9 @@ def make_env(
     base = env_class(getattr(nav, "task", nav), batch_size=batch_size, device=device, seed=seed, maps=maps)
     transforms = feature_transforms(nav, obs, checkpoint)
     if action != "heading":
-        transforms.append(HeadingFromVector(goal_frame=action == "goal_frame"))
+        if action == "route_frame" and not obs.field:
+            raise ValueError("action='route_frame' reads the goal's distance field: it needs obs.field=true")
+        transforms.append(HeadingFromVector(action, cell_size=nav.map_size / nav.grid_size))
     if reward == "progress":
         transforms.append(ProgressReward(nav.step_size, reward_terminal, step_cost))
     if shield_penalty:

@@ -13,8 +13,8 @@ import math
 
 import torch
 
-from aenav.task.collision import segment_hits_grid, window_size
-from aenav.task.octile import cell_centre, cell_of, descend, distance_field
+from aenav.task.octile import cell_of, distance_field
+from aenav.task.route import LOOKAHEAD, waypoint
 
 
 class FieldCache:
@@ -58,7 +58,7 @@ class AStarPlanner:
 
     name = "astar"
 
-    def __init__(self, map_size: float = 4.0, lookahead: int = 12) -> None:
+    def __init__(self, map_size: float = 4.0, lookahead: int = LOOKAHEAD) -> None:
         self.map_size, self.lookahead = map_size, lookahead
         self._fields = FieldCache()
 
@@ -71,28 +71,7 @@ class AStarPlanner:
 
     @torch.no_grad()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
-        batch, n = grid.shape[0], grid.shape[-1]
-        cell = self.map_size / n
-        goal = cell_of(target, cell, n)
-        here = cell_of(position, cell, n)
-        field = self._fields.get_cells(grid, goal)
-        path = descend(field, grid, here, self.lookahead)  # [B, K]
-        points = cell_centre(path.flatten(), cell, n).view(batch, self.lookahead, 2)
-        at_goal_cell = path == goal[:, None]
-        points = torch.where(at_goal_cell[..., None], target[:, None], points)
-        # Farthest visible path point; the exact test of the env, on every candidate at once.
-        starts = position[:, None].expand_as(points).reshape(-1, 2)
-        reach = self.lookahead * 1.5 * cell
-        rows = torch.arange(batch, device=grid.device).repeat_interleave(self.lookahead)  # shares grids, no copies
-        blocked = segment_hits_grid(
-            starts, points.reshape(-1, 2), grid, cell, window_size(reach, cell), grid_index=rows
-        ).view(batch, self.lookahead)
-        visible = ~blocked
-        last = torch.arange(self.lookahead, device=grid.device).expand(batch, -1)
-        choice = torch.where(visible, last, -1).amax(1)
-        choice = torch.where(choice < 0, 0, choice)  # nothing visible: take the next path cell
-        waypoint = points[torch.arange(batch, device=grid.device), choice]
-        reachable = torch.isfinite(field.flatten(1).gather(1, here[:, None])[:, 0])
-        waypoint = torch.where(reachable[:, None], waypoint, target)  # no path: head straight at the target
-        offset = waypoint - position
+        cell = self.map_size / grid.shape[-1]
+        field = self._fields.get_cells(grid, cell_of(target, cell, grid.shape[-1]))
+        offset = waypoint(field, grid, position, target, cell, self.lookahead) - position
         return torch.atan2(offset[:, 1], offset[:, 0])

@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Issue 15's first levers, one seed each, from the repository root (exploratory: one seed and 300 episodes
+# Issue 15's levers, one seed each, from the repository root (exploratory: one seed and 300 episodes
 # per suite, not the 3-seed, 1000-episode verdict the issue asks for):
-#   bash sota_runs/navigation/levers/run.sh [train|evaluate|all]
+#   bash sota_runs/navigation/levers/run.sh train [ROW...]   # default: every row, two at a time
+#   bash sota_runs/navigation/levers/run.sh evaluate
 # local_mixed:   experiment=local_td3 trained on env.map_kind=mixed (rooms, mazes, walls, clusters, scatter)
 # routed:        + the goal's distance field around the robot (experiment=routed_td3: obs.field=true)
 # routed_shield: + the shield in the training loop, 0.1 of reward per turned step
+# route:         routed + the action read in the route's frame (env.action=route_frame)
+# route_shield:  route + the shield in the training loop, 1.0 of reward per turned step
 # Each trains 240,000 frames (one thread, train.compile=true, the default) into levers/<row>/seed0/; the
 # evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* (bare and shielded) and the shielded
 # straight line on the same episodes (static and the four MovingAI maps) and writes levers/eval.{md,json}.
@@ -13,28 +16,39 @@ cd "$(dirname "$0")/../../.."
 OUT=sota_runs/navigation/levers
 PY="${PY:-$([ -x .venv/bin/python ] && echo .venv/bin/python || echo python)}"
 export OMP_NUM_THREADS=1
+declare -A ROWS=(
+  [local_mixed]="experiment=local_td3 env.map_kind=mixed"
+  [routed]="experiment=routed_td3"
+  [routed_shield]="experiment=routed_td3 env.shield=true env.shield_penalty=0.1"
+  [route]="experiment=routed_td3 env.action=route_frame"
+  [route_shield]="experiment=routed_td3 env.action=route_frame env.shield=true env.shield_penalty=1.0"
+)
+ORDER=(local_mixed routed routed_shield route route_shield)
 
-train() {  # row overrides...
+train() {  # row
   local dir="$OUT/$1/seed0"
-  shift
-  $PY train.py "$@" seed=0 progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1
+  # shellcheck disable=SC2086
+  $PY train.py ${ROWS[$1]} seed=0 progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1
   rm -rf "$dir/checkpoint.pt" "$dir/checkpoints" "$dir.log"
 }
 
-case "${1:-all}" in
-  train|all)
-    train local_mixed experiment=local_td3 env.map_kind=mixed &
-    train routed experiment=routed_td3 &
-    wait
-    train routed_shield experiment=routed_td3 env.shield=true env.shield_penalty=0.1 ;;&
-  evaluate|all)
+case "${1:-}" in
+  train)
+    shift
+    rows=("${@:-${ORDER[@]}}")
+    for row in "${rows[@]}"; do [ -n "${ROWS[$row]+x}" ] || { echo "unknown row: $row (one of ${ORDER[*]})" >&2; exit 2; }; done
+    for ((k = 0; k < ${#rows[@]}; k += 2)); do
+      train "${rows[k]}" &
+      if ((k + 1 < ${#rows[@]})); then train "${rows[k + 1]}" & fi
+      wait
+    done ;;
+  evaluate)
     committed=sota_runs/navigation/final/static/seed0/agent.pt
     policies="committed=$committed,committed+shield=shield:$committed"
-    for row in local_mixed routed routed_shield; do
+    for row in "${ORDER[@]}"; do
       policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
     done
     $PY -m aenav.evaluate --policy "$policies,astar,shield:astar,shield:straight" --suites static,movingai --episodes 300 \
       --threads 1 --out "$OUT" ;;
-  train) ;;
-  *) echo "usage: $0 [train|evaluate|all]" >&2; exit 2 ;;
+  *) echo "usage: $0 train [ROW...] | evaluate" >&2; exit 2 ;;
 esac

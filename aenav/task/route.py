@@ -1,0 +1,49 @@
+"""The shortest route's next waypoint: where replanning A* heads, and the x-axis of the route-frame
+action (``env.action=route_frame``), so both read the same route from the same field."""
+
+from __future__ import annotations
+
+import torch
+
+from aenav.task.collision import segment_hits_grid, window_size
+from aenav.task.octile import cell_centre, cell_of, descend
+
+LOOKAHEAD = 12
+"""Path cells ahead among which the farthest visible one is the waypoint."""
+
+
+def waypoint(
+    field: torch.Tensor,
+    grid: torch.Tensor,
+    position: torch.Tensor,
+    target: torch.Tensor,
+    cell_size: float,
+    lookahead: int = LOOKAHEAD,
+) -> torch.Tensor:
+    """``[B, 2]``: the farthest of the next ``lookahead`` cells of a shortest octile path down
+    ``field`` (``[B, N, N]``, towards ``target``'s cell) that ``position`` sees on ``grid`` by the
+    env's exact segment test; the target itself once the path reaches its cell, and the target
+    where no path exists (nothing better to aim at)."""
+    batch, n = grid.shape[0], grid.shape[-1]
+    goal, here = cell_of(target, cell_size, n), cell_of(position, cell_size, n)
+    path = descend(field, grid, here, lookahead)  # [B, K]
+    points = cell_centre(path.flatten(), cell_size, n).view(batch, lookahead, 2)
+    points = torch.where((path == goal[:, None])[..., None], target[:, None], points)
+    # The exact test of the env, on every candidate at once; rows share grids, no copies.
+    starts = position[:, None].expand_as(points).reshape(-1, 2)
+    rows = torch.arange(batch, device=grid.device).repeat_interleave(lookahead)
+    reach = window_size(lookahead * 1.5 * cell_size, cell_size)
+    blocked = segment_hits_grid(starts, points.reshape(-1, 2), grid, cell_size, reach, grid_index=rows)
+    last = torch.arange(lookahead, device=grid.device).expand(batch, -1)
+    choice = torch.where(~blocked.view(batch, lookahead), last, -1).amax(1).clamp_min(0)  # none visible: next cell
+    point = points[torch.arange(batch, device=grid.device), choice]
+    reachable = torch.isfinite(field.flatten(1).gather(1, here[:, None])[:, 0])
+    return torch.where(reachable[:, None], point, target)
+
+
+def route_heading(
+    field: torch.Tensor, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor, cell_size: float
+) -> torch.Tensor:
+    """``[B]`` heading (radians) from ``position`` to its :func:`waypoint`."""
+    offset = waypoint(field, grid, position, target, cell_size) - position
+    return torch.atan2(offset[:, 1], offset[:, 0])
