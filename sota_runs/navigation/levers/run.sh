@@ -27,6 +27,7 @@ ORDER=(local_mixed routed routed_shield route route_shield)
 
 train() {  # row
   local dir="$OUT/$1/seed0"
+  mkdir -p "$OUT/$1"
   # shellcheck disable=SC2086
   $PY train.py ${ROWS[$1]} seed=0 progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1
   rm -rf "$dir/checkpoint.pt" "$dir/checkpoints" "$dir.log"
