@@ -89,6 +89,29 @@ def test_policy_with_memory_sees_what_the_env_showed_in_training(tmp_path, obs, 
         td = td.exclude("reward", "done", "terminated", "truncated", "success", "collision", "out_of_map")
 
 
+@pytest.mark.parametrize("moving", [False, True], ids=["static", "moving"])
+def test_route_frame_policy_heads_where_the_env_moves_the_robot(tmp_path, moving):
+    """The route's frame needs the distance field and the static cells: ``Policy`` keeps them from
+    its own calls, and its heading is the one the env turns the same action into."""
+    obs = ObsConfig(kind="local", patch_size=11, pose="relative", visits=True, field=True)
+    nav = EnvConfig(moving=moving, map_kind="rooms", action="route_frame")
+    path, env, agent = saved_policy(tmp_path, obs, nav, TD3)
+    policy = aenav.Policy.load(path)
+    policy.reset(6)
+    td = env.reset()
+    for _ in range(4):
+        heading = policy.act(td["grid"], td["position"], td["target"])
+        with torch.no_grad():
+            td["action"] = agent.actor(td.clone())["action"]
+        out = env.step(td)["next"]
+        moved = td["position"] + 0.1 * torch.stack((heading.cos(), heading.sin()), -1)
+        going = ~out["done"][:, 0] & ~out["out_of_map"][:, 0]
+        assert torch.allclose(out["position"][going], moved[going], atol=1e-5)
+        if out["done"].any():
+            break
+        td = out.exclude("reward", "done", "terminated", "truncated", "success", "collision", "out_of_map")
+
+
 def test_bool_and_uint8_grids_are_accepted(tmp_path):
     path, env, _ = saved_policy(tmp_path, ObsConfig(), NavConfig())
     policy = aenav.Policy.load(path)

@@ -136,3 +136,51 @@ def test_goal_frame_action_one_zero_heads_straight_for_the_target():
     delta = td["target"] - td["position"]
     assert torch.allclose((step * delta).sum(-1), torch.zeros(8), atol=1e-5)
     assert (step[:, 0] * delta[:, 1] - step[:, 1] * delta[:, 0] < 0).all()
+
+
+ROUTED = ObsConfig(kind="local", patch_size=11, pose="relative", field=True)
+
+
+@pytest.mark.parametrize("map_kind", ["rooms", "mazes"])
+def test_route_frame_action_one_zero_follows_replanning_astar(map_kind):
+    """(1, 0) in the route's frame is A*'s heading: the same waypoint, read from the same field."""
+    from aenav.planners.astar import AStarPlanner
+
+    env = local_env(NavConfig(map_kind=map_kind), ROUTED, action="route_frame")
+    astar = AStarPlanner()
+    td = env.reset()
+    for _ in range(6):
+        heading = astar.act(td["grid"], td["position"], td["target"])
+        td["action"] = torch.tensor([[1.0, 0.0]]).expand(8, 2)
+        out = env.step(td)["next"]
+        moved = td["position"] + 0.1 * torch.stack((heading.cos(), heading.sin()), -1)
+        assert torch.allclose(out["position"], moved, atol=1e-5)
+        assert not out["done"].any()  # A* neither collides nor leaves the map in six steps
+        td = out
+
+
+def test_route_frame_turns_relative_to_the_route():
+    from aenav.envs.action import HeadingFromVector
+
+    env = local_env(NavConfig(map_kind="rooms"), ROUTED, action="route_frame")
+    to_heading = next(t for t in env.transform if isinstance(t, HeadingFromVector))
+    td = env.reset()
+    straight = to_heading.heading(torch.tensor([[1.0, 0.0]]).expand(8, 2), td)
+    left = to_heading.heading(torch.tensor([[0.0, 1.0]]).expand(8, 2), td)  # a quarter turn left of the route
+    assert torch.allclose(torch.remainder(left - straight, 2 * math.pi), torch.full((8, 1), math.pi / 2), atol=1e-5)
+
+
+def test_route_frame_needs_the_goal_field():
+    from aenav.config import TrainConfig
+    from aenav.envs.action import HeadingFromVector
+    from aenav.envs.config import EnvConfig
+
+    with pytest.raises(ValueError, match=r"route_frame.*obs\.field=true"):
+        local_env(action="route_frame")
+    with pytest.raises(ValueError, match=r"env\.action=route_frame.*obs\.field=true"):
+        TrainConfig(env=EnvConfig(action="route_frame"), obs=LOCAL)
+    with pytest.raises(ValueError, match=r"frame must be one of .*'sideways'"):
+        HeadingFromVector("sideways")
+    with pytest.raises(KeyError, match=r"goal_field"):
+        td = local_env().reset()
+        HeadingFromVector("route_frame", cell_size=0.1).heading(torch.zeros(8, 2), td)

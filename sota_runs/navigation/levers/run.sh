@@ -8,6 +8,8 @@
 # routed_shield: + the shield in the training loop, 0.1 of reward per turned step
 # route:         routed + the action read in the route's frame (env.action=route_frame)
 # route_shield:  route + the shield in the training loop, 1.0 of reward per turned step
+# route_moving:  route_shield on maps whose obstacles move (env=grid40_moving, up to 1 m/s), seeing the previous
+#                grid too (obs.history=2)
 # Each trains 240,000 frames (one thread, train.compile=true, the default) into levers/<row>/seed0/; the
 # evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* (bare and shielded) and the shielded
 # straight line on the same episodes (static and the four MovingAI maps) and writes levers/eval.{md,json}.
@@ -22,8 +24,10 @@ declare -A ROWS=(
   [routed_shield]="experiment=routed_td3 env.shield=true env.shield_penalty=0.1"
   [route]="experiment=routed_td3 env.action=route_frame"
   [route_shield]="experiment=routed_td3 env.action=route_frame env.shield=true env.shield_penalty=1.0"
+  [route_moving]="experiment=routed_td3 env=grid40_moving obs.history=2 env.action=route_frame env.shield=true
+                  env.shield_penalty=1.0"
 )
-ORDER=(local_mixed routed routed_shield route route_shield)
+ORDER=(local_mixed routed routed_shield route route_shield route_moving)
 
 train() {  # row
   local dir="$OUT/$1/seed0"
