@@ -190,29 +190,33 @@ def reference_length(grid: torch.Tensor, start: torch.Tensor, target: torch.Tens
 def descend(field: torch.Tensor, grid: torch.Tensor, start_cell: torch.Tensor, steps: int) -> torch.Tensor:
     """The next ``steps`` cells ``[B, steps]`` (flat indices) of a shortest path from
     ``start_cell`` down ``field`` (moves as in :func:`distance_field`); the path stays
-    at the goal once there, and at the start where no path exists."""
+    at the goal once there, and at the start where no path exists. Each step weighs the eight
+    moves at once: of the moves that realise the distance, the one to the lowest cell (ties:
+    the first of ``STRAIGHT + DIAGONAL``)."""
     batch, n = field.shape[0], field.shape[-1]
+    device = field.device
     flat_field = field.flatten(1)
     free = (grid < 0.5).flatten(1)
-    rows = torch.arange(batch, device=field.device)
-    moves = [(di, dj, 1.0) for di, dj in STRAIGHT] + [(di, dj, math.sqrt(2.0)) for di, dj in DIAGONAL]
+    rows = torch.arange(batch, device=device)[:, None]
+    di, dj = torch.tensor([m for m in STRAIGHT + DIAGONAL], device=device).unbind(1)  # [8] each
+    cost = torch.tensor([1.0] * len(STRAIGHT) + [math.sqrt(2.0)] * len(DIAGONAL), device=device)
+    diagonal = (di != 0) & (dj != 0)
     cell, path = start_cell, []
     for _ in range(steps):
-        i, j = torch.div(cell, n, rounding_mode="floor"), cell % n
-        best_value = flat_field[rows, cell]
-        best_cell = cell
-        for di, dj, cost in moves:
-            a, b = i + di, j + dj
-            inside = (a >= 0) & (a < n) & (b >= 0) & (b < n)
-            target = a.clamp(0, n - 1) * n + b.clamp(0, n - 1)
-            ok = inside & free[rows, target]
-            if di and dj:  # no corner cutting
-                ok &= free[rows, a.clamp(0, n - 1) * n + j] & free[rows, i * n + b.clamp(0, n - 1)]
-            value = torch.where(ok, flat_field[rows, target] + cost, math.inf)
-            # Follow the move that realises the distance (ties: the first found).
-            better = ok & (value <= best_value + 1e-4) & (flat_field[rows, target] < flat_field[rows, best_cell])
-            best_cell = torch.where(better, target, best_cell)
-        cell = best_cell
+        i, j = torch.div(cell, n, rounding_mode="floor")[:, None], (cell % n)[:, None]
+        a, b = i + di, j + dj  # [B, 8]
+        inside = (a >= 0) & (a < n) & (b >= 0) & (b < n)
+        a, b = a.clamp(0, n - 1), b.clamp(0, n - 1)
+        ok = inside & free[rows, a * n + b]
+        ok &= ~diagonal | (free[rows, a * n + j] & free[rows, i * n + b])  # no corner cutting
+        here = flat_field[rows[:, 0], cell][:, None]
+        below = flat_field[rows, a * n + b]
+        realises = ok & (below + cost <= here + 1e-4)
+        # Staying first: a move must lead strictly lower to be taken; argmin takes the first minimum.
+        candidates = torch.cat((here, torch.where(realises, below, math.inf)), 1)
+        choice = candidates.argmin(1)
+        moved = torch.cat((cell[:, None], a * n + b), 1)
+        cell = moved.gather(1, choice[:, None])[:, 0]
         path.append(cell)
     return torch.stack(path, 1)
 
