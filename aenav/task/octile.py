@@ -192,33 +192,31 @@ def descend(field: torch.Tensor, grid: torch.Tensor, start_cell: torch.Tensor, s
     ``start_cell`` down ``field`` (moves as in :func:`distance_field`); the path stays
     at the goal once there, and at the start where no path exists. Each step weighs the eight
     moves at once: of the moves that realise the distance, the one to the lowest cell (ties:
-    the first of ``STRAIGHT + DIAGONAL``)."""
-    batch, n = field.shape[0], field.shape[-1]
-    device = field.device
-    flat_field = field.flatten(1)
-    free = (grid < 0.5).flatten(1)
-    rows = torch.arange(batch, device=device)[:, None]
-    di, dj = torch.tensor([m for m in STRAIGHT + DIAGONAL], device=device).unbind(1)  # [8] each
+    the first of ``STRAIGHT + DIAGONAL``). The walk runs on the grid padded with a blocked
+    border, so that a move needs no bounds check: a few tensor ops per step, whatever the batch."""
+    n = field.shape[-1]
+    m, device = n + 2, field.device
+    padded_field = torch.nn.functional.pad(field, (1, 1, 1, 1), value=math.inf).flatten(1)
+    free = torch.nn.functional.pad(grid < 0.5, (1, 1, 1, 1), value=False).flatten(1)
+    moves = torch.tensor(STRAIGHT + DIAGONAL, device=device)
+    step = moves[:, 0] * m + moves[:, 1]  # [8] flat offsets in the padded grid
+    # A diagonal move needs both side cells free; a straight one's "sides" are its own end.
+    diagonal = (moves[:, 0] != 0) & (moves[:, 1] != 0)
+    side_a, side_b = torch.where(diagonal, moves[:, 0] * m, step), torch.where(diagonal, moves[:, 1], step)
     cost = torch.tensor([1.0] * len(STRAIGHT) + [math.sqrt(2.0)] * len(DIAGONAL), device=device)
-    diagonal = (di != 0) & (dj != 0)
-    cell, path = start_cell, []
+    cell = (torch.div(start_cell, n, rounding_mode="floor") + 1) * m + start_cell % n + 1
+    path = []
     for _ in range(steps):
-        i, j = torch.div(cell, n, rounding_mode="floor")[:, None], (cell % n)[:, None]
-        a, b = i + di, j + dj  # [B, 8]
-        inside = (a >= 0) & (a < n) & (b >= 0) & (b < n)
-        a, b = a.clamp(0, n - 1), b.clamp(0, n - 1)
-        ok = inside & free[rows, a * n + b]
-        ok &= ~diagonal | (free[rows, a * n + j] & free[rows, i * n + b])  # no corner cutting
-        here = flat_field[rows[:, 0], cell][:, None]
-        below = flat_field[rows, a * n + b]
-        realises = ok & (below + cost <= here + 1e-4)
+        here = padded_field.gather(1, cell[:, None])
+        to = cell[:, None] + step
+        ok = free.gather(1, to) & free.gather(1, cell[:, None] + side_a) & free.gather(1, cell[:, None] + side_b)
+        below = padded_field.gather(1, to)
         # Staying first: a move must lead strictly lower to be taken; argmin takes the first minimum.
-        candidates = torch.cat((here, torch.where(realises, below, math.inf)), 1)
-        choice = candidates.argmin(1)
-        moved = torch.cat((cell[:, None], a * n + b), 1)
-        cell = moved.gather(1, choice[:, None])[:, 0]
+        candidates = torch.cat((here, below.masked_fill(~ok | (below + cost > here + 1e-4), math.inf)), 1)
+        cell = torch.cat((cell[:, None], to), 1).gather(1, candidates.argmin(1, keepdim=True))[:, 0]
         path.append(cell)
-    return torch.stack(path, 1)
+    padded = torch.stack(path, 1)
+    return (torch.div(padded, m, rounding_mode="floor") - 1) * n + padded % m - 1
 
 
 def reference_path(grid: torch.Tensor, start: torch.Tensor, goal: torch.Tensor, cell: float) -> torch.Tensor:
