@@ -7,7 +7,7 @@ import math
 
 import torch
 
-from aenav.task.octile import distance_field, reference_length
+from aenav.task.octile import DIAGONAL, STRAIGHT, descend, distance_field, reference_length
 from tests.helpers import random_grids
 
 
@@ -92,3 +92,34 @@ def test_relaxing_from_an_old_field_gives_the_cold_bits():
     old = distance_field(grid, goal)
     freed = grid * (torch.rand(16, 40, 40, generator=torch.Generator().manual_seed(1)) < 0.7)
     assert torch.equal(distance_field(freed, goal, bound=old), distance_field(freed, goal))
+
+
+def _descend_one(field: torch.Tensor, grid: torch.Tensor, cell: int, steps: int) -> list[int]:
+    """One map, one move at a time: of the moves that realise the distance, the lowest cell (the first)."""
+    n, path = grid.shape[-1], []
+    for _ in range(steps):
+        i, j = divmod(cell, n)
+        best = cell
+        for di, dj in STRAIGHT + DIAGONAL:
+            a, b = i + di, j + dj
+            if not (0 <= a < n and 0 <= b < n) or grid[a, b] > 0.5:
+                continue
+            if di and dj and (grid[a, j] > 0.5 or grid[i, b] > 0.5):
+                continue
+            cost = math.sqrt(2.0) if di and dj else 1.0
+            if field[a, b] + cost <= field[i, j] + 1e-4 and field[a, b] < field.flatten()[best]:
+                best = a * n + b
+        cell = best
+        path.append(cell)
+    return path
+
+
+def test_descend_follows_the_distance_move_by_move():
+    grids, goals = random_grids(24, 12, 0.3, 7)
+    fields = distance_field(grids, goals)
+    starts = torch.randint(0, 144, (24,), generator=torch.Generator().manual_seed(8))
+    paths = descend(fields, grids, starts, 20)
+    for k in range(24):
+        assert paths[k].tolist() == _descend_one(fields[k], grids[k], int(starts[k]), 20)
+    reached = torch.isfinite(fields.flatten(1).gather(1, starts[:, None])[:, 0])
+    assert (paths[reached, -1] == goals[reached]).any()  # some paths arrive, and then stay
