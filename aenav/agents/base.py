@@ -166,7 +166,7 @@ def make_networks(cfg: AgentConfig, env: EnvBase):
     """Actor and critic on the env's device, shaped by its observation and action specs."""
     obs_dim = env.observation_spec["observation"].shape[-1]
     action_spec = env.full_action_spec_unbatched["action"]
-    actor = make_actor(obs_dim, action_spec, cfg.actor_hidden, cfg.actor_activation).to(env.device)
+    actor = make_actor(obs_dim, action_spec, cfg.actor_hidden, cfg.actor_activation, cfg.actor_start).to(env.device)
     critic = make_critic(obs_dim, action_spec.shape[-1], cfg.critic_hidden, cfg.critic_activation).to(env.device)
     return actor, critic, action_spec
 

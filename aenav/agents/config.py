@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import List  # noqa: UP035 - OmegaConf needs typing generics
+from typing import List, Optional  # noqa: UP035 - OmegaConf needs typing generics
 
 ACTIVATIONS = ("tanh", "relu", "elu")
 AGENTS = ("ddpg", "td3")
@@ -14,6 +14,10 @@ class AgentConfig:
     name: str = "ddpg"
     actor_hidden: List[int] = field(default_factory=lambda: [1024, 256])  # noqa: UP006 - Table 5
     actor_activation: str = "tanh"
+    actor_start: Optional[List[float]] = None  # noqa: UP006
+    """The action the untrained actor outputs for every observation (inside the action's bounds),
+    or ``None`` for the usual random start. ``[0.8, 0.0]`` with ``env.action=route_frame`` starts
+    the policy on the shortest route, so exploration begins from A* rather than from a random turn."""
     critic_hidden: List[int] = field(default_factory=lambda: [256])  # noqa: UP006 - Table 4
     critic_activation: str = "relu"
     gamma: float = 0.9

@@ -231,7 +231,21 @@ def test_td3_steps_the_actor_and_targets_every_policy_delay_updates():
 
 
 @pytest.mark.parametrize("override, key", [("agent.name=sac", "agent.name"), ("env.action=angle", "env.action"),
-                                           ("agent.policy_delay=0", "agent.policy_delay")])  # fmt: skip
+                                           ("agent.policy_delay=0", "agent.policy_delay"),
+                                           ("env.action=route_frame", "obs.field=true")])  # fmt: skip
 def test_bad_agent_choices_name_the_key(override, key):
     with pytest.raises(ValueError, match=key):
         composed("agent=td3", "obs=local", override)
+
+
+def test_actor_start_is_what_the_untrained_actor_outputs():
+    env = make_env(NavConfig(map_kind="rooms"), ObsConfig(kind="local", field=True), None, batch_size=16, seed=0,
+                   action="route_frame")  # fmt: skip
+    agent = build_agent(composed("agent=td3", "agent.actor_start=[0.8,0.0]").agent, env)
+    with torch.no_grad():
+        action = agent.actor(env.reset())["action"]
+    assert torch.allclose(action, torch.tensor([0.8, 0.0]).expand(16, 2), atol=0.05)
+    with pytest.raises(ValueError, match=r"actor_start has 1 components, the action 2"):
+        build_agent(composed("agent=td3", "agent.actor_start=[0.5]").agent, env)
+    with pytest.raises(ValueError, match=r"agent\.actor_start=\[1\.0, 0\.0\] must lie strictly inside"):
+        build_agent(composed("agent=td3", "agent.actor_start=[1.0,0.0]").agent, env)

@@ -10,6 +10,8 @@
 # route_shield:  route + the shield in the training loop, 1.0 of reward per turned step
 # route_moving:  route_shield on maps whose obstacles move (env=grid40_moving, up to 1 m/s), seeing the previous
 #                grid too (obs.history=2)
+# route_start:   route with the untrained actor outputting A*'s heading (agent.actor_start=[0.8,0.0])
+# route_start_shield: route_start + the shield in the training loop, 1.0 of reward per turned step
 # Each trains 240,000 frames (one thread, train.compile=true, the default) into levers/<row>/seed0/; the
 # evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* (bare and shielded) and the shielded
 # straight line on the same episodes (static and the four MovingAI maps) and writes levers/eval.{md,json}.
@@ -26,8 +28,11 @@ declare -A ROWS=(
   [route_shield]="experiment=routed_td3 env.action=route_frame env.shield=true env.shield_penalty=1.0"
   [route_moving]="experiment=routed_td3 env=grid40_moving obs.history=2 env.action=route_frame env.shield=true
                   env.shield_penalty=1.0"
+  [route_start]="experiment=routed_td3 env.action=route_frame agent.actor_start=[0.8,0.0]"
+  [route_start_shield]="experiment=routed_td3 env.action=route_frame agent.actor_start=[0.8,0.0] env.shield=true
+                        env.shield_penalty=1.0"
 )
-ORDER=(local_mixed routed routed_shield route route_shield route_moving)
+ORDER=(local_mixed routed routed_shield route route_shield route_moving route_start route_start_shield)
 
 train() {  # row
   local dir="$OUT/$1/seed0"
