@@ -69,8 +69,9 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         self.obs.check_autoencoder(self.ae)
-        if self.env.action == "route_frame" and not self.obs.field:
-            raise ValueError("env.action=route_frame reads the goal's distance field: it needs obs.field=true")
+        for key, value in (("action", "route_frame"), ("reward", "route_progress")):
+            if getattr(self.env, key) == value and not self.obs.field:
+                raise ValueError(f"env.{key}={value} reads the goal's distance field: it needs obs.field=true")
 
 
 def register_configs() -> None:

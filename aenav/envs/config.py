@@ -20,7 +20,8 @@ class EnvConfig(NavConfig):
     ``route_frame``: relative to the direction of the shortest route's next waypoint (needs
     ``obs.field=true``)."""
     reward: str = "task"
-    """``task``: TASK.md's reward. ``progress``: (d_prev − d_new)/d0 ± ``reward_terminal``."""
+    """``task``: TASK.md's reward. ``progress``: (d_prev − d_new)/d0 ± ``reward_terminal``.
+    ``route_progress``: the same with d along the shortest route (needs ``obs.field=true``)."""
     reward_terminal: float = 10.0
     step_cost: float = 0.0
     """Subtracted from the progress reward every step."""

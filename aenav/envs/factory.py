@@ -11,7 +11,7 @@ from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.transforms import INTERMEDIATE_KEYS, ObservationLayout, observation_layout, observation_transforms
 from aenav.envs.action import ACTIONS, HeadingFromVector
 from aenav.envs.nav_env import NavEnv
-from aenav.envs.reward import REWARDS, ProgressReward, ShieldPenalty
+from aenav.envs.reward import REWARDS, ProgressReward, RouteProgressReward, ShieldPenalty
 from aenav.envs.shielded import ShieldedNavEnv
 from aenav.task import NavConfig
 
@@ -89,6 +89,10 @@ def make_env(
         transforms.append(HeadingFromVector(action, cell_size=nav.map_size / nav.grid_size))
     if reward == "progress":
         transforms.append(ProgressReward(nav.step_size, reward_terminal, step_cost))
+    elif reward == "route_progress":
+        if not obs.field:
+            raise ValueError("reward='route_progress' reads the goal's distance field: it needs obs.field=true")
+        transforms.append(RouteProgressReward(nav.step_size, reward_terminal, step_cost, nav.map_size / nav.grid_size))
     if shield_penalty:
         transforms.append(ShieldPenalty(shield_penalty))
     env = TransformedEnv(base, transforms)

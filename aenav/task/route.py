@@ -3,10 +3,13 @@ action (``env.action=route_frame``), so both read the same route from the same f
 
 from __future__ import annotations
 
+import math
+
 import torch
 
 from aenav.task.collision import segment_hits_grid, window_size
 from aenav.task.octile import cell_centre, cell_of, descend
+from aenav.task.window import window_around
 
 LOOKAHEAD = 12
 """Path cells ahead among which the farthest visible one is the waypoint."""
@@ -47,3 +50,25 @@ def route_heading(
     """``[B]`` heading (radians) from ``position`` to its :func:`waypoint`."""
     offset = waypoint(field, grid, position, target, cell_size) - position
     return torch.atan2(offset[:, 1], offset[:, 0])
+
+
+def route_distance(field: torch.Tensor, position: torch.Tensor, target: torch.Tensor, cell_size: float) -> torch.Tensor:
+    """``[B]`` metres from ``position`` to ``target`` along the shortest route, estimated from
+    ``field`` (octile cells to the target's cell, ``[B, N, N]``): the least, over the 3×3 cells
+    around the position, of the straight piece to a cell's centre plus that cell's distance (the
+    target itself stands in for its cell's centre). Continuous across cell borders, unlike the
+    field itself, so that a step's change in it is the step's progress along the route. The
+    straight-line distance where no route is known (outside the map, or unreachable)."""
+    n = field.shape[-1]
+    window = window_around(field, position, 3, cell_size, outside=math.inf)  # [B, 3, 3]
+    offsets = torch.arange(3, device=field.device) - 1
+    cell = torch.floor(position / cell_size)  # (j, i)
+    centre_x = (cell[:, 0, None, None] + offsets[None, None, :] + 0.5) * cell_size
+    centre_y = (cell[:, 1, None, None] + offsets[None, :, None] + 0.5) * cell_size
+    centres = torch.stack(torch.broadcast_tensors(centre_x, centre_y), -1)  # [B, 3, 3, 2]
+    centres = torch.where((window == 0)[..., None], target[:, None, None], centres)
+    via = window * cell_size + (position[:, None, None] - centres).norm(dim=-1)
+    best = via.flatten(1).amin(1)
+    straight = (position - target).norm(dim=-1)
+    inside = ((position >= 0) & (position < n * cell_size)).all(-1)
+    return torch.where(inside & torch.isfinite(best), best, straight)

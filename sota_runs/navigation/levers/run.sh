@@ -12,6 +12,8 @@
 #                grid too (obs.history=2)
 # route_start:   route with the untrained actor outputting A*'s heading (agent.actor_start=[0.8,0.0])
 # route_start_shield: route_start + the shield in the training loop, 1.0 of reward per turned step
+# route_progress: route_start with the progress reward measured along the route (env.reward=route_progress)
+# route_progress_shield: route_progress + the shield in the training loop, 1.0 of reward per turned step
 # Each trains 240,000 frames (one thread, train.compile=true, the default) into levers/<row>/seed0/; the
 # evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* (bare and shielded) and the shielded
 # straight line on the same episodes (static and the four MovingAI maps) and writes levers/eval.{md,json}.
@@ -31,8 +33,12 @@ declare -A ROWS=(
   [route_start]="experiment=routed_td3 env.action=route_frame agent.actor_start=[0.8,0.0]"
   [route_start_shield]="experiment=routed_td3 env.action=route_frame agent.actor_start=[0.8,0.0] env.shield=true
                         env.shield_penalty=1.0"
+  [route_progress]="experiment=routed_td3 env.action=route_frame agent.actor_start=[0.8,0.0] env.reward=route_progress"
+  [route_progress_shield]="experiment=routed_td3 env.action=route_frame agent.actor_start=[0.8,0.0]
+                           env.reward=route_progress env.shield=true env.shield_penalty=1.0"
 )
-ORDER=(local_mixed routed routed_shield route route_shield route_moving route_start route_start_shield)
+ORDER=(local_mixed routed routed_shield route route_shield route_moving route_start route_start_shield route_progress
+       route_progress_shield)
 
 train() {  # row
   local dir="$OUT/$1/seed0"
