@@ -184,3 +184,40 @@ def test_route_frame_needs_the_goal_field():
     with pytest.raises(KeyError, match=r"goal_field"):
         td = local_env().reset()
         HeadingFromVector("route_frame", cell_size=0.1).heading(torch.zeros(8, 2), td)
+
+
+def test_route_distance_goes_round_walls_and_is_continuous():
+    from aenav.task.octile import cell_of, distance_field
+    from aenav.task.route import route_distance
+
+    grid = torch.zeros(1, 40, 40)
+    grid[0, 10:30, 20] = 1  # a wall x ∈ [2.0, 2.1], y ∈ [1, 3]
+    target = torch.tensor([[3.0, 2.0]])
+    field = distance_field(grid, cell_of(target, 0.1, 40))
+    here = torch.tensor([[1.0, 2.0]])
+    assert float(route_distance(field, here, target, 0.1)) > 2.5  # round the wall, not the 2 m through it
+    # Across a cell border, the estimate moves with the position (no jump of a cell's size).
+    a, b = torch.tensor([[1.0499, 2.0]]), torch.tensor([[1.0501, 2.0]])
+    assert abs(float(route_distance(field, a, target, 0.1) - route_distance(field, b, target, 0.1))) < 1e-3
+    assert torch.allclose(route_distance(field, target, target, 0.1), torch.zeros(1))
+    outside = torch.tensor([[-0.5, 2.0]])  # left the map: the straight line
+    assert torch.allclose(route_distance(field, outside, target, 0.1), (outside - target).norm(dim=-1))
+
+
+def test_route_progress_reward_credits_the_detour():
+    env = local_env(NavConfig(map_kind="rooms"), ROUTED, action="route_frame", reward="route_progress")
+    straight = local_env(NavConfig(map_kind="rooms"), ROUTED, action="route_frame", reward="progress")
+    rewards, euclidean = [], []
+    for e, out in ((env, rewards), (straight, euclidean)):
+        td = e.reset()
+        for _ in range(10):
+            td["action"] = torch.tensor([[1.0, 0.0]]).expand(8, 2)  # A*'s heading: along the route
+            step = e.step(td)["next"]
+            out.append(step["reward"][~step["done"]])
+            td = step
+    rewards, euclidean = torch.cat(rewards), torch.cat(euclidean)
+    # Along the route every step is progress along it (up to octile's slack); not so in a straight line.
+    assert (rewards > 0.3).all() and rewards.mean() > 0.85
+    assert euclidean.min() < rewards.min()
+    with pytest.raises(ValueError, match=r"route_progress.*obs\.field=true"):
+        local_env(action="vector", reward="route_progress")
