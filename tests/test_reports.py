@@ -44,10 +44,22 @@ def test_report_tables_come_from_the_run_dirs(tmp_path):
     assert "| static | **static** | 2 | 98.0% (97.0%–99.0%)" in text
     assert "| static | replanning A* | – | 99.9%" in text
     assert "| static | oracle *(privileged)* | – | 100.0%" in text
-    assert "worst seed 97.0% against ≥ 98%: **not met**" in text
-    # Like with like: the network alone against the best bare classical planner (A*, not the shielded line).
-    assert "**not above** the best classical planner with the same help, replanning A* (99.9%)" in text
+    # Issue 15's target on the worst seed, beside the oracle and the classical planners bare (like with like:
+    # the network alone; the shielded line is not its contender).
+    row = "| static | none (network alone) | ≥ 98.0% | 97.0% | **missed by 1.0 points** | 100.0% | – | 99.9% | – |"
+    assert row in text
     assert "| static | – | 98.5% |" in text  # what the shield contributes: the line bare (not run here) and shielded
+
+
+def test_a_margin_over_the_best_classical_planner_is_capped_below_the_oracle():
+    def baselines(oracle):
+        return {"suites": {"moving_0.5": {"predictive+shield": {"success": 0.972}, "apf+shield": {"success": 0.965},
+                                          "oracle": {"success": oracle}}}}  # fmt: skip
+
+    target = navigation.Target("moving_0.5", 0.985, 0.95, shielded_margin=0.02)
+    assert navigation.asked(target, "+shield", baselines(1.0))[0] == pytest.approx(0.992)
+    assert navigation.asked(target, "+shield", baselines(0.99))[0] == pytest.approx(0.985)  # capped at 99.0 − 0.5
+    assert navigation.asked(target, "", baselines(1.0)) == (0.95, "≥ 95.0%")  # no bare margin, no bare planner
 
 
 @pytest.mark.parametrize(

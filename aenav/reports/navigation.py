@@ -15,6 +15,7 @@ best shielded one. ``--check`` fails if the README on disk differs.
 from __future__ import annotations
 
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import yaml
@@ -36,8 +37,30 @@ from aenav.task.outcomes import OUTCOMES
 
 ROOT = output_dir("navigation")
 RATES = OUTCOMES
-GOALS = {"static": 0.98, "moving_0.5": 0.95, "moving_1": 0.90}
-"""Issue 6's success targets per suite."""
+
+
+@dataclass(frozen=True)
+class Target:
+    """One suite's success targets (issue 15): behind the shield and for the network alone, each at
+    least ``level``, and, where a margin is set, that many points above the best classical planner
+    given the same help, the margin capped at the oracle's success − 0.5 points."""
+
+    suite: str
+    shielded: float
+    bare: float
+    shielded_margin: float = 0.0
+    bare_margin: float = 0.0
+    path_ratio: float | None = None
+
+
+MOVINGAI = ("maze-32-32-4", "random-32-32-10", "random-32-32-20", "room-32-32-4")
+TARGETS = (
+    Target("static", 0.995, 0.98, path_ratio=1.05),
+    *(Target(f"movingai/{name}", 0.97, 0.95) for name in MOVINGAI),
+    Target("moving_0.5", 0.985, 0.95, shielded_margin=0.02, bare_margin=0.10),
+    Target("moving_1", 0.97, 0.90, shielded_margin=0.04),
+)
+"""Issue 15's targets (the last column of its table, "the whole speeds sweep", is the dynamic report's)."""
 
 
 OBS_FIELDS = ("pose", "history", "visits", "patch_size")
@@ -161,36 +184,47 @@ def final_table(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
     return lines
 
 
-def goal_lines(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
-    """Issue 6's targets, checked on the worst seed, with the seeds' spread; each against the best
-    classical planner given the same help (none for ``+shield1``, the shield's ablation) and the
-    privileged oracle's ceiling, all on the same episodes."""
-    lines = []
-    for name, runs in rows.items():
-        runs = [r for r in runs if r["eval"]]
-        evals = [r["eval"] for r in runs]
-        for variant in variants(evals):
-            for suite, level in GOALS.items():
-                metrics = suite_metrics(evals, suite, variant)
-                if not metrics:
-                    continue
-                success = [m["success"] for m in metrics]
-                verdict = "met" if min(success) >= level else "**not met**"
-                line = f"- {name}{variant}, {suite}: worst seed {min(success):.1%} against ≥ {level:.0%}: {verdict}"
-                line += f"; seeds span {100 * (max(success) - min(success)):.1f} points (≤ 3 asked)"
-                best = best_classical(baselines, suite, variant) if variant in ("", "+shield") else None
-                if best is not None:
-                    above = "above" if min(success) > best[1] else "**not above**"
-                    line += f"; {above} the best classical planner with the same help, {shown(best[0])} ({best[1]:.1%})"
-                ceiling = oracle_success(baselines, suite)
-                if ceiling is not None:
-                    line += f"; oracle *(privileged)* {ceiling:.1%}"
-                if suite == "static":
-                    ratios = [m["path_ratio_median"] for m in metrics if m["path_ratio_median"] is not None]
-                    if ratios:
-                        ok = "met" if max(ratios) <= 1.05 else "**not met**"
-                        line += f"; median path ratio ≤ {max(ratios):.3f} against ≤ 1.05: {ok}"
-                lines.append(line)
+def asked(target: Target, variant: str, baselines: dict) -> tuple[float, str]:
+    """The success a row must reach on ``target.suite`` with this help, and how that was set."""
+    level, margin = (target.shielded, target.shielded_margin) if variant else (target.bare, target.bare_margin)
+    best = best_classical(baselines, target.suite, variant)
+    if not margin or best is None:
+        return level, f"≥ {level:.1%}"
+    ceiling = oracle_success(baselines, target.suite)
+    relative = best[1] + margin if ceiling is None else min(best[1] + margin, ceiling - 0.005)
+    need = max(level, relative)
+    return need, f"≥ {need:.1%} (≥ {level:.1%}, and {shown(best[0])} {best[1]:.1%} + {100 * margin:.0f} points)"
+
+
+def goal_table(runs: list[dict], baselines: dict) -> list[str]:
+    """Issue 15's targets for one final row, the worst seed behind the shield and as the network
+    alone, beside the oracle, ``predictive``, A* and the straight line given the same help, on the
+    same episodes."""
+    evals = [r["eval"] for r in runs if r["eval"]]
+    if not evals:
+        return ["(not evaluated yet)"]
+    head = ["suite", "help", "asked", "worst seed", "verdict", "oracle *(privileged)*", "predictive", "replanning A*",
+            "straight line"]  # fmt: skip
+    lines = ["| " + " | ".join(head) + " |", "| --- | --- | --- | ---: | --- |" + " ---: |" * 4]
+    suites = baselines.get("suites", {})
+    for target in TARGETS:
+        for variant in ("+shield", ""):
+            metrics = suite_metrics(evals, target.suite, variant)
+            if not metrics:
+                continue
+            worst = min(m["success"] for m in metrics)
+            level, rule = asked(target, variant, baselines)
+            verdict = "met" if worst >= level else f"**missed by {100 * (level - worst):.1f} points**"
+            if target.path_ratio is not None and variant:
+                ratio = max(m["path_ratio_median"] or 0.0 for m in metrics)
+                rule += f", median path ratio ≤ {target.path_ratio}"
+                verdict += f"; path ratio {ratio:.3f}: " + ("met" if ratio <= target.path_ratio else "**missed**")
+            by_policy = suites.get(target.suite, {})
+            others = [by_policy.get(name, {}).get("success") for name in
+                      ("oracle", *(base + variant for base in ("predictive", "astar", "straight")))]  # fmt: skip
+            cells = [target.suite, "shield" if variant else "none (network alone)", rule, f"{worst:.1%}", verdict,
+                     *("–" if v is None else f"{v:.1%}" for v in others)]  # fmt: skip
+            lines.append("| " + " | ".join(cells) + " |")
     return lines
 
 
@@ -262,10 +296,13 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 "handed the true obstacle state (an upper bound, not a policy to deploy).",
                 "", *final_table(rows, baselines), ""]  # fmt: skip
         out += ["### Against the goals", "",
-                "Like with like: a learned planner as trained against the best bare classical planner, behind the "
-                "shield against the best classical planner behind the same shield; the oracle's success is the "
-                "share of these episodes that can be solved at all.", "",
-                *goal_lines(rows, baselines), ""]  # fmt: skip
+                "Issue 15's targets, on the worst of the row's seeds. Like with like: the network alone against "
+                "the classical planners bare, behind the shield against the same planners behind the same shield "
+                "(the help column); a margin over the best classical planner is capped at the oracle's success − "
+                "0.5 points, the oracle's success being the share of these episodes that can be solved at all.",
+                ""]  # fmt: skip
+        for name, runs in rows.items():
+            out += [f"#### `{name}`", "", *goal_table(runs, baselines), ""]
         out += ["### What the shield and learning contribute", "",
                 "Success (mean over seeds) on the same episodes. The shield's share is the straight line's gain "
                 "behind it; learning's share is a learned planner's gain over the straight line with the same help. "
