@@ -48,6 +48,10 @@ class ObsConfig:
     field: bool = False
     """Add the octile distance to the goal around the robot, relative to its own cell (``local``;
     :class:`aenav.encoders.transforms.GoalField`): the routing that a local patch cannot see."""
+    route: bool = False
+    """Add the direction (cos, sin) of the shortest route's next waypoint (needs ``obs.field``;
+    :class:`aenav.encoders.transforms.RouteDirection`): the frame that ``env.action=route_frame``
+    reads the action in, so that the network knows where in the world its action points."""
 
     def __post_init__(self) -> None:
         if self.kind not in OBS_KINDS:
@@ -60,6 +64,8 @@ class ObsConfig:
             raise ValueError(f"obs.visits=true needs obs=local, got obs={self.kind}")
         if self.field and self.kind != "local":
             raise ValueError(f"obs.field=true needs obs=local, got obs={self.kind}")
+        if self.route and not self.field:
+            raise ValueError("obs.route=true reads the goal's distance field: it needs obs.field=true")
         if self.history > 1 and self.kind != "local":
             raise ValueError(f"obs.history={self.history} needs obs=local, got obs={self.kind}")
         if self.egocentric and (isinstance(self.patch_size, bool) or self.patch_size < 1 or self.patch_size % 2 == 0):

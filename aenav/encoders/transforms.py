@@ -24,6 +24,7 @@ from torchrl.envs import CatTensors, Compose, ObservationNorm, Transform
 
 from aenav.encoders.config import AE_KINDS
 from aenav.task.octile import cell_of, distance_field
+from aenav.task.route import route_heading
 from aenav.task.window import egocentric_patch, window_around
 
 POSE_KEYS = ("position", "target")
@@ -321,6 +322,34 @@ class GoalField(Transform):
         return observation_spec
 
 
+class RouteDirection(Transform):
+    """``route_code`` ``[*B, 2]``: cos and sin of the heading from the robot to the next waypoint
+    of the shortest route (:func:`aenav.task.route.route_heading`, over ``static_grid`` and
+    ``goal_field`` of :class:`GoalField`, which must come first): the x-axis of a ``route_frame``
+    action, which the field's window shows only implicitly."""
+
+    def __init__(self, cell_size: float) -> None:
+        super().__init__(in_keys=["goal_field", "static_grid", "position", "target"], out_keys=["route_code"])
+        self.cell_size = cell_size
+
+    def _call(self, tensordict: TensorDictBase) -> TensorDictBase:
+        position = tensordict.get("position")
+        batch = position.shape[:-1]
+        flat = [tensordict.get(key).reshape(-1, *tensordict.get(key).shape[len(batch) :]) for key in self.in_keys]
+        heading = route_heading(*flat, self.cell_size).reshape(*batch)
+        tensordict.set("route_code", torch.stack((heading.cos(), heading.sin()), -1).to(position.dtype))
+        return tensordict
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        return self._call(tensordict_reset)
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        position = observation_spec["position"]
+        observation_spec["route_code"] = Bounded(-1.0, 1.0, shape=position.shape, dtype=position.dtype,
+                                                 device=position.device)  # fmt: skip
+        return observation_spec
+
+
 def pose_norm(map_size: float) -> ObservationNorm:
     """Position and target from [0, L] to [-1, 1], as new keys (the metres stay for evaluation)."""
     return ObservationNorm(
@@ -341,6 +370,7 @@ def observation_transforms(
     history: int = 1,
     visits: bool = False,
     field: bool = False,
+    route: bool = False,
     grid_size: int | None = None,
 ) -> Compose:
     """The chain that builds ``observation`` = [pose features, grid features] for ``obs=kind``
@@ -372,6 +402,10 @@ def observation_transforms(
         feature_keys.append("visits_code")
     if field:  # real-valued: laid out with the pose features, before the cells (ObservationLayout)
         steps.append(GoalField(patch_size, cell_size))
+    if route:
+        if not field:
+            raise ValueError("route=True reads the goal's distance field: it needs field=True")
+        steps.append(RouteDirection(cell_size))
     if pose == "absolute":
         steps.append(pose_norm(map_size))
         pose_keys = list(NORMALISED_POSE_KEYS)
@@ -382,13 +416,15 @@ def observation_transforms(
         raise ValueError(f"unknown pose features {pose!r}")
     if field:
         pose_keys.append("field_code")
+    if route:
+        pose_keys.append("route_code")
     steps.append(CatTensors(in_keys=[*pose_keys, *feature_keys], out_key="observation", del_keys=False, sort=False))
     return Compose(*steps)
 
 
 INTERMEDIATE_KEYS = (
     "grid_code", "grid_cells", "grid_cells_prev", "ego_patch", "ego_patch_prev", "grid_prev", "visits_code",
-    "field_code",
+    "field_code", "route_code",
 )  # fmt: skip
 """What the chain writes on the way to ``observation`` (dropped before a collector carries it)."""
 
@@ -405,10 +441,12 @@ class ObservationLayout:
     cap: float = VISIT_CAP
 
 
-def observation_layout(kind: str, *, code_size: int, patch_size: int = 15, pose: str = "absolute", history: int = 1,
-                       visits: bool = False, field: bool = False) -> ObservationLayout:  # fmt: skip
+def observation_layout(
+    kind: str, *, code_size: int, patch_size: int = 15, pose: str = "absolute", history: int = 1,
+    visits: bool = False, field: bool = False, route: bool = False,
+) -> ObservationLayout:  # fmt: skip
     """The layout of the observation that :func:`observation_transforms` builds with the same arguments."""
     raw = kind not in AE_KINDS  # the grid features are the cells themselves
     cells = (code_size if raw else 0) + (patch_size**2 if history == 2 else 0)
-    floats = POSE_DIMS[pose] + (patch_size**2 if field else 0) + (0 if raw else code_size)
+    floats = POSE_DIMS[pose] + (patch_size**2 if field else 0) + (2 if route else 0) + (0 if raw else code_size)
     return ObservationLayout(floats=floats, cells=cells, counts=patch_size**2 if visits else 0)

@@ -29,7 +29,7 @@ def feature_transforms(nav: NavConfig, obs: ObsConfig, checkpoint: AECheckpoint 
     return observation_transforms(
         obs.kind, map_size=nav.map_size, cell_size=nav.cell_size, encoder=encoder, code_size=code_size,
         patch_size=obs.patch_size, pose=obs.pose, history=obs.history, visits=obs.visits, field=obs.field,
-        grid_size=nav.grid_size,
+        route=obs.route, grid_size=nav.grid_size,
     )  # fmt: skip
 
 
@@ -42,7 +42,7 @@ def feature_layout(nav: NavConfig, obs: ObsConfig, ae: AEConfig) -> ObservationL
     """How the ``observation`` of :func:`feature_transforms` is laid out (for compact replay storage)."""
     code_size = ae.code_size if obs.encoded else raw_width(nav, obs)
     return observation_layout(obs.kind, code_size=code_size, patch_size=obs.patch_size, pose=obs.pose,
-                              history=obs.history, visits=obs.visits, field=obs.field)  # fmt: skip
+                              history=obs.history, visits=obs.visits, field=obs.field, route=obs.route)  # fmt: skip
 
 
 def make_env(

@@ -6,14 +6,13 @@
 # local_mixed:   experiment=local_td3 trained on env.map_kind=mixed (rooms, mazes, walls, clusters, scatter)
 # routed:        + the goal's distance field around the robot (experiment=routed_td3: obs.field=true)
 # routed_shield: + the shield in the training loop, 0.1 of reward per turned step
-# route:         routed + the action read in the route's frame (env.action=route_frame)
-# route_shield:  route + the shield in the training loop, 1.0 of reward per turned step
+# route_shield:  routed + the action read in the route's frame (env.action=route_frame) + the shield in the
+#                training loop, 1.0 of reward per turned step
 # route_moving:  route_shield on maps whose obstacles move (env=grid40_moving, up to 1 m/s), seeing the previous
 #                grid too (obs.history=2)
-# route_start:   route with the untrained actor outputting A*'s heading (agent.actor_start=[0.8,0.0])
-# route_start_shield: route_start + the shield in the training loop, 1.0 of reward per turned step
-# route_progress: route_start with the progress reward measured along the route (env.reward=route_progress)
-# route_progress_shield: route_progress + the shield in the training loop, 1.0 of reward per turned step
+# route_dir:     routed + env.action=route_frame, seeing the route's direction (obs.route=true), the untrained
+#                actor outputting A*'s heading (agent.actor_start=[0.8,0.0])
+# route_dir_progress: route_dir with the progress reward measured along the route (env.reward=route_progress)
 # Each trains 240,000 frames (one thread, train.compile=true, the default) into levers/<row>/seed0/; the
 # evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* (bare and shielded) and the shielded
 # straight line on the same episodes (static and the four MovingAI maps) and writes levers/eval.{md,json}.
@@ -26,19 +25,14 @@ declare -A ROWS=(
   [local_mixed]="experiment=local_td3 env.map_kind=mixed"
   [routed]="experiment=routed_td3"
   [routed_shield]="experiment=routed_td3 env.shield=true env.shield_penalty=0.1"
-  [route]="experiment=routed_td3 env.action=route_frame"
   [route_shield]="experiment=routed_td3 env.action=route_frame env.shield=true env.shield_penalty=1.0"
   [route_moving]="experiment=routed_td3 env=grid40_moving obs.history=2 env.action=route_frame env.shield=true
                   env.shield_penalty=1.0"
-  [route_start]="experiment=routed_td3 env.action=route_frame agent.actor_start=[0.8,0.0]"
-  [route_start_shield]="experiment=routed_td3 env.action=route_frame agent.actor_start=[0.8,0.0] env.shield=true
-                        env.shield_penalty=1.0"
-  [route_progress]="experiment=routed_td3 env.action=route_frame agent.actor_start=[0.8,0.0] env.reward=route_progress"
-  [route_progress_shield]="experiment=routed_td3 env.action=route_frame agent.actor_start=[0.8,0.0]
-                           env.reward=route_progress env.shield=true env.shield_penalty=1.0"
+  [route_dir]="experiment=routed_td3 env.action=route_frame obs.route=true agent.actor_start=[0.8,0.0]"
+  [route_dir_progress]="experiment=routed_td3 env.action=route_frame obs.route=true agent.actor_start=[0.8,0.0]
+                        env.reward=route_progress"
 )
-ORDER=(local_mixed routed routed_shield route route_shield route_moving route_start route_start_shield route_progress
-       route_progress_shield)
+ORDER=(local_mixed routed routed_shield route_shield route_moving route_dir route_dir_progress)
 
 train() {  # row
   local dir="$OUT/$1/seed0"
