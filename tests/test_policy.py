@@ -93,7 +93,7 @@ def test_policy_with_memory_sees_what_the_env_showed_in_training(tmp_path, obs, 
 def test_route_frame_policy_heads_where_the_env_moves_the_robot(tmp_path, moving):
     """The route's frame needs the distance field and the static cells: ``Policy`` keeps them from
     its own calls, and its heading is the one the env turns the same action into."""
-    obs = ObsConfig(kind="local", patch_size=11, pose="relative", visits=True, field=True)
+    obs = ObsConfig(kind="local", patch_size=11, pose="relative", visits=True, field=True, route=True)
     nav = EnvConfig(moving=moving, map_kind="rooms", action="route_frame")
     path, env, agent = saved_policy(tmp_path, obs, nav, TD3)
     policy = aenav.Policy.load(path)

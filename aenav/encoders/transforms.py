@@ -343,6 +343,8 @@ class RouteDirection(Transform):
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
         return self._call(tensordict_reset)
 
+    forward = _call  # outside an env (aenav.Policy)
+
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
         position = observation_spec["position"]
         observation_spec["route_code"] = Bounded(-1.0, 1.0, shape=position.shape, dtype=position.dtype,

@@ -62,3 +62,33 @@ def test_the_carried_field_is_the_cold_one_through_steps_and_partial_resets(movi
 def test_field_needs_the_local_view():
     with pytest.raises(ValueError, match=r"obs\.field=true needs obs=local"):
         ObsConfig(kind="raw", field=True)
+
+
+ROUTE = ObsConfig(kind="local", patch_size=11, pose="relative", field=True, route=True)
+
+
+@pytest.mark.parametrize("moving", [False, True])
+def test_route_code_is_the_direction_of_astars_waypoint_after_the_field(moving):
+    from aenav.encoders.transforms import observation_layout
+    from aenav.planners.astar import AStarPlanner
+
+    nav = NavConfig(map_kind="rooms", moving=moving)
+    env = make_env(nav, ROUTE, None, batch_size=6, seed=2, for_agent=True, action="route_frame", reward="progress")
+    check_env_specs(env)
+    td = env.reset()
+    assert td["observation"].shape[-1] == 8 + 121 + 2 + 121
+    layout = observation_layout("local", code_size=121, patch_size=11, pose="relative", field=True, route=True)
+    assert layout.floats == 131
+    for _ in range(3):
+        heading = AStarPlanner().act(td["static_grid"], td["position"], td["target"])
+        code = td["observation"][:, 8 + 121 : 8 + 123]
+        assert torch.allclose(code, torch.stack((heading.cos(), heading.sin()), -1), atol=1e-6)
+        td["action"] = torch.tensor([[1.0, 0.0]]).expand(6, 2)
+        td = env.step(td)["next"]
+        if td["done"].any():
+            break
+
+
+def test_route_needs_the_field():
+    with pytest.raises(ValueError, match=r"obs\.route=true .* needs obs\.field=true"):
+        ObsConfig(kind="local", route=True)
