@@ -47,7 +47,9 @@ class Policy:
         checkpoint = None
         if payload["encoder"] is not None:
             checkpoint = AECheckpoint(model_from_payload(payload["encoder"]), payload["encoder"]["config"])
-        self.transforms = feature_transforms(nav, obs, checkpoint).to(self.device)
+        # Files from before env.route_clearance were trained on the clearance-free route.
+        clearance = env.get("route_clearance", 0.0)
+        self.transforms = feature_transforms(nav, obs, checkpoint, clearance).to(self.device)
         self.history = obs.history
         self.visit_counter = next((t for t in self.transforms if isinstance(t, VisitCounts)), None)
         self.goal_field = next((t for t in self.transforms if isinstance(t, GoalField)), None)
@@ -56,7 +58,8 @@ class Policy:
         self._field: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None  # static grid, field, target
         # The action parameterisation is the env's; older files keep it under agent, the oldest nowhere.
         action = env.get("action", agent.get("action", "heading"))
-        self.to_heading = None if action == "heading" else HeadingFromVector(action, nav.map_size / nav.grid_size)
+        cell = nav.map_size / nav.grid_size
+        self.to_heading = None if action == "heading" else HeadingFromVector(action, cell, clearance=clearance)
         action_spec = (
             Bounded(-math.pi, math.pi, shape=(1,), device=self.device)
             if self.to_heading is None

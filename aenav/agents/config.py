@@ -18,6 +18,9 @@ class AgentConfig:
     """The action the untrained actor outputs for every observation (inside the action's bounds),
     or ``None`` for the usual random start. ``[0.8, 0.0]`` with ``env.action=route_frame`` starts
     the policy on the shortest route, so exploration begins from A* rather than from a random turn."""
+    prior_weight: float = 0.0
+    """TD3: weight of ‖π(s) − ``actor_start``‖² in the actor loss, beside −Q scaled to unit mean
+    magnitude (TD3+BC's form); 0 keeps TD3's own actor loss."""
     critic_hidden: List[int] = field(default_factory=lambda: [256])  # noqa: UP006 - Table 4
     critic_activation: str = "relu"
     gamma: float = 0.9
@@ -59,6 +62,9 @@ class AgentConfig:
             raise ValueError(f"agent.gamma must be in [0, 1], got {self.gamma}")
         if not 0 < self.tau <= 1:
             raise ValueError(f"agent.tau must be in (0, 1], got {self.tau}")
+        if self.prior_weight < 0 or (self.prior_weight and self.name != "td3"):
+            raise ValueError(f"agent.prior_weight must be ≥ 0 and needs agent.name=td3, got {self.prior_weight} "
+                             f"with agent.name={self.name}")  # fmt: skip
         if self.policy_noise < 0 or self.noise_clip < 0:
             raise ValueError(
                 f"agent.policy_noise and agent.noise_clip must be ≥ 0, got {self.policy_noise}, {self.noise_clip}"

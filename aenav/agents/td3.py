@@ -35,8 +35,14 @@ class LoopedTD3Loss(TD3Loss):
                 outputs.append(self.qvalue_network(tensordict[k].clone(False)))
         return torch.stack(outputs)
 
+    prior: torch.Tensor | None = None
+    """``agent.actor_start`` when ``agent.prior_weight`` > 0: the action the actor is pulled towards."""
+    prior_weight: float = 0.0
+
     def actor_loss(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, dict]:
-        """−Q₁(s, π(s)), with the critic's parameters detached, as ``TD3Loss.actor_loss``."""
+        """−Q₁(s, π(s)), with the critic's parameters detached, as ``TD3Loss.actor_loss``. With a prior,
+        TD3+BC's form: −Q₁ / mean|Q₁| + ``prior_weight``·‖π(s) − prior‖², so that the policy leaves the
+        prior (A*'s heading, in the route's frame) only where the critic sees a clear gain."""
         weights = self._maybe_get_priority_weight(tensordict)
         actor_td = tensordict.select(*self.actor_network.in_keys, strict=False)
         with self.actor_network_params.to_module(self.actor_network, preserve_module_state=False):
@@ -44,7 +50,12 @@ class LoopedTD3Loss(TD3Loss):
         critic_td = actor_td.select(*self.qvalue_network.in_keys, strict=False)
         with self._cached_detach_qvalue_network_params[0].to_module(self.qvalue_network, preserve_module_state=False):
             value = self.qvalue_network(critic_td).get(self.tensor_keys.state_action_value).squeeze(-1)
-        loss = self._reduce_loss(-value, tensordict=tensordict, weights=weights)
+        if self.prior is None:
+            loss = self._reduce_loss(-value, tensordict=tensordict, weights=weights)
+        else:
+            away = (actor_td.get(self.tensor_keys.action) - self.prior).pow(2).sum(-1)
+            scaled = -value / value.abs().mean().detach().clamp_min(1e-6) + self.prior_weight * away
+            loss = self._reduce_loss(scaled, tensordict=tensordict, weights=weights)
         self._clear_weakrefs(tensordict, "actor_network_params", "qvalue_network_params",
                              "target_actor_network_params", "target_qvalue_network_params")  # fmt: skip
         return loss, {"state_action_value_actor": value.detach()}
@@ -80,5 +91,10 @@ def build_td3(cfg: AgentConfig, env: EnvBase) -> TD3Agent:
         actor, critic, action_spec=action_spec, num_qvalue_nets=2, policy_noise=cfg.policy_noise,
         noise_clip=cfg.noise_clip, loss_function="l2", delay_actor=True, delay_qvalue=True,
     )  # fmt: skip
+    if cfg.prior_weight > 0:
+        if cfg.actor_start is None:
+            raise ValueError(f"agent.prior_weight={cfg.prior_weight} pulls the actor to agent.actor_start: set it")
+        loss.prior = torch.tensor(cfg.actor_start, dtype=torch.float32, device=env.device)
+        loss.prior_weight = cfg.prior_weight
     parts = shared_parts(cfg, actor, action_spec, loss, loss.qvalue_network_params, ("value_loss", "actor_loss"))
     return TD3Agent(**parts, policy_delay=cfg.policy_delay)

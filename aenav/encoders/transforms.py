@@ -24,7 +24,7 @@ from torchrl.envs import CatTensors, Compose, ObservationNorm, Transform
 
 from aenav.encoders.config import AE_KINDS
 from aenav.task.octile import cell_of, distance_field
-from aenav.task.route import route_heading
+from aenav.task.route import ROUTE_CLEARANCE, route_heading
 from aenav.task.window import egocentric_patch, window_around
 
 POSE_KEYS = ("position", "target")
@@ -328,15 +328,15 @@ class RouteDirection(Transform):
     ``goal_field`` of :class:`GoalField`, which must come first): the x-axis of a ``route_frame``
     action, which the field's window shows only implicitly."""
 
-    def __init__(self, cell_size: float) -> None:
+    def __init__(self, cell_size: float, clearance: float = ROUTE_CLEARANCE) -> None:
         super().__init__(in_keys=["goal_field", "static_grid", "position", "target"], out_keys=["route_code"])
-        self.cell_size = cell_size
+        self.cell_size, self.clearance = cell_size, clearance
 
     def _call(self, tensordict: TensorDictBase) -> TensorDictBase:
         position = tensordict.get("position")
         batch = position.shape[:-1]
         flat = [tensordict.get(key).reshape(-1, *tensordict.get(key).shape[len(batch) :]) for key in self.in_keys]
-        heading = route_heading(*flat, self.cell_size).reshape(*batch)
+        heading = route_heading(*flat, self.cell_size, self.clearance).reshape(*batch)
         tensordict.set("route_code", torch.stack((heading.cos(), heading.sin()), -1).to(position.dtype))
         return tensordict
 
@@ -373,6 +373,7 @@ def observation_transforms(
     visits: bool = False,
     field: bool = False,
     route: bool = False,
+    route_clearance: float = ROUTE_CLEARANCE,
     grid_size: int | None = None,
 ) -> Compose:
     """The chain that builds ``observation`` = [pose features, grid features] for ``obs=kind``
@@ -407,7 +408,7 @@ def observation_transforms(
     if route:
         if not field:
             raise ValueError("route=True reads the goal's distance field: it needs field=True")
-        steps.append(RouteDirection(cell_size))
+        steps.append(RouteDirection(cell_size, route_clearance))
     if pose == "absolute":
         steps.append(pose_norm(map_size))
         pose_keys = list(NORMALISED_POSE_KEYS)

@@ -24,7 +24,7 @@ from torchrl.data import Bounded, Composite, TensorSpec
 from torchrl.envs import Transform
 
 from aenav.task.core import wrap_angle
-from aenav.task.route import route_heading
+from aenav.task.route import ROUTE_CLEARANCE, route_heading
 
 ACTIONS = ("heading", "vector", "goal_frame", "route_frame")
 FRAME_KEYS = {"goal_frame": ("position", "target"), "route_frame": ("position", "target", "goal_field", "static_grid")}
@@ -50,13 +50,16 @@ class HeadingFromVector(Transform):
 
     invertible = True
 
-    def __init__(self, frame: str = "vector", cell_size: float | None = None, key: str = "action") -> None:
+    def __init__(
+        self, frame: str = "vector", cell_size: float | None = None, key: str = "action",
+        clearance: float = ROUTE_CLEARANCE,
+    ) -> None:  # fmt: skip
         super().__init__(in_keys=[], out_keys=[], in_keys_inv=[key], out_keys_inv=[key])
         if frame not in ("vector", *FRAME_KEYS):
             raise ValueError(f"frame must be one of {('vector', *FRAME_KEYS)}, got {frame!r}")
         if frame == "route_frame" and cell_size is None:
             raise ValueError("frame='route_frame' needs the grid's cell_size")
-        self.frame, self.cell_size = frame, cell_size
+        self.frame, self.cell_size, self.clearance = frame, cell_size, clearance
 
     def heading(self, vector: torch.Tensor, tensordict: TensorDictBase) -> torch.Tensor:
         """The heading ``[..., 1]`` that the env is given for ``vector`` when it observes
@@ -72,7 +75,7 @@ class HeadingFromVector(Transform):
         batch = position.shape[:-1]
         flat = [tensordict.get(key).reshape(-1, *tensordict.get(key).shape[len(batch):])
                 for key in ("goal_field", "static_grid", "position", "target")]  # fmt: skip
-        route = route_heading(*flat, self.cell_size).reshape(*batch, 1)
+        route = route_heading(*flat, self.cell_size, self.clearance).reshape(*batch, 1)
         return wrap_angle(vector_to_heading(vector) + route)
 
     def _inv_call(self, tensordict: TensorDictBase) -> TensorDictBase:

@@ -8,6 +8,7 @@ from dataclasses import dataclass, fields
 from aenav.envs.action import ACTIONS
 from aenav.envs.reward import REWARDS
 from aenav.task import NavConfig
+from aenav.task.route import ROUTE_CLEARANCE
 
 
 @dataclass
@@ -25,6 +26,9 @@ class EnvConfig(NavConfig):
     reward_terminal: float = 10.0
     step_cost: float = 0.0
     """Subtracted from the progress reward every step."""
+    route_clearance: float = ROUTE_CLEARANCE
+    """Cells of clearance kept by the route's waypoint that ``route_frame`` and ``obs.route`` read
+    (:data:`aenav.task.route.ROUTE_CLEARANCE`; 0 is replanning A*'s waypoint, which grazes corners)."""
     shield: bool = False
     """Train with the safety shield in the loop: every step takes the shield's heading
     (:class:`aenav.envs.shielded.ShieldedNavEnv`); training logs how often it intervenes."""
@@ -39,6 +43,8 @@ class EnvConfig(NavConfig):
         if self.shield_penalty < 0 or (self.shield_penalty and not self.shield):
             raise ValueError(f"env.shield_penalty must be ≥ 0 and needs env.shield=true, got {self.shield_penalty}"
                              f" with env.shield={self.shield}")  # fmt: skip
+        if not 0 <= self.route_clearance < 1:
+            raise ValueError(f"env.route_clearance must be in [0, 1) cells, got {self.route_clearance}")
         if self.step_cost < 0 or self.reward_terminal < 0:
             raise ValueError(
                 f"env.step_cost and env.reward_terminal must be ≥ 0, got {self.step_cost}, {self.reward_terminal}"
@@ -51,7 +57,7 @@ class EnvConfig(NavConfig):
 
     def learning(self) -> dict:
         """The keyword arguments of :func:`aenav.envs.factory.make_env` that these fields set."""
-        return {key: getattr(self, key) for key in (*LEARNING_FIELDS, "shield", "shield_penalty")}
+        return {key: getattr(self, key) for key in (*LEARNING_FIELDS, "route_clearance", "shield", "shield_penalty")}
 
 
 LEARNING_FIELDS = ("action", "reward", "reward_terminal", "step_cost")

@@ -14,11 +14,15 @@ from aenav.envs.nav_env import NavEnv
 from aenav.envs.reward import REWARDS, ProgressReward, RouteProgressReward, ShieldPenalty
 from aenav.envs.shielded import ShieldedNavEnv
 from aenav.task import NavConfig
+from aenav.task.route import ROUTE_CLEARANCE
 
 
-def feature_transforms(nav: NavConfig, obs: ObsConfig, checkpoint: AECheckpoint | None) -> Compose:
+def feature_transforms(
+    nav: NavConfig, obs: ObsConfig, checkpoint: AECheckpoint | None, route_clearance: float = ROUTE_CLEARANCE
+) -> Compose:
     """``observation`` = [pose features, grid features] as ``obs`` says (``checkpoint``: the
-    autoencoder that ``obs=paper|ego`` reads, checked against ``nav``; ``None`` for the raw kinds)."""
+    autoencoder that ``obs=paper|ego`` reads, checked against ``nav``; ``None`` for the raw kinds;
+    ``route_clearance``: that of the route ``obs.route`` shows)."""
     if obs.encoded:
         if checkpoint is None:
             raise ValueError(f"obs={obs.kind} needs a trained autoencoder checkpoint (ae={obs.kind})")
@@ -29,7 +33,7 @@ def feature_transforms(nav: NavConfig, obs: ObsConfig, checkpoint: AECheckpoint 
     return observation_transforms(
         obs.kind, map_size=nav.map_size, cell_size=nav.cell_size, encoder=encoder, code_size=code_size,
         patch_size=obs.patch_size, pose=obs.pose, history=obs.history, visits=obs.visits, field=obs.field,
-        route=obs.route, grid_size=nav.grid_size,
+        route=obs.route, route_clearance=route_clearance, grid_size=nav.grid_size,
     )  # fmt: skip
 
 
@@ -59,6 +63,7 @@ def make_env(
     reward: str = "task",
     reward_terminal: float = 10.0,
     step_cost: float = 0.0,
+    route_clearance: float = ROUTE_CLEARANCE,
     shield: bool = False,
     shield_penalty: float = 0.0,
 ) -> TransformedEnv:
@@ -82,11 +87,11 @@ def make_env(
         raise ValueError(f"shield_penalty={shield_penalty} needs shield=true")
     env_class = ShieldedNavEnv if shield else NavEnv
     base = env_class(getattr(nav, "task", nav), batch_size=batch_size, device=device, seed=seed, maps=maps)
-    transforms = feature_transforms(nav, obs, checkpoint)
+    transforms = feature_transforms(nav, obs, checkpoint, route_clearance)
     if action != "heading":
         if action == "route_frame" and not obs.field:
             raise ValueError("action='route_frame' reads the goal's distance field: it needs obs.field=true")
-        transforms.append(HeadingFromVector(action, cell_size=nav.map_size / nav.grid_size))
+        transforms.append(HeadingFromVector(action, cell_size=nav.map_size / nav.grid_size, clearance=route_clearance))
     if reward == "progress":
         transforms.append(ProgressReward(nav.step_size, reward_terminal, step_cost))
     elif reward == "route_progress":

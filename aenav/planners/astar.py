@@ -58,8 +58,11 @@ class AStarPlanner:
 
     name = "astar"
 
-    def __init__(self, map_size: float = 4.0, lookahead: int = LOOKAHEAD) -> None:
-        self.map_size, self.lookahead = map_size, lookahead
+    def __init__(self, map_size: float = 4.0, lookahead: int = LOOKAHEAD, clearance: float = 0.0) -> None:
+        """``clearance``: cells by which occupied cells are inflated when choosing the visible waypoint
+        (0, the baseline: the farthest waypoint in sight; ``aenav.task.route.ROUTE_CLEARANCE`` is the
+        route frame's, so that this planner is what (1, 0) in that frame does)."""
+        self.map_size, self.lookahead, self.clearance = map_size, lookahead, clearance
         self._fields = FieldCache()
 
     def reset(self, batch_size: int | None = None) -> None:
@@ -73,5 +76,5 @@ class AStarPlanner:
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         cell = self.map_size / grid.shape[-1]
         field = self._fields.get_cells(grid, cell_of(target, cell, grid.shape[-1]))
-        offset = waypoint(field, grid, position, target, cell, self.lookahead) - position
+        offset = waypoint(field, grid, position, target, cell, self.lookahead, self.clearance) - position
         return torch.atan2(offset[:, 1], offset[:, 0])

@@ -13,6 +13,10 @@ from aenav.task.window import window_around
 
 LOOKAHEAD = 12
 """Path cells ahead among which the farthest visible one is the waypoint."""
+ROUTE_CLEARANCE = 0.3
+"""Cells of clearance the route frame's waypoint keeps: it must be visible with every occupied cell
+inflated by this much. Replanning A*'s farthest visible waypoint (no clearance) grazes corners, so a
+policy that turns a few degrees off it clips them; with the clearance, such turns stay clear."""
 
 
 def waypoint(
@@ -22,10 +26,12 @@ def waypoint(
     target: torch.Tensor,
     cell_size: float,
     lookahead: int = LOOKAHEAD,
+    clearance: float = 0.0,
 ) -> torch.Tensor:
     """``[B, 2]``: the farthest of the next ``lookahead`` cells of a shortest octile path down
     ``field`` (``[B, N, N]``, towards ``target``'s cell) that ``position`` sees on ``grid`` by the
-    env's exact segment test; the target itself once the path reaches its cell, and the target
+    env's exact segment test, every occupied cell inflated by ``clearance`` cells; the next path
+    cell where none is seen, the target itself once the path reaches its cell, and the target
     where no path exists (nothing better to aim at)."""
     batch, n = grid.shape[0], grid.shape[-1]
     goal, here = cell_of(target, cell_size, n), cell_of(position, cell_size, n)
@@ -36,7 +42,8 @@ def waypoint(
     starts = position[:, None].expand_as(points).reshape(-1, 2)
     rows = torch.arange(batch, device=grid.device).repeat_interleave(lookahead)
     reach = window_size(lookahead * 1.5 * cell_size, cell_size)
-    blocked = segment_hits_grid(starts, points.reshape(-1, 2), grid, cell_size, reach, grid_index=rows)
+    blocked = segment_hits_grid(starts, points.reshape(-1, 2), grid, cell_size, reach + 2 * math.ceil(clearance),
+                                tolerance=clearance * cell_size, grid_index=rows)  # fmt: skip
     last = torch.arange(lookahead, device=grid.device).expand(batch, -1)
     choice = torch.where(~blocked.view(batch, lookahead), last, -1).amax(1).clamp_min(0)  # none visible: next cell
     point = points[torch.arange(batch, device=grid.device), choice]
@@ -45,10 +52,16 @@ def waypoint(
 
 
 def route_heading(
-    field: torch.Tensor, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor, cell_size: float
+    field: torch.Tensor,
+    grid: torch.Tensor,
+    position: torch.Tensor,
+    target: torch.Tensor,
+    cell_size: float,
+    clearance: float = ROUTE_CLEARANCE,
 ) -> torch.Tensor:
-    """``[B]`` heading (radians) from ``position`` to its :func:`waypoint`."""
-    offset = waypoint(field, grid, position, target, cell_size) - position
+    """``[B]`` heading (radians) from ``position`` to its :func:`waypoint` with ``clearance``: the
+    x-axis of the route frame (``env.action=route_frame``, ``obs.route``)."""
+    offset = waypoint(field, grid, position, target, cell_size, clearance=clearance) - position
     return torch.atan2(offset[:, 1], offset[:, 0])
 
 

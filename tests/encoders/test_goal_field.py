@@ -71,6 +71,7 @@ ROUTE = ObsConfig(kind="local", patch_size=11, pose="relative", field=True, rout
 def test_route_code_is_the_direction_of_astars_waypoint_after_the_field(moving):
     from aenav.encoders.transforms import observation_layout
     from aenav.planners.astar import AStarPlanner
+    from aenav.task.route import ROUTE_CLEARANCE
 
     nav = NavConfig(map_kind="rooms", moving=moving)
     env = make_env(nav, ROUTE, None, batch_size=6, seed=2, for_agent=True, action="route_frame", reward="progress")
@@ -80,7 +81,7 @@ def test_route_code_is_the_direction_of_astars_waypoint_after_the_field(moving):
     layout = observation_layout("local", code_size=121, patch_size=11, pose="relative", field=True, route=True)
     assert layout.floats == 131
     for _ in range(3):
-        heading = AStarPlanner().act(td["static_grid"], td["position"], td["target"])
+        heading = AStarPlanner(clearance=ROUTE_CLEARANCE).act(td["static_grid"], td["position"], td["target"])
         code = td["observation"][:, 8 + 121 : 8 + 123]
         assert torch.allclose(code, torch.stack((heading.cos(), heading.sin()), -1), atol=1e-6)
         td["action"] = torch.tensor([[1.0, 0.0]]).expand(6, 2)

@@ -143,11 +143,13 @@ ROUTED = ObsConfig(kind="local", patch_size=11, pose="relative", field=True)
 
 @pytest.mark.parametrize("map_kind", ["rooms", "mazes"])
 def test_route_frame_action_one_zero_follows_replanning_astar(map_kind):
-    """(1, 0) in the route's frame is A*'s heading: the same waypoint, read from the same field."""
+    """(1, 0) in the route's frame is A*'s heading (with the route's clearance): the same waypoint, read
+    from the same field."""
     from aenav.planners.astar import AStarPlanner
+    from aenav.task.route import ROUTE_CLEARANCE
 
     env = local_env(NavConfig(map_kind=map_kind), ROUTED, action="route_frame")
-    astar = AStarPlanner()
+    astar = AStarPlanner(clearance=ROUTE_CLEARANCE)
     td = env.reset()
     for _ in range(6):
         heading = astar.act(td["grid"], td["position"], td["target"])
