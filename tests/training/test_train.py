@@ -249,3 +249,35 @@ def test_actor_start_is_what_the_untrained_actor_outputs():
         build_agent(composed("agent=td3", "agent.actor_start=[0.5]").agent, env)
     with pytest.raises(ValueError, match=r"agent\.actor_start=\[1\.0, 0\.0\] must lie strictly inside"):
         build_agent(composed("agent=td3", "agent.actor_start=[1.0,0.0]").agent, env)
+
+
+def test_prior_weight_pulls_the_actor_to_actor_start():
+    env = make_env(NavConfig(map_kind="rooms"), ObsConfig(kind="local", field=True), None, batch_size=8, seed=0,
+                   action="route_frame")  # fmt: skip
+    torch.manual_seed(0)
+    batch = env.rollout(4, break_when_any_done=False).reshape(-1)
+    batch["action"] = torch.rand(32, 2) * 2 - 1
+    prior = torch.tensor([0.8, 0.0])
+
+    def distance_after_updates(weight: float) -> float:
+        torch.manual_seed(1)
+        cfg = composed("agent=td3", "agent.actor_start=[0.8,0.0]", f"agent.prior_weight={weight}").agent
+        agent = build_agent(cfg, env)
+        with torch.no_grad():  # the actor starts away from the prior
+            for p in agent.loss.actor_network_params.values(True, True):
+                p.add_(0.3 * torch.randn_like(p))
+        for _ in range(100):
+            agent.update(batch.clone())
+        with torch.no_grad():
+            return float((agent.actor(batch.clone())["action"] - prior).norm(dim=-1).mean())
+
+    assert distance_after_updates(100.0) < distance_after_updates(0.0)  # the same start, batches and noise
+    with pytest.raises(ValueError, match=r"agent\.prior_weight=1\.0 pulls the actor to agent\.actor_start"):
+        build_agent(composed("agent=td3", "agent.prior_weight=1.0").agent, env)
+    with pytest.raises(ValueError, match=r"agent\.prior_weight must be ≥ 0 and needs agent\.name=td3"):
+        composed("agent=ddpg", "agent.prior_weight=1.0")
+
+
+def test_route_clearance_out_of_range_names_the_key():
+    with pytest.raises(ValueError, match=r"env\.route_clearance must be in \[0, 1\) cells, got 1\.5"):
+        composed("env.route_clearance=1.5")
