@@ -2,7 +2,8 @@
 # Issue 15's levers, one seed each, from the repository root (exploratory: one seed and 300 episodes
 # per suite, not the 3-seed, 1000-episode verdict the issue asks for):
 #   bash sota_runs/navigation/levers/run.sh train [ROW...]   # default: every row, two at a time
-#   bash sota_runs/navigation/levers/run.sh evaluate
+#   bash sota_runs/navigation/levers/run.sh evaluate          # static and the four MovingAI maps -> levers/eval.*
+#   bash sota_runs/navigation/levers/run.sh evaluate-moving   # obstacles at 0.25, 0.5, 1 m/s -> levers/moving/eval.*
 # local_mixed:   experiment=local_td3 trained on env.map_kind=mixed (rooms, mazes, walls, clusters, scatter)
 # routed:        + the goal's distance field around the robot (experiment=routed_td3: obs.field=true)
 # routed_shield: + the shield in the training loop, 0.1 of reward per turned step
@@ -64,5 +65,13 @@ case "${1:-}" in
     done
     $PY -m aenav.evaluate --policy "$policies,astar,shield:astar,shield:straight" --suites static,movingai --episodes 300 \
       --threads 1 --out "$OUT" ;;
-  *) echo "usage: $0 train [ROW...] | evaluate" >&2; exit 2 ;;
+  evaluate-moving)  # the rows trained on moving maps or with the shield, beside the committed moving planner
+    committed=sota_runs/navigation/final/moving/seed0/agent.pt
+    policies="committed_moving=$committed,committed_moving+shield=shield:$committed"
+    for row in route_shield route_moving; do
+      policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
+    done
+    $PY -m aenav.evaluate --policy "$policies,predictive,shield:predictive,shield:astar,shield:straight" --suites moving \
+      --episodes 300 --threads 1 --out "$OUT/moving" ;;
+  *) echo "usage: $0 train [ROW...] | evaluate | evaluate-moving" >&2; exit 2 ;;
 esac
