@@ -17,6 +17,7 @@
 #                actor outputting A*'s heading (agent.actor_start=[0.8,0.0]), progress measured along the route
 #                (env.reward=route_progress)
 # route_prior:   route_clear with the actor pulled towards that heading (agent.prior_weight=0.5, TD3+BC's form)
+# route_prior_moving: route_prior on maps whose obstacles move (env=grid40_moving), seeing the previous grid too
 # Each trains 240,000 frames (one thread, train.compile=true, the default) into levers/<row>/seed0/; the
 # evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* (bare and shielded) and the shielded
 # straight line on the same episodes (static and the four MovingAI maps) and writes levers/eval.{md,json}.
@@ -36,8 +37,10 @@ declare -A ROWS=(
                  env.reward=route_progress"
   [route_prior]="experiment=routed_td3 env.action=route_frame obs.route=true agent.actor_start=[0.8,0.0]
                  env.reward=route_progress agent.prior_weight=0.5"
+  [route_prior_moving]="experiment=routed_td3 env=grid40_moving obs.history=2 env.action=route_frame obs.route=true
+                        agent.actor_start=[0.8,0.0] env.reward=route_progress agent.prior_weight=0.5"
 )
-ORDER=(local_mixed routed routed_shield route_shield route_moving route_clear route_prior)
+ORDER=(local_mixed routed routed_shield route_shield route_moving route_clear route_prior route_prior_moving)
 
 train() {  # row
   local dir="$OUT/$1/seed0"
@@ -68,7 +71,7 @@ case "${1:-}" in
   evaluate-moving)  # the rows trained on moving maps or with the shield, beside the committed moving planner
     committed=sota_runs/navigation/final/moving/seed0/agent.pt
     policies="committed_moving=$committed,committed_moving+shield=shield:$committed"
-    for row in route_shield route_moving; do
+    for row in route_shield route_moving route_prior route_prior_moving; do
       policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
     done
     $PY -m aenav.evaluate --policy "$policies,predictive,shield:predictive,shield:astar,shield:straight" --suites moving \
