@@ -13,10 +13,9 @@
 #                grid too (obs.history=2)
 # (route_shield and route_moving read the route without clearance: they were trained before env.route_clearance,
 #  whose default, 0.3 cells, the rows below have)
-# route_clear:   routed + env.action=route_frame, seeing the route's direction (obs.route=true), the untrained
-#                actor outputting A*'s heading (agent.actor_start=[0.8,0.0]), progress measured along the route
-#                (env.reward=route_progress)
-# route_prior:   route_clear with the actor pulled towards that heading (agent.prior_weight=0.5, TD3+BC's form)
+# route_prior:   routed + env.action=route_frame, seeing the route's direction (obs.route=true), the untrained
+#                actor outputting A*'s heading (agent.actor_start=[0.8,0.0]) and pulled towards it
+#                (agent.prior_weight=0.5, TD3+BC's form), progress measured along the route (env.reward=route_progress)
 # route_prior_moving: route_prior on maps whose obstacles move (env=grid40_moving), seeing the previous grid too
 # Each trains 240,000 frames (one thread, train.compile=true, the default) into levers/<row>/seed0/; the
 # evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* (bare and shielded) and the shielded
@@ -33,14 +32,12 @@ declare -A ROWS=(
   [route_shield]="experiment=routed_td3 env.action=route_frame env.shield=true env.shield_penalty=1.0"
   [route_moving]="experiment=routed_td3 env=grid40_moving obs.history=2 env.action=route_frame env.shield=true
                   env.shield_penalty=1.0"
-  [route_clear]="experiment=routed_td3 env.action=route_frame obs.route=true agent.actor_start=[0.8,0.0]
-                 env.reward=route_progress"
   [route_prior]="experiment=routed_td3 env.action=route_frame obs.route=true agent.actor_start=[0.8,0.0]
                  env.reward=route_progress agent.prior_weight=0.5"
   [route_prior_moving]="experiment=routed_td3 env=grid40_moving obs.history=2 env.action=route_frame obs.route=true
                         agent.actor_start=[0.8,0.0] env.reward=route_progress agent.prior_weight=0.5"
 )
-ORDER=(local_mixed routed routed_shield route_shield route_moving route_clear route_prior route_prior_moving)
+ORDER=(local_mixed routed routed_shield route_shield route_moving route_prior route_prior_moving)
 
 train() {  # row
   local dir="$OUT/$1/seed0"
