@@ -61,6 +61,7 @@ case "${1:-}" in
     committed=sota_runs/navigation/final/static/seed0/agent.pt
     policies="committed=$committed,committed+shield=shield:$committed"
     for row in "${ORDER[@]}"; do
+      [ "$row" = route_prior_moving ] && continue  # a moving-maps candidate: evaluate-moving
       policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
     done
     $PY -m aenav.evaluate --policy "$policies,astar,shield:astar,shield:straight" --suites static,movingai --episodes 300 \
