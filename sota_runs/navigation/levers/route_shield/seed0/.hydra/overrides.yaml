@@ -1,0 +1,6 @@
+- experiment=routed_td3
+- env.action=route_frame
+- env.shield=true
+- env.shield_penalty=1.0
+- seed=0
+- progress=false
