@@ -1,0 +1,10 @@
+- experiment=routed_td3
+- env=grid40_moving
+- obs.history=2
+- env.action=route_frame
+- obs.route=true
+- agent.actor_start=[0.8,0.0]
+- env.reward=route_progress
+- agent.prior_weight=0.5
+- seed=0
+- progress=false
