@@ -15,7 +15,7 @@ from hydra.core.config_store import ConfigStore
 
 from aenav.agents.config import AgentConfig
 from aenav.encoders.config import AEConfig, ObsConfig
-from aenav.envs.config import EnvConfig
+from aenav.envs.config import EnvConfig, check_field_readers
 from aenav.logger import LoggerConfig
 from aenav.task import NavConfig
 from aenav.training.config import ConvergenceConfig, LoopConfig
@@ -69,9 +69,7 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         self.obs.check_autoencoder(self.ae)
-        for key, value in (("action", "route_frame"), ("reward", "route_progress")):
-            if getattr(self.env, key) == value and not self.obs.field:
-                raise ValueError(f"env.{key}={value} reads the goal's distance field: it needs obs.field=true")
+        check_field_readers(self.env.action, self.env.reward, self.obs.field)
 
 
 def register_configs() -> None:

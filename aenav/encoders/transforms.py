@@ -24,7 +24,7 @@ from torchrl.envs import CatTensors, Compose, ObservationNorm, Transform
 
 from aenav.encoders.config import AE_KINDS
 from aenav.task.octile import cell_of, distance_field
-from aenav.task.route import ROUTE_CLEARANCE, route_heading
+from aenav.task.route import ROUTE_CLEARANCE, flat_rows, route_heading
 from aenav.task.window import egocentric_patch, window_around
 
 POSE_KEYS = ("position", "target")
@@ -335,7 +335,7 @@ class RouteDirection(Transform):
     def _call(self, tensordict: TensorDictBase) -> TensorDictBase:
         position = tensordict.get("position")
         batch = position.shape[:-1]
-        flat = [tensordict.get(key).reshape(-1, *tensordict.get(key).shape[len(batch) :]) for key in self.in_keys]
+        flat = flat_rows([tensordict.get(key) for key in self.in_keys], len(batch))
         heading = route_heading(*flat, self.cell_size, self.clearance).reshape(*batch)
         tensordict.set("route_code", torch.stack((heading.cos(), heading.sin()), -1).to(position.dtype))
         return tensordict

@@ -24,7 +24,7 @@ from torchrl.data import Bounded, Composite, TensorSpec
 from torchrl.envs import Transform
 
 from aenav.task.core import wrap_angle
-from aenav.task.route import ROUTE_CLEARANCE, route_heading
+from aenav.task.route import ROUTE_CLEARANCE, flat_rows, route_heading
 
 ACTIONS = ("heading", "vector", "goal_frame", "route_frame")
 FRAME_KEYS = {"goal_frame": ("position", "target"), "route_frame": ("position", "target", "goal_field", "static_grid")}
@@ -72,10 +72,14 @@ class HeadingFromVector(Transform):
         position, target = tensordict.get("position"), tensordict.get("target")
         if self.frame == "goal_frame":
             return vector_to_heading(vector, position, target)
-        batch = position.shape[:-1]
-        flat = [tensordict.get(key).reshape(-1, *tensordict.get(key).shape[len(batch):])
-                for key in ("goal_field", "static_grid", "position", "target")]  # fmt: skip
-        route = route_heading(*flat, self.cell_size, self.clearance).reshape(*batch, 1)
+        code = tensordict.get("route_code", None)
+        if code is not None:  # obs.route has read this observation's route already (same clearance)
+            route = torch.atan2(code[..., 1:2], code[..., 0:1])
+        else:
+            batch = position.shape[:-1]
+            keys = ("goal_field", "static_grid", "position", "target")
+            flat = flat_rows([tensordict.get(key) for key in keys], len(batch))
+            route = route_heading(*flat, self.cell_size, self.clearance).reshape(*batch, 1)
         return wrap_angle(vector_to_heading(vector) + route)
 
     def _inv_call(self, tensordict: TensorDictBase) -> TensorDictBase:

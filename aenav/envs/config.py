@@ -71,3 +71,14 @@ def migrate_learning(config: dict) -> dict:
         if key in agent:
             env.setdefault(key, agent.pop(key))
     return config
+
+
+FIELD_READERS = (("action", "route_frame"), ("reward", "route_progress"))
+"""The env settings that read the goal's distance field (``obs.field=true`` computes it)."""
+
+
+def check_field_readers(action: str, reward: str, field: bool) -> None:
+    """A clear error, naming the key, where ``env.action`` or ``env.reward`` reads a field that ``obs`` lacks."""
+    for key, value in (("action", action), ("reward", reward)):
+        if (key, value) in FIELD_READERS and not field:
+            raise ValueError(f"env.{key}={value} reads the goal's distance field: it needs obs.field=true")

@@ -10,6 +10,7 @@ from aenav.encoders.checkpoint import AECheckpoint
 from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.transforms import INTERMEDIATE_KEYS, ObservationLayout, observation_layout, observation_transforms
 from aenav.envs.action import ACTIONS, HeadingFromVector
+from aenav.envs.config import check_field_readers
 from aenav.envs.nav_env import NavEnv
 from aenav.envs.reward import REWARDS, ProgressReward, RouteProgressReward, ShieldPenalty
 from aenav.envs.shielded import ShieldedNavEnv
@@ -85,18 +86,15 @@ def make_env(
         raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
     if shield_penalty and not shield:
         raise ValueError(f"shield_penalty={shield_penalty} needs shield=true")
+    check_field_readers(action, reward, obs.field)
     env_class = ShieldedNavEnv if shield else NavEnv
     base = env_class(getattr(nav, "task", nav), batch_size=batch_size, device=device, seed=seed, maps=maps)
     transforms = feature_transforms(nav, obs, checkpoint, route_clearance)
     if action != "heading":
-        if action == "route_frame" and not obs.field:
-            raise ValueError("action='route_frame' reads the goal's distance field: it needs obs.field=true")
         transforms.append(HeadingFromVector(action, cell_size=nav.map_size / nav.grid_size, clearance=route_clearance))
     if reward == "progress":
         transforms.append(ProgressReward(nav.step_size, reward_terminal, step_cost))
     elif reward == "route_progress":
-        if not obs.field:
-            raise ValueError("reward='route_progress' reads the goal's distance field: it needs obs.field=true")
         transforms.append(RouteProgressReward(nav.step_size, reward_terminal, step_cost, nav.map_size / nav.grid_size))
     if shield_penalty:
         transforms.append(ShieldPenalty(shield_penalty))

@@ -17,7 +17,7 @@ import torch
 from tensordict import TensorDictBase
 from torchrl.envs import Transform
 
-from aenav.task.route import route_distance
+from aenav.task.route import flat_rows, route_distance
 
 REWARDS = ("task", "progress", "route_progress")
 
@@ -62,9 +62,10 @@ class RouteProgressReward(ProgressReward):
             raise KeyError("reward 'route_progress' needs 'goal_field' after the step (obs.field=true writes it)")
         target = next_tensordict.get("target")
         batch = target.shape[:-1]
-        flat = field.reshape(-1, *field.shape[-2:]), target.reshape(-1, 2)
-        before = route_distance(flat[0], tensordict.get("position").reshape(-1, 2), flat[1], self.cell_size)
-        after = route_distance(flat[0], next_tensordict.get("position").reshape(-1, 2), flat[1], self.cell_size)
+        field, before, after, target = flat_rows(
+            (field, tensordict.get("position"), next_tensordict.get("position"), target), len(batch)
+        )
+        before, after = (route_distance(field, p, target, self.cell_size) for p in (before, after))
         return before.reshape(*batch, 1), after.reshape(*batch, 1)
 
 

@@ -85,3 +85,9 @@ def route_distance(field: torch.Tensor, position: torch.Tensor, target: torch.Te
     straight = (position - target).norm(dim=-1)
     inside = ((position >= 0) & (position < n * cell_size)).all(-1)
     return torch.where(inside & torch.isfinite(best), best, straight)
+
+
+def flat_rows(tensors, batch_dims: int) -> list[torch.Tensor]:
+    """``tensors`` with their ``batch_dims`` leading (batch) dims flattened into one: the route's
+    functions take ``[B, ...]`` rows, an env's batch may have any shape."""
+    return [t.reshape(-1, *t.shape[batch_dims:]) for t in tensors]

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every run behind sota_runs/navigation/README.md, from the repository root:
-#   bash sota_runs/navigation/run.sh [final|ablation|evaluate|figures|report|all]
+#   bash sota_runs/navigation/run.sh [final|route|ablation|route-ablation|evaluate|figures|report|all]
 # Runs go two at a time (one thread each) on a 2-core CPU; each writes metrics.json (and, for the final
 # runs, agent.pt) to sota_runs/navigation/<group>/<row>/seed<k>/. Training checkpoints are deleted (large).
 set -euo pipefail
@@ -12,9 +12,11 @@ PY="${PY:-$([ -x .venv/bin/python ] && echo .venv/bin/python || echo python)}"
 train() {  # group row seed overrides...
   local dir="$OUT/$1/$2/seed$3" seed=$3
   shift 3
-  # train.compile=false: these runs were made eager, before compiling was the default (compiled runs are the
-  # same up to float reordering, so they reproduce the figures statistically, not to the bit)
-  $PY train.py "$@" train.compile=false seed="$seed" logger=none progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1 \
+  [ -f "$dir/metrics.json" ] && { echo "done already: $dir"; return 0; }
+  # COMPILE=false (the default here): the local_td3 runs were made eager, before compiling was the default
+  # (compiled runs are the same up to float reordering, so they reproduce the figures statistically, not to the bit)
+  $PY train.py "$@" train.compile="${COMPILE:-false}" seed="$seed" logger=none progress=false hydra.run.dir="$dir" \
+    > "$dir.log" 2>&1 \
     || { echo "failed: $dir (see $dir.log)"; return 0; }
   rm -rf "$dir/checkpoint.pt" "$dir/checkpoints" "$dir.log"
 }
@@ -43,6 +45,17 @@ ablation 5_task_reward 0 experiment=local_td3 $f env.reward=task
 ablation 6_gamma_0.9 0 experiment=local_td3 $f agent.gamma=0.9
 ablation 7_ddpg 0 experiment=local_td3 $f agent.name=ddpg
 ablation 8_goal_frame_action 0 experiment=local_td3 $f env.action=goal_frame
+LIST
+}
+
+route() {  # issue 15's planner (experiment=route_td3, static; route_td3_moving), compiled as train.py's default
+  COMPILE=true pairs <<LIST
+final route 0 experiment=route_td3
+final route_moving 0 experiment=route_td3_moving
+final route 1 experiment=route_td3
+final route_moving 1 experiment=route_td3_moving
+final route 2 experiment=route_td3
+final route_moving 2 experiment=route_td3_moving
 LIST
 }
 
@@ -81,9 +94,10 @@ report() { $PY -m aenav.reports.navigation; }
 case "${1:-all}" in
   ablation) ablation ;;
   final) final ;;
+  route) route ;;
   evaluate) evaluate ;;
   figures) figures ;;
   report) report ;;
   all) final; ablation; evaluate; figures; report ;;
-  *) echo "usage: $0 [ablation|final|evaluate|figures|report|all]"; exit 2 ;;
+  *) echo "usage: $0 [final|route|ablation|route-ablation|evaluate|figures|report|all]"; exit 2 ;;
 esac

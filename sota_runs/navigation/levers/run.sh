@@ -17,7 +17,10 @@
 #                actor outputting A*'s heading (agent.actor_start=[0.8,0.0]) and pulled towards it
 #                (agent.prior_weight=0.5, TD3+BC's form), progress measured along the route (env.reward=route_progress)
 # route_prior_moving: route_prior on maps whose obstacles move (env=grid40_moving), seeing the previous grid too
-# Each trains 240,000 frames (one thread, train.compile=true, the default) into levers/<row>/seed0/; the
+# route_small_prior_moving: experiment=route_td3_moving (100,000 frames) with a tenth of the prior's weight
+#                (agent.prior_weight=0.05), free to leave the route's heading where obstacles move
+# Each trains 240,000 frames (route_small_prior_moving: 100,000; one thread, train.compile=true, the default)
+# into levers/<row>/seed0/; the
 # evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* (bare and shielded) and the shielded
 # straight line on the same episodes (static and the four MovingAI maps) and writes levers/eval.{md,json}.
 set -euo pipefail
@@ -36,8 +39,10 @@ declare -A ROWS=(
                  env.reward=route_progress agent.prior_weight=0.5"
   [route_prior_moving]="experiment=routed_td3 env=grid40_moving obs.history=2 env.action=route_frame obs.route=true
                         agent.actor_start=[0.8,0.0] env.reward=route_progress agent.prior_weight=0.5"
+  [route_small_prior_moving]="experiment=route_td3_moving agent.prior_weight=0.05"
 )
-ORDER=(local_mixed routed routed_shield route_shield route_moving route_prior route_prior_moving)
+ORDER=(local_mixed routed routed_shield route_shield route_moving route_prior route_prior_moving
+       route_small_prior_moving)
 
 train() {  # row
   local dir="$OUT/$1/seed0"
@@ -61,7 +66,7 @@ case "${1:-}" in
     committed=sota_runs/navigation/final/static/seed0/agent.pt
     policies="committed=$committed,committed+shield=shield:$committed"
     for row in "${ORDER[@]}"; do
-      [ "$row" = route_prior_moving ] && continue  # a moving-maps candidate: evaluate-moving
+      [[ $row == route_prior_moving || $row == route_small_prior_moving ]] && continue  # evaluate-moving's
       policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
     done
     $PY -m aenav.evaluate --policy "$policies,astar,shield:astar,shield:straight" --suites static,movingai --episodes 300 \
@@ -69,7 +74,7 @@ case "${1:-}" in
   evaluate-moving)  # the rows trained on moving maps or with the shield, beside the committed moving planner
     committed=sota_runs/navigation/final/moving/seed0/agent.pt
     policies="committed_moving=$committed,committed_moving+shield=shield:$committed"
-    for row in route_shield route_moving route_prior route_prior_moving; do
+    for row in route_shield route_moving route_prior route_prior_moving route_small_prior_moving; do
       policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
     done
     $PY -m aenav.evaluate --policy "$policies,predictive,shield:predictive,shield:astar,shield:straight" --suites moving \
