@@ -157,6 +157,26 @@ def ablation_table(rows: dict[str, list[dict]]) -> list[str]:
     return lines
 
 
+def route_ablation_table(rows: dict[str, list[dict]]) -> list[str]:
+    """Success per suite of each ``experiment=route_td3`` row less one piece: the network alone, then
+    behind the shield (``aenav.evaluate``'s ``eval.json`` in the row's seed dir, the same episodes)."""
+    evaluated = {name: [r["eval"] for r in runs if r["eval"]] for name, runs in rows.items()}
+    suites = list(next((e[0]["suites"] for e in evaluated.values() if e), {}))
+    head = ["row", "overrides (on `experiment=route_td3`)", "frames", "wall (min)", *(f"{s}" for s in suites)]
+    lines = ["| " + " | ".join(head) + " |", "| --- | --- | ---: | ---: |" + " ---: |" * len(suites)]
+    for name, runs in rows.items():
+        overrides = [o for o in runs[0]["overrides"] if o != "experiment=route_td3"]
+        cells = []
+        for suite in suites:
+            pair = [spread([m["success"] for m in suite_metrics(evaluated[name], suite, v)]) for v in ("", "+shield")]
+            cells.append(" / ".join(pair))
+        lines.append(
+            f"| {name} | {' '.join(f'`{o}`' for o in overrides) or '(none)'} | {runs[0]['metrics']['frames']:,} | "
+            f"{spread([r['metrics']['seconds'] / 60 for r in runs], '{:.1f}')} | " + " | ".join(cells) + " |"
+        )
+    return lines
+
+
 def final_table(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
     evaluated = {name: [r for r in runs if r["eval"]] for name, runs in rows.items()}
     evaluated = {name: runs for name, runs in evaluated.items() if runs}
@@ -283,6 +303,14 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 "final deterministic evaluation of `train.py` (200 held-out episodes), mean (min–max) over seeds. "
                 "Time to 90 % is per seed, training wall clock.", "",
                 *ablation_table(load_rows(ablation)), ""]  # fmt: skip
+    route_ablation = root / "route_ablation"
+    if route_ablation.is_dir():
+        out += ["## Ablation of `experiment=route_td3` (issue 15)", "",
+                "Each row removes one piece of `experiment=route_td3` (the prior needs the actor's start, so "
+                "`2_no_actor_start` drops both), one seed, the same frame budget; success of `python -m "
+                "aenav.evaluate` on the same episodes for every row (`run.sh route-ablation`): the network "
+                "alone / behind the shield.", "",
+                *route_ablation_table(load_rows(route_ablation)), ""]  # fmt: skip
     final = root / "final"
     if final.is_dir():
         rows = load_rows(final)

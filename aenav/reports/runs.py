@@ -36,6 +36,8 @@ TABLE1 = (
      ("converges (no figure given)", "–", "–")),
     ("local view + TD3, `experiment=local_td3`", "navigation/final/static", "40×40", None),
     ("local view + TD3, `experiment=local_td3_moving`", "navigation/final/moving", "40×40, moving", None),
+    ("route frame + TD3, `experiment=route_td3`", "navigation/final/route", "40×40", None),
+    ("route frame + TD3, `experiment=route_td3_moving`", "navigation/final/route_moving", "40×40, moving", None),
 )  # fmt: skip
 PAPER_BUDGET = "table1/paper_budget/"
 """The Table 1 runs at the paper's own budget (``sota_runs/table1/run_paper_budget.sh``)."""
@@ -52,6 +54,8 @@ DYNAMIC = (
     ("paper (`obs=paper`)", "dynamic/paper"),
     ("best static (`experiment=local_td3`)", "dynamic/local_td3"),
     ("best moving (`experiment=local_td3_moving`)", "dynamic/local_td3_moving"),
+    ("route frame (`experiment=route_td3`)", "dynamic/route_td3"),
+    ("route frame, moving (`experiment=route_td3_moving`)", "dynamic/route_td3_moving"),
 )
 
 

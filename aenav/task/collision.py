@@ -47,17 +47,16 @@ def segment_hits_grid(
     index = first[:, :, None] + offsets  # [B, 2, W]: candidate columns and rows
     edge_lo = index.double() * cell_size - tolerance
     edge_hi = (index + 1).double() * cell_size + tolerance
-    # Overlap on x (columns) and on y (rows).
-    overlap = (lo[:, :, None] <= edge_hi) & (hi[:, :, None] >= edge_lo)  # [B, 2, W]
-    # Occupancy of the candidate cells (cells outside the grid are free).
-    rows, cols = index[:, 1], index[:, 0]
-    inside = ((rows >= 0) & (rows < n))[:, :, None] & ((cols >= 0) & (cols < n))[:, None, :]
-    flat = rows.clamp(0, n - 1)[:, :, None] * n + cols.clamp(0, n - 1)[:, None, :]
+    # Overlap on x (columns) and on y (rows), inside the grid (cells outside it are free): per axis
+    # first, so that only the occupancy lookup and one mask span the W×W window.
+    usable = (lo[:, :, None] <= edge_hi) & (hi[:, :, None] >= edge_lo) & (index >= 0) & (index < n)  # [B, 2, W]
+    rows, cols = index[:, 1].clamp(0, n - 1) * n, index[:, 0].clamp(0, n - 1)
     if grid_index is None:
-        occupied = grid.reshape(grid.shape[0], -1).gather(1, flat.reshape(flat.shape[0], -1))
+        flat = rows[:, :, None] + cols[:, None, :]
+        occupied = grid.reshape(grid.shape[0], -1).gather(1, flat.reshape(flat.shape[0], -1)).view(flat.shape)
     else:
-        occupied = grid.reshape(-1)[grid_index[:, None, None] * (n * n) + flat]
-    candidate = (occupied.reshape(flat.shape) > 0.5) & inside & overlap[:, 1, :, None] & overlap[:, 0, None, :]
+        occupied = grid.reshape(-1)[(rows + grid_index[:, None] * (n * n))[:, :, None] + cols[:, None, :]]
+    candidate = (occupied > 0.5) & (usable[:, 1, :, None] & usable[:, 0, None, :])
     # Overlap on the segment's normal, for the occupied cells that overlap the segment's box only:
     # s(c) = dx·(c_y − p_y) − dy·(c_x − p_x) is separable into a row term minus a column term, so
     # its min / max over a cell's four corners come from per-row and per-column extremes.

@@ -187,6 +187,12 @@ def reference_length(grid: torch.Tensor, start: torch.Tensor, target: torch.Tens
     return between + ends
 
 
+SUCCESSOR_CELLS = 6400
+"""Up to this many cells in the batch (``B·N²``), :func:`descend` first picks every cell's move at
+once and then walks those moves (two tensor ops a step: one robot's call is some 40 ops, not
+300); above it, it weighs the eight moves of the path's own cells step by step (less work)."""
+
+
 def descend(field: torch.Tensor, grid: torch.Tensor, start_cell: torch.Tensor, steps: int) -> torch.Tensor:
     """The next ``steps`` cells ``[B, steps]`` (flat indices) of a shortest path from
     ``start_cell`` down ``field`` (moves as in :func:`distance_field`); the path stays
@@ -194,7 +200,7 @@ def descend(field: torch.Tensor, grid: torch.Tensor, start_cell: torch.Tensor, s
     moves at once: of the moves that realise the distance, the one to the lowest cell (ties:
     the first of ``STRAIGHT + DIAGONAL``). The walk runs on the grid padded with a blocked
     border, so that a move needs no bounds check: a few tensor ops per step, whatever the batch."""
-    n = field.shape[-1]
+    batch, n = field.shape[0], field.shape[-1]
     m, device = n + 2, field.device
     padded_field = torch.nn.functional.pad(field, (1, 1, 1, 1), value=math.inf).flatten(1)
     free = torch.nn.functional.pad(grid < 0.5, (1, 1, 1, 1), value=False).flatten(1)
@@ -204,18 +210,33 @@ def descend(field: torch.Tensor, grid: torch.Tensor, start_cell: torch.Tensor, s
     diagonal = (moves[:, 0] != 0) & (moves[:, 1] != 0)
     side_a, side_b = torch.where(diagonal, moves[:, 0] * m, step), torch.where(diagonal, moves[:, 1], step)
     cost = torch.tensor([1.0] * len(STRAIGHT) + [math.sqrt(2.0)] * len(DIAGONAL), device=device)
-    cell = (torch.div(start_cell, n, rounding_mode="floor") + 1) * m + start_cell % n + 1
-    path = []
-    for _ in range(steps):
-        here = padded_field.gather(1, cell[:, None])
-        to = cell[:, None] + step
-        ok = free.gather(1, to) & free.gather(1, cell[:, None] + side_a) & free.gather(1, cell[:, None] + side_b)
-        below = padded_field.gather(1, to)
+
+    def move(cell: torch.Tensor) -> torch.Tensor:
+        """The cell each of ``cell`` ``[B, C]`` moves to (padded flat indices)."""
+        here = padded_field.gather(1, cell).unsqueeze(-1)
+        to = cell.unsqueeze(-1) + step  # [B, C, 8]
+        flat = to.flatten(1)
+        ok = free.gather(1, flat) & free.gather(1, (cell.unsqueeze(-1) + side_a).flatten(1))
+        ok = (ok & free.gather(1, (cell.unsqueeze(-1) + side_b).flatten(1))).view_as(to)
+        below = padded_field.gather(1, flat).view_as(to)
         # Staying first: a move must lead strictly lower to be taken; argmin takes the first minimum.
-        candidates = torch.cat((here, below.masked_fill(~ok | (below + cost > here + 1e-4), math.inf)), 1)
-        cell = torch.cat((cell[:, None], to), 1).gather(1, candidates.argmin(1, keepdim=True))[:, 0]
-        path.append(cell)
-    padded = torch.stack(path, 1)
+        candidates = torch.cat((here, below.masked_fill(~ok | (below + cost > here + 1e-4), math.inf)), -1)
+        return torch.cat((cell.unsqueeze(-1), to), -1).gather(-1, candidates.argmin(-1, keepdim=True))[..., 0]
+
+    cell = ((torch.div(start_cell, n, rounding_mode="floor") + 1) * m + start_cell % n + 1)[:, None]
+    path = []
+    if batch * n * n <= SUCCESSOR_CELLS:  # every cell's move, then the walk along them
+        inner = ((torch.arange(n, device=device) + 1)[:, None] * m + torch.arange(n, device=device) + 1).flatten()
+        successor = torch.arange(m * m, device=device).repeat(batch, 1)
+        successor[:, inner] = move(inner.expand(batch, -1))
+        for _ in range(steps):
+            cell = successor.gather(1, cell)
+            path.append(cell)
+    else:
+        for _ in range(steps):
+            cell = move(cell)
+            path.append(cell)
+    padded = torch.cat(path, 1)
     return (torch.div(padded, m, rounding_mode="floor") - 1) * n + padded % m - 1
 
 

@@ -38,14 +38,20 @@ def waypoint(
     path = descend(field, grid, here, lookahead)  # [B, K]
     points = cell_centre(path.flatten(), cell_size, n).view(batch, lookahead, 2)
     points = torch.where((path == goal[:, None])[..., None], target[:, None], points)
-    # The exact test of the env, on every candidate at once; rows share grids, no copies.
-    starts = position[:, None].expand_as(points).reshape(-1, 2)
-    rows = torch.arange(batch, device=grid.device).repeat_interleave(lookahead)
-    reach = window_size(lookahead * 1.5 * cell_size, cell_size)
-    blocked = segment_hits_grid(starts, points.reshape(-1, 2), grid, cell_size, reach + 2 * math.ceil(clearance),
-                                tolerance=clearance * cell_size, grid_index=rows)  # fmt: skip
+    # The exact test of the env, on every candidate at once; rows share grids, no copies. Path cell k
+    # (from 0) lies at most k + 1 cells from the robot's along each axis (the target within its cell): the
+    # near half of the candidates is tested in a smaller window than the far half.
+    blocked = []
+    for first, end in ((0, lookahead // 2), (lookahead // 2, lookahead)):
+        if end > first:
+            ends = points[:, first:end].reshape(-1, 2)
+            rows = torch.arange(batch, device=grid.device).repeat_interleave(end - first)
+            window = window_size((end + 1) * cell_size, cell_size) + 2 * math.ceil(clearance)
+            hits = segment_hits_grid(position[rows], ends, grid, cell_size, window, tolerance=clearance * cell_size,
+                                     grid_index=rows)  # fmt: skip
+            blocked.append(hits.view(batch, -1))
     last = torch.arange(lookahead, device=grid.device).expand(batch, -1)
-    choice = torch.where(~blocked.view(batch, lookahead), last, -1).amax(1).clamp_min(0)  # none visible: next cell
+    choice = torch.where(~torch.cat(blocked, 1), last, -1).amax(1).clamp_min(0)  # none visible: next cell
     point = points[torch.arange(batch, device=grid.device), choice]
     reachable = torch.isfinite(field.flatten(1).gather(1, here[:, None])[:, 0])
     return torch.where(reachable[:, None], point, target)

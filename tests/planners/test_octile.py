@@ -5,8 +5,10 @@ from __future__ import annotations
 import heapq
 import math
 
+import pytest
 import torch
 
+from aenav.task import octile
 from aenav.task.octile import DIAGONAL, STRAIGHT, descend, distance_field, reference_length
 from tests.helpers import random_grids
 
@@ -114,7 +116,10 @@ def _descend_one(field: torch.Tensor, grid: torch.Tensor, cell: int, steps: int)
     return path
 
 
-def test_descend_follows_the_distance_move_by_move():
+@pytest.mark.parametrize("successor_cells", [0, 10**9], ids=["step_by_step", "successor_map"])
+def test_descend_follows_the_distance_move_by_move(monkeypatch, successor_cells):
+    """Both walks (each path cell's moves step by step, and every cell's move first) give the reference."""
+    monkeypatch.setattr(octile, "SUCCESSOR_CELLS", successor_cells)
     grids, goals = random_grids(24, 12, 0.3, 7)
     fields = distance_field(grids, goals)
     starts = torch.randint(0, 144, (24,), generator=torch.Generator().manual_seed(8))
