@@ -14,6 +14,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 PY="${PY:-$([ -x .venv/bin/python ] && echo .venv/bin/python || echo python)}"
 PLANNERS=sota_runs/navigation/final
+declare -A DYNAMIC=([static]=local_td3 [moving]=local_td3_moving [route]=route_td3 [route_moving]=route_td3_moving)
 
 speeds() {  # two evaluations at a time, one thread each
   $PY -m aenav.evaluate --suites speeds --episodes 1000 --threads 1 "$@" > /dev/null &
@@ -30,10 +31,10 @@ dynamic() {  # the paper's configuration, the navigating planners, then the clas
 
 planners() {  # the navigating planners as trained and behind the safety shield (aenav.shield)
   for k in 0 1 2; do
-    for config in static moving; do
-      local planner=$PLANNERS/$config/seed$k/agent.pt out=sota_runs/dynamic/local_td3
-      [ $config = static ] || out=${out}_moving
-      speeds --policy "$planner,shield:$planner" --out $out/seed$k
+    for config in static moving route route_moving; do
+      local planner=$PLANNERS/$config/seed$k/agent.pt out=sota_runs/dynamic/${DYNAMIC[$config]}/seed$k
+      [ -f "$out/eval.json" ] && continue  # evaluated already (delete eval.json to redo)
+      speeds --policy "$planner,shield:$planner" --out "$out"
     done
   done
   wait

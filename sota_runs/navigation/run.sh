@@ -7,6 +7,8 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 OUT=sota_runs/navigation
 ABLATION_FRAMES=60000
+ROUTE_ABLATION_FRAMES=40000  # experiment=route_td3's success is flat from 20,000 frames on
+ROUTE_ABLATION_EPISODES=300
 PY="${PY:-$([ -x .venv/bin/python ] && echo .venv/bin/python || echo python)}"
 
 train() {  # group row seed overrides...
@@ -59,6 +61,27 @@ final route_moving 2 experiment=route_td3_moving
 LIST
 }
 
+route_ablation() {  # experiment=route_td3 less one piece per row, one seed, then each evaluated bare and shielded
+  local f="train.total_frames=$ROUTE_ABLATION_FRAMES" e=experiment=route_td3
+  COMPILE=true pairs <<LIST
+route_ablation 0_route_td3 0 $e $f
+route_ablation 1_no_prior 0 $e $f agent.prior_weight=0
+route_ablation 2_no_actor_start 0 $e $f agent.actor_start=null agent.prior_weight=0
+route_ablation 3_no_route_obs 0 $e $f obs.route=false
+route_ablation 4_goal_frame_action 0 $e $f env.action=goal_frame
+route_ablation 5_progress_reward 0 $e $f env.reward=progress
+route_ablation 6_scatter_maps 0 $e $f env.map_kind=scatter
+route_ablation 7_no_visits 0 $e $f obs.visits=false
+LIST
+  for dir in "$OUT"/route_ablation/*/seed0; do  # the same episodes for every row: static and the MovingAI maps
+    [ -f "$dir/eval.json" ] && continue
+    $PY -m aenav.evaluate --policy "$dir/agent.pt,shield:$dir/agent.pt" --suites static,movingai \
+      --episodes "$ROUTE_ABLATION_EPISODES" --threads 1 --out "$dir" > /dev/null &
+    [ "$(jobs -r | wc -l)" -lt 2 ] || wait -n
+  done
+  wait
+}
+
 final() {
   pairs <<LIST
 final static 0 experiment=local_td3
@@ -72,6 +95,7 @@ LIST
 
 evaluate() {  # every suite, 1000 episodes (the episodes of sota_runs/baselines/), as trained and shielded
   for dir in "$OUT"/final/*/seed*; do
+    [ -f "$dir/eval.json" ] && continue  # evaluated already (delete eval.json to redo)
     local policies="$dir/agent.pt,shield:$dir/agent.pt"
     # The static planner also without the shield's lookahead: the ablation of aenav.shield.
     [[ $dir == */static/* ]] && policies="$policies,shield1:$dir/agent.pt"
@@ -95,9 +119,10 @@ case "${1:-all}" in
   ablation) ablation ;;
   final) final ;;
   route) route ;;
+  route-ablation) route_ablation ;;
   evaluate) evaluate ;;
   figures) figures ;;
   report) report ;;
-  all) final; ablation; evaluate; figures; report ;;
+  all) final; route; ablation; route_ablation; evaluate; figures; report ;;
   *) echo "usage: $0 [final|route|ablation|route-ablation|evaluate|figures|report|all]"; exit 2 ;;
 esac
