@@ -13,6 +13,9 @@ from aenav.task.window import window_around
 
 LOOKAHEAD = 12
 """Path cells ahead among which the farthest visible one is the waypoint."""
+SPLIT_SEGMENTS = 512
+"""Above this many candidate segments, :func:`waypoint` tests the near ones in a smaller window (less
+work); below it, all in one (fewer tensor ops)."""
 ROUTE_CLEARANCE = 0.3
 """Cells of clearance the route frame's waypoint keeps: it must be visible with every occupied cell
 inflated by this much. Replanning A*'s farthest visible waypoint (no clearance) grazes corners, so a
@@ -39,10 +42,11 @@ def waypoint(
     points = cell_centre(path.flatten(), cell_size, n).view(batch, lookahead, 2)
     points = torch.where((path == goal[:, None])[..., None], target[:, None], points)
     # The exact test of the env, on every candidate at once; rows share grids, no copies. Path cell k
-    # (from 0) lies at most k + 1 cells from the robot's along each axis (the target within its cell): the
-    # near half of the candidates is tested in a smaller window than the far half.
+    # (from 0) lies at most k + 1 cells from the robot's along each axis (the target within its cell): in
+    # large batches, the near half of the candidates is tested in a smaller window than the far half.
     blocked = []
-    for first, end in ((0, lookahead // 2), (lookahead // 2, lookahead)):
+    half = lookahead // 2 if batch * lookahead > SPLIT_SEGMENTS else 0
+    for first, end in ((0, half), (half, lookahead)):
         if end > first:
             ends = points[:, first:end].reshape(-1, 2)
             rows = torch.arange(batch, device=grid.device).repeat_interleave(end - first)

@@ -128,3 +128,19 @@ def test_descend_follows_the_distance_move_by_move(monkeypatch, successor_cells)
         assert paths[k].tolist() == _descend_one(fields[k], grids[k], int(starts[k]), 20)
     reached = torch.isfinite(fields.flatten(1).gather(1, starts[:, None])[:, 0])
     assert (paths[reached, -1] == goals[reached]).any()  # some paths arrive, and then stay
+
+
+def test_waypoint_is_the_same_in_one_window_and_in_two(monkeypatch):
+    """Large batches test near candidates in a smaller window: the same waypoints as one large window."""
+    from aenav.task import route
+
+    grids, goals = random_grids(64, 40, 0.3, seed=3)
+    gen = torch.Generator().manual_seed(4)
+    target = (torch.stack((goals % 40, goals // 40), 1).float() + torch.rand(64, 2, generator=gen)) * 0.1
+    position = torch.rand(64, 2, generator=gen) * 4.0
+    field = distance_field(grids, goals)
+    found = {}
+    for split in (0, 10**9):
+        monkeypatch.setattr(route, "SPLIT_SEGMENTS", split)
+        found[split] = [route.waypoint(field, grids, position, target, 0.1, clearance=c) for c in (0.0, 0.3)]
+    assert all(torch.equal(a, b) for a, b in zip(found[0], found[10**9]))
