@@ -143,4 +143,4 @@ def test_waypoint_is_the_same_in_one_window_and_in_two(monkeypatch):
     for split in (0, 10**9):
         monkeypatch.setattr(route, "SPLIT_SEGMENTS", split)
         found[split] = [route.waypoint(field, grids, position, target, 0.1, clearance=c) for c in (0.0, 0.3)]
-    assert all(torch.equal(a, b) for a, b in zip(found[0], found[10**9]))
+    assert all(torch.equal(a, b) for a, b in zip(found[0], found[10**9], strict=True))
