@@ -1,0 +1,4 @@
+- experiment=route_td3_moving
+- agent.prior_weight=0.05
+- seed=0
+- progress=false
