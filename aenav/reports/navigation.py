@@ -341,8 +341,10 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
         pictures = [f"![{p.stem}]({p.name})" for p in sorted(root.glob("*.png"))]
         if pictures:
             out += ["### Figures", "",
-                    "Evaluation success and steps per episode while training (mean, min–max over seeds), and the "
-                    "static planner's paths next to A* on six random maps (`run.sh figures`).", "",
+                    "Evaluation success and steps per episode while training (mean, min–max over seeds) per "
+                    "configuration; the `static` and `route` planners' paths next to A* on six random maps; and "
+                    "both behind the shield on the room map of issue 15 (`plan_room_*.png`, from `aenav plan`: the "
+                    "local view zig-zags near the start, the route frame goes through; `run.sh figures`).", "",
                     *pictures, ""]  # fmt: skip
     if commands:
         out += ["## Commands (`run.sh`)", "", "```bash", commands.rstrip(), "```", ""]

@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 OUT=sota_runs/navigation
 ABLATION_FRAMES=60000
-ROUTE_ABLATION_FRAMES=40000  # experiment=route_td3's success is flat from 20,000 frames on
+ROUTE_ABLATION_FRAMES=20000  # experiment=route_td3's success is flat from 20,000 frames on
 ROUTE_ABLATION_EPISODES=300
 PY="${PY:-$([ -x .venv/bin/python ] && echo .venv/bin/python || echo python)}"
 
@@ -107,10 +107,16 @@ evaluate() {  # every suite, 1000 episodes (the episodes of sota_runs/baselines/
 }
 
 figures() {  # training curves per configuration (mean and min–max over seeds), paths on six random maps
-  for config in static moving; do
+  for config in static moving route route_moving; do
     $PY -m aenav.plots curves "$OUT"/final/$config/seed* --out "$OUT/curves_$config.png"
   done
   $PY -m aenav.plots paths --policy astar,"$OUT/final/static/seed0/agent.pt" --out "$OUT/paths_static.png"
+  $PY -m aenav.plots paths --policy astar,"$OUT/final/route/seed0/agent.pt" --out "$OUT/paths_route.png"
+  # issue 15's room: the local view zig-zags near the start until it times out, the route frame goes through
+  for config in static route; do
+    $PY -m aenav.plan --checkpoint "shield:$OUT/final/$config/seed0/agent.pt" --map aenav/evaluation/maps/room-32-32-4.map \
+      --start 0.55,0.65 --goal 3.35,3.35 --plot "$OUT/plan_room_$config.png"
+  done
 }
 
 report() { $PY -m aenav.reports.navigation; }
