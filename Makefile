@@ -15,11 +15,11 @@ $(VENV)/.installed: pyproject.toml constraints.txt
 	$(PIP) install --quiet -c constraints.txt -e ".[dev,bench]"
 	touch $@
 
-BEST ?= sota_runs/navigation/final/static/seed0/agent.pt
+BEST ?= sota_runs/navigation/final/route/seed0/agent.pt
 
 demo: $(VENV)/.installed
 	$(PY) -m aenav.evaluate --policy $(BEST),shield:$(BEST),straight,shield:straight,astar --suites static,moving --episodes 200 --out outputs/demo/eval
-	$(PY) train.py experiment=local_td3_quick
+	$(PY) train.py experiment=route_td3_quick
 
 demo-paper: $(VENV)/.installed
 	$(PY) train.py experiment=quick

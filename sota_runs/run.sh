@@ -44,7 +44,10 @@ performance() {
   $PY -m aenav.bench.inference --policy "local_td3=$PLANNERS/static/seed0/agent.pt" \
     --policy "local_td3+shield=shield:$PLANNERS/static/seed0/agent.pt" \
     --policy "local_td3_moving=$PLANNERS/moving/seed0/agent.pt" \
-    --moving "local_td3+shield=shield:$PLANNERS/static/seed0/agent.pt"
+    --moving "local_td3+shield=shield:$PLANNERS/static/seed0/agent.pt" \
+    --policy "route_td3=$PLANNERS/route/seed0/agent.pt" --policy "route_td3+shield=shield:$PLANNERS/route/seed0/agent.pt" \
+    --moving "route_td3_moving=$PLANNERS/route_moving/seed0/agent.pt" \
+    --moving "route_td3_moving+shield=shield:$PLANNERS/route_moving/seed0/agent.pt"
   $PY -m aenav.bench.side_by_side
 }
 

@@ -1,7 +1,7 @@
 """Planner inference latency: ``aenav.Policy`` (the paper's networks) and the classical planners.
 
     python -m aenav.bench.inference          # -> sota_runs/benchmarks/inference.{md,json}
-    python -m aenav.bench.inference --policy "local TD3=sota_runs/navigation/final/static/seed0/agent.pt"
+    python -m aenav.bench.inference --policy "route_td3=sota_runs/navigation/final/route/seed0/agent.pt"
 
 Wall time from observation tensors (grid, position, target) to headings, through the
 Policy API: one robot (p50, p99 over 500 calls) and a batch of 1024 robots (per-robot

@@ -20,7 +20,7 @@ from aenav.reports.common import BASELINE_ORDER, shown, suite_metrics, variant_o
 from aenav.reports.runs import ROOT, TABLE1, curves_name, dynamic_results, seed_dirs
 
 PAPER_AGENT = "table1/runs/ddpg_paper_grid40/seed0/agent.pt"
-BEST_AGENT = "navigation/final/static/seed0/agent.pt"
+BEST_AGENT = "navigation/final/route/seed0/agent.pt"
 
 
 def speed_series(evals: list[dict], variant: str = "") -> list[dict[float, float]]:
@@ -39,7 +39,7 @@ def make_figures(root: Path = ROOT) -> list[Path]:
         dirs = [d for d in seed_dirs(root / group) if (d / "metrics.json").is_file()]
         if dirs and group.startswith("table1/"):
             written.append(plot_curves(dirs, root / "table1" / curves_name(group)))
-    specs = {"replanning A*": "astar", "paper (AE code)": root / PAPER_AGENT, "best (local_td3)": root / BEST_AGENT}
+    specs = {"replanning A*": "astar", "paper (AE code)": root / PAPER_AGENT, "best (route_td3)": root / BEST_AGENT}
     policies = dict(load_policy(f"{k}={v}") for k, v in specs.items() if v == "astar" or Path(v).is_file())
     written.append(plot_paths(policies, root / "figures" / "fig7_paths.png"))
     learned, baselines = dynamic_results(root)

@@ -52,14 +52,15 @@ def test_the_default_is_the_papers_method_and_ddpg_ae_is_ddpg():
                                                                ("local_td3_moving", True, 2, "scatter"),
                                                                ("routed_td3", False, 1, "mixed"),
                                                                ("route_td3", False, 1, "mixed"),
-                                                               ("route_td3_moving", True, 2, "mixed")])  # fmt: skip
+                                                               ("route_td3_moving", True, 2, "mixed"),
+                                                               ("route_td3_quick", False, 1, "mixed")])  # fmt: skip
 def test_navigating_experiments_compose(experiment, moving, history, maps):
     run = composed(f"experiment={experiment}")
     routed = experiment.startswith("route_")
     action, reward = ("route_frame", "route_progress") if routed else ("vector", "progress")
     assert (run.agent.name, run.env.action, run.env.reward, run.obs.kind) == ("td3", action, reward, "local")
     assert (run.env.moving, run.obs.history, run.obs.visits, run.env.map_kind) == (moving, history, True, maps)
-    assert run.obs.field == (experiment in ("routed_td3", "route_td3", "route_td3_moving"))
+    assert run.obs.field == (experiment == "routed_td3" or routed)
     assert run.obs.route == routed and (run.agent.actor_start is not None) == routed
     assert composed("agent=ddpg_ae").agent == AgentConfig()  # the reproduction stays the paper's
 
