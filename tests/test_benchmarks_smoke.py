@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
 
@@ -24,6 +25,18 @@ def test_inference_refuses_a_policy_without_a_label(tmp_path, flag):
 
     with pytest.raises(SystemExit, match=f"{flag} must be LABEL=PATH"):
         inference.main(["--quick", "--out", str(tmp_path), flag, "agent.pt"])
+
+
+def test_inference_times_only_the_given_planners(tmp_path):
+    """``--no-baselines``: the rows are the given policies; with none given, a clear error."""
+    from aenav.bench import inference
+
+    with pytest.raises(SystemExit, match="--no-baselines leaves nothing to time"):
+        inference.main(["--quick", "--no-baselines", "--out", str(tmp_path)])
+    path = Path(__file__).parents[1] / "sota_runs/navigation/final/route/seed0/agent.pt"
+    inference.main(["--quick", "--no-baselines", "--out", str(tmp_path), "--policy", f"route=shield:{path}"])
+    rows = json.loads((tmp_path / "inference.json").read_text())["rows"]
+    assert list(rows) == ["aenav.Policy (route)"]
 
 
 def test_side_by_side_writes_every_part(tmp_path):

@@ -10,9 +10,10 @@ built from the paper's configuration with freshly initialised weights: latency d
 depend on the weights' values. ``--policy LABEL=PATH`` adds trained planners (``agent.pt``;
 ``shield:agent.pt`` behind the safety shield); ``--moving LABEL=PATH`` times one on moving
 maps (v_max 1 m/s, the episodes advancing between calls), where the shield bounds the
-obstacles' motion and looks ahead. The space-time planners (``predictive``, and the privileged
-``oracle``, handed the true obstacle state) are timed on static and on moving maps: on moving maps
-they predict (or, for the oracle, roll forward) the obstacles at every call.
+obstacles' motion and looks ahead; ``--no-baselines`` times those alone. The space-time
+planners (``predictive``, and the privileged ``oracle``, handed the true obstacle state) are timed
+on static and on moving maps: on moving maps they predict (or, for the oracle, roll forward) the
+obstacles at every call.
 """
 
 from __future__ import annotations
@@ -49,6 +50,8 @@ def _flags(parser) -> None:
                         help="also time this agent.pt under LABEL (repeatable)")  # fmt: skip
     parser.add_argument("--moving", action="append", default=[], metavar="LABEL=PATH",
                         help="also time this policy on moving maps (v_max 1 m/s): the shield does more")  # fmt: skip
+    parser.add_argument("--no-baselines", action="store_true",
+                        help="time only the --policy and --moving planners, not the baselines")  # fmt: skip
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -62,18 +65,23 @@ def main(argv: list[str] | None = None) -> None:
                 raise SystemExit(f"{flag} must be LABEL=PATH, got {spec!r}")
             into[f"aenav.Policy ({label}{suffix})"] = load_policy(path)[1]
     calls = 50 if args.quick else 500
+    if args.no_baselines and not (extra or moving):
+        raise SystemExit("--no-baselines leaves nothing to time: add --policy or --moving")
     with tempfile.TemporaryDirectory() as folder:
-        policies = {
-            "aenav.Policy (ddpg_ae)": paper_policy(Path(folder)),
-            "straight": StraightLine(),
-            "astar (replanning)": AStarPlanner(),
-            "apf": PotentialField(),
-            "predictive": PredictivePlanner(),
-            "oracle (privileged)": OraclePlanner(),
-            **extra,
-        }
-        moving = {"predictive, moving maps": PredictivePlanner(), "oracle (privileged), moving maps": OraclePlanner(),
-                  **moving}  # fmt: skip
+        policies, moving_baselines = {}, {}
+        if not args.no_baselines:
+            policies = {
+                "aenav.Policy (ddpg_ae)": paper_policy(Path(folder)),
+                "straight": StraightLine(),
+                "astar (replanning)": AStarPlanner(),
+                "apf": PotentialField(),
+                "predictive": PredictivePlanner(),
+                "oracle (privileged)": OraclePlanner(),
+            }
+            moving_baselines = {"predictive, moving maps": PredictivePlanner(),
+                                "oracle (privileged), moving maps": OraclePlanner()}  # fmt: skip
+        policies.update(extra)
+        moving = {**moving_baselines, **moving}
         policies.update(moving)
         rows = {}
         repeats = 1 if args.quick else args.repeats

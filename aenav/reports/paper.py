@@ -306,7 +306,7 @@ def render(root: Path = ROOT) -> str:
         "plausible.", "",
         "`python train.py -m experiment=table1 obs=raw env=grid10,grid20,grid40 seed=0,1,2` and "
         "`python train.py -m experiment=table1 obs=paper env=grid40 seed=0,1,2` (the two local-view rows: "
-        "`sota_runs/navigation/run.sh final`).", "",
+        "`sota_runs/navigation/run.sh final`; the two route rows: `sota_runs/navigation/run.sh route`).", "",
         *table1(rows), "",
         "## 2. Figures 3 and 4: convergence curves per grid", "",
         "Evaluation success and steps per episode (200 held-out episodes) against training episodes, mean and "
