@@ -29,8 +29,8 @@ dynamic() {  # the paper's configuration, the navigating planners, then the clas
   bash sota_runs/baselines/run.sh
 }
 
-planners() {  # the navigating planners as trained and behind the safety shield (aenav.shield)
-  for k in 0 1 2; do
+planners() {  # the navigating planners as trained and behind the safety shield (aenav.shield); SEEDS="0" for fewer
+  for k in ${SEEDS:-0 1 2}; do
     for config in static moving route route_moving; do
       local planner=$PLANNERS/$config/seed$k/agent.pt out=sota_runs/dynamic/${DYNAMIC[$config]}/seed$k
       [ -f "$out/eval.json" ] && continue  # evaluated already (delete eval.json to redo)
