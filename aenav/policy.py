@@ -55,7 +55,8 @@ class Policy:
         self.goal_field = next((t for t in self.transforms if isinstance(t, GoalField)), None)
         self._previous: torch.Tensor | None = None
         self._visits: torch.Tensor | None = None
-        self._field: tuple[torch.Tensor, torch.Tensor, torch.Tensor] | None = None  # static grid, field, target
+        self._field: tuple[torch.Tensor, torch.Tensor] | None = None  # static grid, field
+        self._target: torch.Tensor | None = None  # each robot's target at the last call
         # The action parameterisation is the env's; older files keep it under agent, the oldest nowhere.
         action = env.get("action", agent.get("action", "heading"))
         cell = nav.map_size / nav.grid_size
@@ -83,8 +84,8 @@ class Policy:
         """Start new episodes: forget the previous grid (``obs.history=2``), the visit counts
         (``obs.visits``) and the goal's distance field (``obs.field``). Policies with any of them keep
         per-robot memory between calls to :meth:`act`, so call this before each new batch of episodes
-        (a new target also restarts a robot's field)."""
-        self._previous = self._visits = self._field = None
+        (a robot given a new target also starts afresh, alone)."""
+        self._previous = self._visits = self._field = self._target = None
 
     @torch.inference_mode()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
@@ -98,23 +99,28 @@ class Policy:
 
     def _observe(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> TensorDict:
         td = TensorDict({"grid": grid, "position": position, "target": target}, batch_size=[grid.shape[0]])
-        if self.history > 1:
-            # The grid one call ago; the current one on a first call or when the batch changes.
-            fresh = self._previous is None or self._previous.shape != grid.shape
-            td.set("grid_prev", grid if fresh else self._previous)
+        # A robot whose target changed starts a new episode: its memories restart, the others' go on
+        # (all restart on a first call or when the batch changes).
+        fresh = self._target is None or self._target.shape != target.shape
+        new = None if fresh else (self._target != target).any(-1).nonzero().squeeze(1)
+        self._target = target.clone()
+        if self.history > 1:  # the grid one call ago; the current one where an episode starts
+            previous = grid if fresh else self._previous.index_copy(0, new, grid[new])
+            td.set("grid_prev", previous)
             self._previous = grid.clone()
         if self.visit_counter is not None:
             here = self.visit_counter.one_hot(position)
-            fresh = self._visits is None or self._visits.shape != here.shape
-            self._visits = here if fresh else self._visits + here
+            self._visits = here if fresh else (self._visits + here).index_copy(0, new, here[new])
             td.set("visits", self._visits)
         if self.goal_field is not None:
-            fresh = self._field is None or self._field[0].shape != grid.shape or not torch.equal(self._field[2], target)
             if fresh:
                 static, field = self.goal_field.start(grid, target)
             else:
-                static, field = self.goal_field.advance(self._field[0], self._field[1], grid, target)
-            self._field = (static, field, target.clone())
+                static, field = self.goal_field.advance(*self._field, grid, target)
+                if new.numel():
+                    restarted = self.goal_field.start(grid[new], target[new])
+                    static, field = (x.index_copy(0, new, y) for x, y in zip((static, field), restarted, strict=True))
+            self._field = (static, field)
             td.set("static_grid", static)
             td.set("goal_field", field)
         return self.transforms(td)

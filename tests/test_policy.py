@@ -112,6 +112,31 @@ def test_route_frame_policy_heads_where_the_env_moves_the_robot(tmp_path, moving
         td = out.exclude("reward", "done", "terminated", "truncated", "success", "collision", "out_of_map")
 
 
+def test_a_new_target_restarts_that_robots_memories_alone(tmp_path):
+    """A robot handed a new target starts a new episode (previous grid, visits, field), as if alone;
+    the others keep theirs."""
+    obs = ObsConfig(kind="local", patch_size=11, pose="relative", history=2, visits=True, field=True, route=True)
+    nav = EnvConfig(moving=True, map_kind="rooms", action="route_frame")
+    path, env, _ = saved_policy(tmp_path, obs, nav, TD3)
+    together, first, second = (aenav.Policy.load(path) for _ in range(3))
+    task = env.base_env.task
+    state = task.reset(2)
+    together.reset(2)
+    first.reset(1)
+    for _ in range(3):  # both robots build memories
+        heading = together.act(state.grid, state.position, state.target)
+        first.act(state.grid[:1], state.position[:1], state.target[:1])
+        state, _ = task.step(state, heading)
+    other = task.reset(2)
+    target = torch.stack((state.target[0], other.target[1]))
+    position = torch.stack((state.position[0], other.position[1]))
+    grid = torch.stack((state.grid[0], other.grid[1]))
+    heading = together.act(grid, position, target)
+    second.reset(1)
+    assert torch.allclose(heading[1:], second.act(grid[1:], position[1:], target[1:]), atol=1e-6)
+    assert torch.allclose(heading[:1], first.act(grid[:1], position[:1], target[:1]), atol=1e-6)
+
+
 def test_bool_and_uint8_grids_are_accepted(tmp_path):
     path, env, _ = saved_policy(tmp_path, ObsConfig(), NavConfig())
     policy = aenav.Policy.load(path)
