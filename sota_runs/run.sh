@@ -1,12 +1,13 @@
 #!/usr/bin/env bash
 # Every run behind sota_runs/README.md, from the repository root, on a 2-core CPU:
-#   bash sota_runs/run.sh [table1|dynamic|planners|performance|figures|report|all]
+#   bash sota_runs/run.sh [table1|dynamic|planners|performance|performance-route|figures|report|all]
 #   table1       the Table 1 trainings (two Hydra multiruns side by side, ~75 min): sota_runs/table1/run.sh
 #   dynamic      the speeds suite (v_max 0, 0.25, 0.5, 0.75, 1 m/s; 1000 episodes each) for every seed of the
 #                paper's configuration and of the two navigating ones, then the classical planners, bare and
 #                shielded, and the oracle (sota_runs/baselines/run.sh: the speeds suite and the navigation suites)
 #   planners     the same, for the navigating planners alone (after a change to them or to aenav.shield)
 #   performance  inference latency and the side-by-side benchmark; run alone (they time things)
+#   performance-route  the inference latency of the route planners alone (sota_runs/benchmarks/route/)
 #   figures      Figures 3-4 per grid, Figure 7, success against speed
 #   report       sota_runs/README.md from all of the above
 # The navigating configurations' own runs are made by sota_runs/navigation/run.sh.
@@ -51,13 +52,21 @@ performance() {
   $PY -m aenav.bench.side_by_side
 }
 
+performance_route() {  # the route planners alone (quicker than performance): sota_runs/benchmarks/route/
+  $PY -m aenav.bench.inference --no-baselines --repeats 3 --out sota_runs/benchmarks/route \
+    --policy "route_td3=$PLANNERS/route/seed0/agent.pt" --policy "route_td3+shield=shield:$PLANNERS/route/seed0/agent.pt" \
+    --moving "route_td3_moving=$PLANNERS/route_moving/seed0/agent.pt" \
+    --moving "route_td3_moving+shield=shield:$PLANNERS/route_moving/seed0/agent.pt"
+}
+
 case "${1:-all}" in
   table1) bash sota_runs/table1/run.sh ;;
   dynamic) dynamic ;;
   planners) planners ;;
   performance) performance ;;
+  performance-route) performance_route ;;
   figures) $PY -m aenav.reports.figures ;;
   report) $PY -m aenav.reports.paper ;;
   all) bash sota_runs/table1/run.sh; dynamic; performance; $PY -m aenav.reports.figures; $PY -m aenav.reports.paper ;;
-  *) echo "usage: $0 [table1|dynamic|planners|performance|figures|report|all]" >&2; exit 2 ;;
+  *) echo "usage: $0 [table1|dynamic|planners|performance|performance-route|figures|report|all]" >&2; exit 2 ;;
 esac
