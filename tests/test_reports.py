@@ -73,6 +73,17 @@ def test_a_margin_over_the_best_classical_planner_is_capped_below_the_oracle():
      (["ae=ego", "ae.patch_size=7"], ["obs=ego", "ae.patch_size=7"]),  # the autoencoder's patch: still ae's
      (["obs.visits=true", "ae.epochs=3"], ["obs.visits=true", "ae.epochs=3"])],
 )  # fmt: skip
+def test_latency_targets_are_read_per_map_kind():
+    machine = {"cpu": "cpu", "cores": 2, "torch_threads": 1, "date": "today"}
+    rows = {"aenav.Policy (a)": {"one_robot_p99_ms": 3.0, "per_robot_at_1024_us": 10.0},
+            "aenav.Policy (b, moving maps)": {"one_robot_p99_ms": 3.0, "per_robot_at_1024_us": 150.0}}  # fmt: skip
+    lines = navigation.latency_lines({"command": "python -m aenav.bench.inference", "machine": machine, "rows": rows})
+    static, moving = (next(line for line in lines if name in line) for name in rows)
+    assert "≤ 2 |" in static and "**missed** (p99 by 1.0 ms)" in static
+    assert "≤ 10 |" in moving and "**missed** (B = 1024 by 50 µs)" in moving
+    assert navigation.latency_lines(None)[0].startswith("(not measured yet")
+
+
 def test_recorded_overrides_are_shown_as_they_are_spelt_now(recorded, now):
     assert navigation.renamed(recorded) == now
 

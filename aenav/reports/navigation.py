@@ -248,6 +248,32 @@ def goal_table(runs: list[dict], baselines: dict) -> list[str]:
     return lines
 
 
+LATENCY_TARGETS = {False: (2.0, 20.0), True: (10.0, 100.0)}
+"""Issue 15's inference targets, shield and field included: (one-robot p99 ms, µs per robot at B = 1024),
+on static maps and on moving ones."""
+
+
+def latency_lines(bench: dict | None) -> list[str]:
+    """Issue 15's latency targets against ``sota_runs/benchmarks/route/inference.json`` (``sota_runs/run.sh
+    performance-route``): every timed row, the shielded ones being the targets' case."""
+    if not bench:
+        return ["(not measured yet: `bash sota_runs/run.sh performance-route`)"]
+    lines = [f"`{bench['command']}` ({bench['machine']['cpu']}, {bench['machine']['cores']} cores, "
+             f"{bench['machine']['torch_threads']} torch threads, {bench['machine']['date']}).", "",
+             "| planner | maps | one robot p99 (ms) | asked | per robot at B = 1024 (µs) | asked | verdict |",
+             "| --- | --- | ---: | ---: | ---: | ---: | --- |"]  # fmt: skip
+    for name, row in bench["rows"].items():
+        moving = "moving maps" in name
+        p99, per_robot = LATENCY_TARGETS[moving]
+        missed = [f"p99 by {row['one_robot_p99_ms'] - p99:.1f} ms"] if row["one_robot_p99_ms"] > p99 else []
+        if row["per_robot_at_1024_us"] > per_robot:
+            missed.append(f"B = 1024 by {row['per_robot_at_1024_us'] - per_robot:.0f} µs")
+        verdict = "met" if not missed else "**missed** (" + ", ".join(missed) + ")"
+        lines.append(f"| {name} | {'moving' if moving else 'static'} | {row['one_robot_p99_ms']:.2f} | ≤ {p99:g} | "
+                     f"{row['per_robot_at_1024_us']:.1f} | ≤ {per_robot:g} | {verdict} |")  # fmt: skip
+    return lines
+
+
 def contribution_lines(rows: dict[str, list[dict]], baselines: dict) -> list[str]:
     """What the shield and what learning contribute, suite by suite (mean over seeds): the straight
     line alone and behind the shield (the shield's share), each learned planner alone and behind it
@@ -331,6 +357,12 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 ""]  # fmt: skip
         for name, runs in rows.items():
             out += [f"#### `{name}`", "", *goal_table(runs, baselines), ""]
+        bench = root.parent / "benchmarks" / "route" / "inference.json"
+        out += ["#### Inference latency", "",
+                "Issue 15's targets, shield and distance field included: one robot p99 ≤ 2 ms on static maps and "
+                "≤ 10 ms on moving maps; per robot at B = 1024, ≤ 20 µs static and ≤ 100 µs moving (`aenav.Policy` "
+                "computes the field and the route from what `act(grid, position, target)` receives).", "",
+                *latency_lines(json.loads(bench.read_text()) if bench.is_file() else None), ""]  # fmt: skip
         out += ["### What the shield and learning contribute", "",
                 "Success (mean over seeds) on the same episodes. The shield's share is the straight line's gain "
                 "behind it; learning's share is a learned planner's gain over the straight line with the same help. "
