@@ -62,17 +62,6 @@ def test_a_margin_over_the_best_classical_planner_is_capped_below_the_oracle():
     assert navigation.asked(target, "", baselines(1.0)) == (0.95, "≥ 95.0%")  # no bare margin, no bare planner
 
 
-@pytest.mark.parametrize(
-    "recorded, now",
-    [(["agent.action=vector", "agent.gamma=0.9"], ["env.action=vector", "agent.gamma=0.9"]),
-     (["ae.visits=false", "ae.history=2", "ae.pose=absolute", "ae.patch_size=7"],
-      ["obs.visits=false", "obs.history=2", "obs.pose=absolute", "obs.patch_size=7"]),
-     (["ae=local"], ["obs=local"]), (["ae=none"], ["obs=raw"]), (["agent=td3_local"], ["agent=td3", "obs=local"]),
-     (["agent=ddpg_raw", "env=grid10"], ["agent=ddpg", "obs=raw", "env=grid10"]),
-     (["agent=td3_local", "ae=local", "ae.visits=true"], ["agent=td3", "obs=local", "obs.visits=true"]),
-     (["ae=ego", "ae.patch_size=7"], ["obs=ego", "ae.patch_size=7"]),  # the autoencoder's patch: still ae's
-     (["obs.visits=true", "ae.epochs=3"], ["obs.visits=true", "ae.epochs=3"])],
-)  # fmt: skip
 def test_latency_targets_are_read_per_map_kind():
     machine = {"cpu": "cpu", "cores": 2, "torch_threads": 1, "date": "today"}
     rows = {"aenav.Policy (a)": {"one_robot_p99_ms": 3.0, "per_robot_at_1024_us": 10.0},
@@ -84,6 +73,17 @@ def test_latency_targets_are_read_per_map_kind():
     assert navigation.latency_lines(None)[0].startswith("(not measured yet")
 
 
+@pytest.mark.parametrize(
+    "recorded, now",
+    [(["agent.action=vector", "agent.gamma=0.9"], ["env.action=vector", "agent.gamma=0.9"]),
+     (["ae.visits=false", "ae.history=2", "ae.pose=absolute", "ae.patch_size=7"],
+      ["obs.visits=false", "obs.history=2", "obs.pose=absolute", "obs.patch_size=7"]),
+     (["ae=local"], ["obs=local"]), (["ae=none"], ["obs=raw"]), (["agent=td3_local"], ["agent=td3", "obs=local"]),
+     (["agent=ddpg_raw", "env=grid10"], ["agent=ddpg", "obs=raw", "env=grid10"]),
+     (["agent=td3_local", "ae=local", "ae.visits=true"], ["agent=td3", "obs=local", "obs.visits=true"]),
+     (["ae=ego", "ae.patch_size=7"], ["obs=ego", "ae.patch_size=7"]),  # the autoencoder's patch: still ae's
+     (["obs.visits=true", "ae.epochs=3"], ["obs.visits=true", "ae.epochs=3"])],
+)  # fmt: skip
 def test_recorded_overrides_are_shown_as_they_are_spelt_now(recorded, now):
     assert navigation.renamed(recorded) == now
 
