@@ -1,0 +1,5 @@
+- experiment=route_td3_moving
+- train.compile=true
+- seed=2
+- logger=none
+- progress=false
