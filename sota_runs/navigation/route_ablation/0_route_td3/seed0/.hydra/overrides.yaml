@@ -1,0 +1,6 @@
+- experiment=route_td3
+- train.total_frames=20000
+- train.compile=true
+- seed=0
+- logger=none
+- progress=false

@@ -1,0 +1,7 @@
+- experiment=route_td3
+- train.total_frames=20000
+- agent.prior_weight=0
+- train.compile=true
+- seed=0
+- logger=none
+- progress=false

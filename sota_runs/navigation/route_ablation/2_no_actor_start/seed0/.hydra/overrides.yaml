@@ -1,0 +1,8 @@
+- experiment=route_td3
+- train.total_frames=20000
+- agent.actor_start=null
+- agent.prior_weight=0
+- train.compile=true
+- seed=0
+- logger=none
+- progress=false

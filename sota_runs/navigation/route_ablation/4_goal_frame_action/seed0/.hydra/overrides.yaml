@@ -1,0 +1,7 @@
+- experiment=route_td3
+- train.total_frames=20000
+- env.action=goal_frame
+- train.compile=true
+- seed=0
+- logger=none
+- progress=false
