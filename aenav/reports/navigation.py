@@ -102,9 +102,10 @@ def load_run(run_dir: Path) -> dict:
     metrics = json.loads((run_dir / "metrics.json").read_text())
     overrides_file = run_dir / ".hydra" / "overrides.yaml"
     overrides = yaml.safe_load(overrides_file.read_text()) if overrides_file.is_file() else []
-    # What makes the configuration (the budget has its own column; seed, logging, paths do not count).
+    # What makes the configuration (the budget has its own column; seed, logging, paths, compiling do not count).
     overrides = renamed([
-        o for o in overrides if not o.startswith(("hydra.", "progress", "seed=", "logger=", "train.total_frames="))
+        o for o in overrides
+        if not o.startswith(("hydra.", "progress", "seed=", "logger=", "train.total_frames=", "train.compile="))
     ])  # fmt: skip
     evaluation = run_dir / "eval.json"
     return {
