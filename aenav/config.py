@@ -69,7 +69,7 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         self.obs.check_autoencoder(self.ae)
-        check_field_readers(self.env.action, self.env.reward, self.obs.field)
+        check_field_readers(self.env.action, self.env.reward, self.obs)
 
 
 def register_configs() -> None:

@@ -24,7 +24,7 @@ from aenav.agents.networks import make_actor
 from aenav.compat import migrate
 from aenav.encoders.checkpoint import AECheckpoint, model_from_payload, model_payload
 from aenav.encoders.config import ObsConfig
-from aenav.encoders.transforms import GoalField, VisitCounts
+from aenav.encoders.transforms import GoalField, PredictiveDirection, VisitCounts
 from aenav.envs.action import HeadingFromVector
 from aenav.envs.factory import feature_transforms
 from aenav.io import atomic_torch_save, load_versioned
@@ -53,6 +53,7 @@ class Policy:
         self.history = obs.history
         self.visit_counter = next((t for t in self.transforms if isinstance(t, VisitCounts)), None)
         self.goal_field = next((t for t in self.transforms if isinstance(t, GoalField)), None)
+        self.predictive = next((t for t in self.transforms if isinstance(t, PredictiveDirection)), None)
         self._previous: torch.Tensor | None = None
         self._visits: torch.Tensor | None = None
         self._field: tuple[torch.Tensor, torch.Tensor] | None = None  # static grid, field
@@ -82,10 +83,28 @@ class Policy:
 
     def reset(self, batch_size: int | None = None) -> None:
         """Start new episodes: forget the previous grid (``obs.history=2``), the visit counts
-        (``obs.visits``) and the goal's distance field (``obs.field``). Policies with any of them keep
+        (``obs.visits``), the goal's distance field (``obs.field``) and the predictive planner's grids
+        (``obs.predictive``). Policies with any of them keep
         per-robot memory between calls to :meth:`act`, so call this before each new batch of episodes
         (a robot given a new target also starts afresh, alone)."""
         self._previous = self._visits = self._field = self._target = None
+        if self.predictive is not None:
+            self.predictive.restart()
+
+    def keep(self, mask: torch.Tensor) -> None:
+        """Go on with the robots of ``mask`` ``[B]`` only, their memories intact (the evaluation's
+        rollout calls it when other robots' episodes end, so that it plans only for those running)."""
+        if self._target is None:
+            return
+        self._target = self._target[mask]
+        if self._previous is not None:
+            self._previous = self._previous[mask]
+        if self._visits is not None:
+            self._visits = self._visits[mask]
+        if self._field is not None:
+            self._field = tuple(x[mask] for x in self._field)
+        if self.predictive is not None:
+            self.predictive.planner.keep(mask)
 
     @torch.inference_mode()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
@@ -123,6 +142,8 @@ class Policy:
             self._field = (static, field)
             td.set("static_grid", static)
             td.set("goal_field", field)
+        if self.predictive is not None:  # its grids are held by the transform itself, which advances all
+            self.predictive.restart(None if fresh else new)
         return self.transforms(td)
 
     def _checked(self, grid, position, target) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:

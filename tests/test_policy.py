@@ -230,3 +230,23 @@ def test_the_committed_navigating_policy_loads_and_acts():
     policy.reset(3)
     heading = policy.act(grid, position, target)
     assert heading.shape == (3,) and torch.isfinite(heading).all() and (heading.abs() <= torch.pi + 1e-6).all()
+
+
+@pytest.mark.parametrize("moving", [False, True], ids=["static", "moving"])
+def test_following_only_running_robots_changes_no_episode(tmp_path, moving):
+    """``Policy.keep``: once some episodes end, the rollout asks only about the robots still running;
+    every memory (previous grid, visits, field, the predictive planner's grids) follows them, so the
+    episodes are those of a policy that sees the whole batch every step."""
+    from aenav.evaluation.rollout import rollout
+    from aenav.task import NavTask
+    from tests.planners.test_predictive_oracle import _WholeBatch
+
+    obs = ObsConfig(kind="local", patch_size=11, pose="relative", history=2, visits=True, field=True, route=True,
+                    predictive=True)  # fmt: skip
+    nav = EnvConfig(moving=moving, v_max=0.5, map_kind="mixed", action="predictive_frame")
+    path, _, _ = saved_policy(tmp_path, obs, nav, TD3)
+    narrow = rollout(NavTask(nav.task, seed=5), aenav.Policy.load(path), 12, record_obstacles=False)
+    whole = rollout(NavTask(nav.task, seed=5), _WholeBatch(aenav.Policy.load(path)), 12, record_obstacles=False)
+    assert torch.equal(narrow.outcome, whole.outcome)
+    assert torch.allclose(narrow.path, whole.path, atol=1e-5)
+    assert (narrow.steps < narrow.steps.max()).any()  # robots ended apart

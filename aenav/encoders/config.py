@@ -52,6 +52,10 @@ class ObsConfig:
     """Add the direction (cos, sin) of the shortest route's next waypoint (needs ``obs.field``;
     :class:`aenav.encoders.transforms.RouteDirection`): the frame that ``env.action=route_frame``
     reads the action in, so that the network knows where in the world its action points."""
+    predictive: bool = False
+    """Add the direction (cos, sin) of the ``predictive`` planner's heading (``local``;
+    :class:`aenav.encoders.transforms.PredictiveDirection`: a space-time search against where
+    obstacles can be, from the last three grids): the frame of ``env.action=predictive_frame``."""
 
     def __post_init__(self) -> None:
         if self.kind not in OBS_KINDS:
@@ -66,6 +70,8 @@ class ObsConfig:
             raise ValueError(f"obs.field=true needs obs=local, got obs={self.kind}")
         if self.route and not self.field:
             raise ValueError("obs.route=true reads the goal's distance field: it needs obs.field=true")
+        if self.predictive and self.kind != "local":
+            raise ValueError(f"obs.predictive=true needs obs=local, got obs={self.kind}")
         if self.history > 1 and self.kind != "local":
             raise ValueError(f"obs.history={self.history} needs obs=local, got obs={self.kind}")
         if self.egocentric and (isinstance(self.patch_size, bool) or self.patch_size < 1 or self.patch_size % 2 == 0):

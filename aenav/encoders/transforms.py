@@ -352,6 +352,65 @@ class RouteDirection(Transform):
         return observation_spec
 
 
+class PredictiveDirection(Transform):
+    """``predictive_code`` ``[*B, 2]``: cos and sin of the heading of the ``predictive`` planner
+    (:class:`aenav.planners.PredictivePlanner`: a space-time search against where obstacles can be,
+    bounded from the last three grids), the x-axis of a ``predictive_frame`` action. The planner's
+    memory of grids is held here, per robot: a step advances every robot's, a partial reset restarts
+    only the episodes that begin; outside an env (``aenav.Policy``) :meth:`forward` advances all and
+    the caller restarts robots whose episode is new (:meth:`restart`)."""
+
+    def __init__(self, map_size: float, step_size: float) -> None:
+        super().__init__(in_keys=["grid", "position", "target"], out_keys=["predictive_code"])
+        from aenav.planners.predictive import PredictivePlanner  # the planners import the task, not this
+
+        self.planner = PredictivePlanner(map_size=map_size, step_size=step_size)
+
+    def restart(self, rows: torch.Tensor | None = None) -> None:
+        """Forget the grids of the robots ``rows`` (all with ``None``)."""
+        if rows is None:
+            self.planner.reset()
+        elif rows.numel():
+            self.planner.restart(rows)
+
+    def _write(self, tensordict: TensorDictBase, heading: torch.Tensor) -> TensorDictBase:
+        dtype = tensordict.get("position").dtype
+        tensordict.set(self.out_keys[0], torch.stack((heading.cos(), heading.sin()), -1).to(dtype))
+        return tensordict
+
+    def _inputs(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
+        batch = tensordict.get("position").shape[:-1]
+        return tuple(flat_rows([tensordict.get(key) for key in self.in_keys], len(batch)))
+
+    def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
+        batch = tensordict.get("position").shape[:-1]
+        return self._write(tensordict, self.planner.act(*self._inputs(tensordict)).reshape(*batch))
+
+    def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
+        return self.forward(next_tensordict)
+
+    def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
+        mask = None if tensordict is None else tensordict.get("_reset", None)
+        if mask is None:
+            self.restart()
+            return self.forward(tensordict_reset)
+        # A partial reset: TorchRL keeps the rows that go on, so only the restarted episodes plan
+        # (the other rows are placeholders) and only their memory takes the new grid.
+        rows = mask.reshape(-1).nonzero().squeeze(1)
+        grid, position, target = self._inputs(tensordict_reset)
+        heading = torch.zeros(position.shape[0], device=position.device)
+        if rows.numel():
+            self.restart(rows)
+            heading[rows] = self.planner.act_rows(grid, position, target, rows)
+        return self._write(tensordict_reset, heading.reshape(tensordict_reset.get("position").shape[:-1]))
+
+    def transform_observation_spec(self, observation_spec: Composite) -> Composite:
+        position = observation_spec["position"]
+        observation_spec[self.out_keys[0]] = Bounded(-1.0, 1.0, shape=position.shape, dtype=position.dtype,
+                                                     device=position.device)  # fmt: skip
+        return observation_spec
+
+
 def pose_norm(map_size: float) -> ObservationNorm:
     """Position and target from [0, L] to [-1, 1], as new keys (the metres stay for evaluation)."""
     return ObservationNorm(
@@ -375,6 +434,8 @@ def observation_transforms(
     route: bool = False,
     route_clearance: float = ROUTE_CLEARANCE,
     grid_size: int | None = None,
+    predictive: bool = False,
+    step_size: float | None = None,
 ) -> Compose:
     """The chain that builds ``observation`` = [pose features, grid features] for ``obs=kind``
     (``code_size`` is the width of one frame's grid features): an autoencoder's code under
@@ -409,6 +470,10 @@ def observation_transforms(
         if not field:
             raise ValueError("route=True reads the goal's distance field: it needs field=True")
         steps.append(RouteDirection(cell_size, route_clearance))
+    if predictive:
+        if step_size is None:
+            raise ValueError("predictive=True needs the robot's step size")
+        steps.append(PredictiveDirection(map_size, step_size))
     if pose == "absolute":
         steps.append(pose_norm(map_size))
         pose_keys = list(NORMALISED_POSE_KEYS)
@@ -421,6 +486,8 @@ def observation_transforms(
         pose_keys.append("field_code")
     if route:
         pose_keys.append("route_code")
+    if predictive:
+        pose_keys.append("predictive_code")
     steps.append(CatTensors(in_keys=[*pose_keys, *feature_keys], out_key="observation", del_keys=False, sort=False))
     return Compose(*steps)
 
@@ -429,7 +496,8 @@ INTERMEDIATE_KEYS = (
     "grid_code", "grid_cells", "grid_cells_prev", "ego_patch", "ego_patch_prev", "grid_prev", "visits_code",
     "field_code", "route_code",
 )  # fmt: skip
-"""What the chain writes on the way to ``observation`` (dropped before a collector carries it)."""
+"""What the chain writes on the way to ``observation`` (dropped before a collector carries it;
+``predictive_code`` stays: a ``predictive_frame`` action reads it, and no later step can rebuild it)."""
 
 
 @dataclass(frozen=True)
@@ -446,10 +514,16 @@ class ObservationLayout:
 
 def observation_layout(
     kind: str, *, code_size: int, patch_size: int = 15, pose: str = "absolute", history: int = 1,
-    visits: bool = False, field: bool = False, route: bool = False,
+    visits: bool = False, field: bool = False, route: bool = False, predictive: bool = False,
 ) -> ObservationLayout:  # fmt: skip
     """The layout of the observation that :func:`observation_transforms` builds with the same arguments."""
     raw = kind not in AE_KINDS  # the grid features are the cells themselves
     cells = (code_size if raw else 0) + (patch_size**2 if history == 2 else 0)
-    floats = POSE_DIMS[pose] + (patch_size**2 if field else 0) + (2 if route else 0) + (0 if raw else code_size)
+    floats = (
+        POSE_DIMS[pose]
+        + (patch_size**2 if field else 0)
+        + (2 if route else 0)
+        + (2 if predictive else 0)
+        + (0 if raw else code_size)
+    )
     return ObservationLayout(floats=floats, cells=cells, counts=patch_size**2 if visits else 0)

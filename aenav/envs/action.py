@@ -14,6 +14,10 @@ over the cells that have stayed occupied (:func:`aenav.task.route.waypoint`, rep
 heading; needs ``obs.field``, whose distance field it reads), so (1, 0) follows the route round
 walls and out of rooms, and the policy learns what the route does not know: moving obstacles,
 corners it clips, the robot's own offset in its cell.
+
+``predictive_frame``: the x-axis is the heading of the ``predictive`` planner (needs
+``obs.predictive``), so (1, 0) is that classical planner for moving obstacles, and the policy
+learns only where it is wrong.
 """
 
 from __future__ import annotations
@@ -26,8 +30,9 @@ from torchrl.envs import Transform
 from aenav.task.core import wrap_angle
 from aenav.task.route import ROUTE_CLEARANCE, flat_rows, route_heading
 
-ACTIONS = ("heading", "vector", "goal_frame", "route_frame")
-FRAME_KEYS = {"goal_frame": ("position", "target"), "route_frame": ("position", "target", "goal_field", "static_grid")}
+ACTIONS = ("heading", "vector", "goal_frame", "route_frame", "predictive_frame")
+FRAME_KEYS = {"goal_frame": ("position", "target"), "route_frame": ("position", "target", "goal_field", "static_grid"),
+              "predictive_frame": ("predictive_code",)}  # fmt: skip
 """What each frame reads from the step's input besides the action."""
 
 
@@ -68,7 +73,11 @@ class HeadingFromVector(Transform):
             return vector_to_heading(vector)
         missing = [key for key in FRAME_KEYS[self.frame] if key not in tensordict]
         if missing:
-            raise KeyError(f"action {self.frame!r} needs {missing} in the step's input (obs.field=true keeps them)")
+            flag = "obs.predictive" if self.frame == "predictive_frame" else "obs.field"
+            raise KeyError(f"action {self.frame!r} needs {missing} in the step's input ({flag}=true keeps them)")
+        if self.frame == "predictive_frame":
+            code = tensordict.get("predictive_code")
+            return wrap_angle(vector_to_heading(vector) + torch.atan2(code[..., 1:2], code[..., 0:1]))
         position, target = tensordict.get("position"), tensordict.get("target")
         if self.frame == "goal_frame":
             return vector_to_heading(vector, position, target)

@@ -19,7 +19,8 @@ class EnvConfig(NavConfig):
     """``heading``: the paper's φ = π·tanh(·). ``vector``: a 2-D output whose ``atan2`` is φ
     (no seam at ±π). ``goal_frame``: the same vector, read relative to the goal's direction.
     ``route_frame``: relative to the direction of the shortest route's next waypoint (needs
-    ``obs.field=true``)."""
+    ``obs.field=true``). ``predictive_frame``: relative to the ``predictive`` planner's heading
+    (needs ``obs.predictive=true``)."""
     reward: str = "task"
     """``task``: TASK.md's reward. ``progress``: (d_prev − d_new)/d0 ± ``reward_terminal``.
     ``route_progress``: the same with d along the shortest route (needs ``obs.field=true``)."""
@@ -77,8 +78,13 @@ FIELD_READERS = (("action", "route_frame"), ("reward", "route_progress"))
 """The env settings that read the goal's distance field (``obs.field=true`` computes it)."""
 
 
-def check_field_readers(action: str, reward: str, field: bool) -> None:
-    """A clear error, naming the key, where ``env.action`` or ``env.reward`` reads a field that ``obs`` lacks."""
+def check_field_readers(action: str, reward: str, obs) -> None:
+    """A clear error, naming the key, where ``env.action`` or ``env.reward`` reads what ``obs`` lacks:
+    the goal's distance field (``obs.field``) or the predictive planner's heading (``obs.predictive``)."""
     for key, value in (("action", action), ("reward", reward)):
-        if (key, value) in FIELD_READERS and not field:
+        if (key, value) in FIELD_READERS and not obs.field:
             raise ValueError(f"env.{key}={value} reads the goal's distance field: it needs obs.field=true")
+    if action == "predictive_frame" and not obs.predictive:
+        raise ValueError(
+            "env.action=predictive_frame reads the predictive planner's heading: it needs obs.predictive=true"
+        )

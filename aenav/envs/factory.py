@@ -34,7 +34,8 @@ def feature_transforms(
     return observation_transforms(
         obs.kind, map_size=nav.map_size, cell_size=nav.cell_size, encoder=encoder, code_size=code_size,
         patch_size=obs.patch_size, pose=obs.pose, history=obs.history, visits=obs.visits, field=obs.field,
-        route=obs.route, route_clearance=route_clearance, grid_size=nav.grid_size,
+        route=obs.route, route_clearance=route_clearance, grid_size=nav.grid_size, predictive=obs.predictive,
+        step_size=nav.step_size,
     )  # fmt: skip
 
 
@@ -47,7 +48,8 @@ def feature_layout(nav: NavConfig, obs: ObsConfig, ae: AEConfig) -> ObservationL
     """How the ``observation`` of :func:`feature_transforms` is laid out (for compact replay storage)."""
     code_size = ae.code_size if obs.encoded else raw_width(nav, obs)
     return observation_layout(obs.kind, code_size=code_size, patch_size=obs.patch_size, pose=obs.pose,
-                              history=obs.history, visits=obs.visits, field=obs.field, route=obs.route)  # fmt: skip
+                              history=obs.history, visits=obs.visits, field=obs.field, route=obs.route,
+                              predictive=obs.predictive)  # fmt: skip
 
 
 def make_env(
@@ -75,7 +77,8 @@ def make_env(
     grid) once they are in ``observation``, so collectors do not carry 1600 floats per frame
     twice. ``action="vector"`` exposes a 2-D action turned into a heading by ``atan2``
     (``"goal_frame"``: the vector is read in the frame that points at the goal; ``"route_frame"``:
-    at the next waypoint of the shortest route, which needs ``obs.field``);
+    at the next waypoint of the shortest route, which needs ``obs.field``; ``"predictive_frame"``: along
+    the ``predictive`` planner's heading, which needs ``obs.predictive``);
     ``reward="progress"`` trains on :class:`~aenav.envs.reward.ProgressReward`. ``shield`` steps
     with the safety shield in the loop (:class:`~aenav.envs.shielded.ShieldedNavEnv`), each step it
     turns costing ``shield_penalty`` of training reward.
@@ -86,7 +89,7 @@ def make_env(
         raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
     if shield_penalty and not shield:
         raise ValueError(f"shield_penalty={shield_penalty} needs shield=true")
-    check_field_readers(action, reward, obs.field)
+    check_field_readers(action, reward, obs)
     env_class = ShieldedNavEnv if shield else NavEnv
     base = env_class(getattr(nav, "task", nav), batch_size=batch_size, device=device, seed=seed, maps=maps)
     transforms = feature_transforms(nav, obs, checkpoint, route_clearance)

@@ -46,20 +46,41 @@ class PredictivePlanner:
         self.history.keep(mask)
         self._fields.keep(mask)
 
+    def restart(self, rows: torch.Tensor) -> None:
+        """New episodes for the robots ``rows`` (indices) while the others go on."""
+        self.history.restart(rows)
+
     @torch.no_grad()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         grid, position, target = grid.float(), position.float(), target.float()
+        moving = self.history.update(grid)
+        fields = self._fields.get(grid, target, self._task(grid.shape[-1]).config.cell_size, wanted=~moving)
+        return self._plan(self.history, moving, grid, position, target, fields)
+
+    @torch.no_grad()
+    def act_rows(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor,
+                 rows: torch.Tensor) -> torch.Tensor:  # fmt: skip
+        """Headings ``[R]`` for the robots ``rows`` alone, which see ``grid[rows]`` (the others'
+        memory stays as it is: an env's partial reset). What :meth:`act` would give them."""
+        moving = self.history.update(grid.float(), rows)
+        grid, position, target = grid[rows].float(), position[rows].float(), target[rows].float()
+        fields = None
+        if not moving.all():  # robots whose grid has settled: their fields, outside the batch's cache
+            fields = FieldCache().get(grid, target, self._task(grid.shape[-1]).config.cell_size, wanted=~moving)
+        return self._plan(self.history.subset(rows), moving, grid, position, target, fields)
+
+    def _plan(self, history: GridHistory, moving: torch.Tensor, grid: torch.Tensor, position: torch.Tensor,
+              target: torch.Tensor, fields: torch.Tensor | None) -> torch.Tensor:  # fmt: skip
         task = self._task(grid.shape[-1])
         cell = task.config.cell_size
-        moving = self.history.update(grid)
         steps = tuple(range(1, self.horizon + 1))
         if moving.any():
             reach = reach_in_cells(self.horizon, self.step_size, cell)
-            bounds = self.history.bounds_around(position, steps, cell_size=cell, reach=reach)
+            bounds = history.bounds_around(position, steps, cell_size=cell, reach=reach)
             blocked = [torch.where(moving[:, None, None], b, grid > 0.5).float() for b in bounds]
         else:
             blocked = [grid] * self.horizon
-        cost = self._cost_to_go(grid, target, moving, cell)
+        cost = self._cost_to_go(grid, target, moving, cell, fields)
         heading, survived = search_headings(task, position, target, blocked, cost, branching=self.branching,
                                             beam=self.beam)  # fmt: skip
         stuck = (survived == 0).nonzero().squeeze(1)
@@ -76,12 +97,13 @@ class PredictivePlanner:
             raise ValueError("the motion estimate needs at least two grids: call act on two steps first")
         return velocity_signs(self.history.frames)
 
-    def _cost_to_go(self, grid: torch.Tensor, target: torch.Tensor, moving: torch.Tensor, cell: float):
+    def _cost_to_go(self, grid: torch.Tensor, target: torch.Tensor, moving: torch.Tensor, cell: float,
+                    fields: torch.Tensor | None):  # fmt: skip
         """The distance field (per robot, cached) for robots whose grid stays, the straight line for the others."""
         straight = euclidean_cost(target)
         if moving.all():
             return straight
-        field = field_cost(self._fields.get(grid, target, cell, wanted=~moving), grid, target, cell)
+        field = field_cost(fields, grid, target, cell)
 
         def either(points: torch.Tensor, rows: torch.Tensor, of_field, otherwise) -> torch.Tensor:
             out = otherwise(points, rows)

@@ -60,8 +60,14 @@ class GridHistory:
         self._changed, self._seen = self._changed.index_fill(0, rows, False), self._seen.index_fill(0, rows, 0)
         self._fresh = self._fresh.index_fill(0, rows, True)
 
-    def update(self, grid: torch.Tensor) -> torch.Tensor:
-        """Remember ``grid`` ``[B, N, N]``; returns ``moving`` ``[B]``."""
+    def update(self, grid: torch.Tensor, rows: torch.Tensor | None = None) -> torch.Tensor:
+        """Remember ``grid`` ``[B, N, N]``; returns ``moving`` ``[B]``. With ``rows`` (indices),
+        only those robots see ``grid[rows]`` (the others' memory stays as it is: an env's partial
+        reset, where only restarted episodes have a new grid) and ``moving[rows]`` is returned."""
+        if rows is not None and self.frames and self.frames[-1].shape == grid.shape:
+            return self._update_rows(grid, rows)
+        if rows is not None:  # no batch to update part of: all start here
+            return self.update(grid)[rows]
         if not self.frames or self.frames[-1].shape != grid.shape:  # a new batch of episodes
             batch, device = grid.shape[0], grid.device
             self.frames, self.moving = [], torch.ones(batch, dtype=torch.bool, device=device)
@@ -75,6 +81,31 @@ class GridHistory:
         self._fresh = torch.zeros_like(self._changed)
         self.frames = [*self.frames[-2:], grid.clone()]
         return self.moving
+
+    def _update_rows(self, grid: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
+        # Missing older frames are all occupied: the bound of no history, as after a restart.
+        frames = [torch.ones_like(grid)] * (3 - len(self.frames)) + self.frames
+        shifted = [*frames[1:], frames[-1]]
+        self.frames = [f.index_copy(0, rows, s[rows]) for f, s in zip(frames, shifted, strict=True)]
+        self.frames[-1] = self.frames[-1].index_copy(0, rows, grid[rows])
+        differs = (frames[-1][rows] != grid[rows]).flatten(1).any(1) & ~self._fresh[rows]
+        changed = self._changed[rows] | differs
+        seen = self._seen[rows] + 1
+        moving = changed | (seen - 1 < self.settle)
+        self._changed = self._changed.index_copy(0, rows, changed)
+        self._seen = self._seen.index_copy(0, rows, seen)
+        self.moving = self.moving.index_copy(0, rows, moving)
+        self._fresh = self._fresh.index_fill(0, rows, False)
+        return moving
+
+    def subset(self, rows: torch.Tensor) -> GridHistory:
+        """The memory of the robots ``rows`` alone (a view for planning part of the batch)."""
+        part = GridHistory(self.settle)
+        part.frames = [f[rows] for f in self.frames]
+        if self.moving is not None:
+            part.moving, part._changed = self.moving[rows], self._changed[rows]
+            part._seen, part._fresh = self._seen[rows], self._fresh[rows]
+        return part
 
     def bounds_around(self, position: torch.Tensor, steps: tuple[int, ...], *, cell_size: float, reach: int,
                       exempt_own_cell: bool = True) -> list[torch.Tensor]:  # fmt: skip

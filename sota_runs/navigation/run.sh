@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Every run behind sota_runs/navigation/README.md, from the repository root:
-#   bash sota_runs/navigation/run.sh [final|route|ablation|route-ablation|evaluate|figures|report|all]
-# Runs go two at a time (one thread each) on a 2-core CPU; each writes metrics.json (and, for the final
+#   bash sota_runs/navigation/run.sh [final|route|predictive|ablation|route-ablation|evaluate|figures|report|all]
+# Runs go LANES at a time (default 2, one thread each) on a 2-core CPU; each writes metrics.json (and, for the final
 # runs, agent.pt) to sota_runs/navigation/<group>/<row>/seed<k>/. Training checkpoints are deleted (large).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -31,7 +31,7 @@ pairs() {  # run the queued "group row seed overrides..." lines two at a time
     # shellcheck disable=SC2086
     train $line &
     pids+=($!)
-    if [ ${#pids[@]} -ge 2 ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
+    if [ ${#pids[@]} -ge "${LANES:-2}" ]; then wait "${pids[0]}"; pids=("${pids[@]:1}"); fi
   done
   wait
 }
@@ -58,6 +58,14 @@ final route 1 experiment=route_td3
 final route_moving 1 experiment=route_td3_moving
 final route 2 experiment=route_td3
 final route_moving 2 experiment=route_td3_moving
+LIST
+}
+
+predictive() {  # experiment=predictive_td3: the route planner's twin for moving maps, acting in the predictive planner's frame
+  COMPILE=true pairs <<LIST
+final predictive 0 experiment=predictive_td3
+final predictive 1 experiment=predictive_td3
+final predictive 2 experiment=predictive_td3
 LIST
 }
 
@@ -125,10 +133,11 @@ case "${1:-all}" in
   ablation) ablation ;;
   final) final ;;
   route) route ;;
+  predictive) predictive ;;
   route-ablation) route_ablation ;;
   evaluate) evaluate ;;
   figures) figures ;;
   report) report ;;
-  all) final; route; ablation; route_ablation; evaluate; figures; report ;;
-  *) echo "usage: $0 [final|route|ablation|route-ablation|evaluate|figures|report|all]"; exit 2 ;;
+  all) final; route; predictive; ablation; route_ablation; evaluate; figures; report ;;
+  *) echo "usage: $0 [final|route|predictive|ablation|route-ablation|evaluate|figures|report|all]"; exit 2 ;;
 esac

@@ -135,3 +135,24 @@ def test_following_only_running_robots_changes_no_episode(make, moving):
     whole = rollout(NavTask(config, seed=5), _WholeBatch(make()), 16, record_obstacles=False)
     assert torch.equal(narrow.outcome, whole.outcome) and torch.equal(narrow.path, whole.path)
     assert narrow.outcome.unique().numel() >= 1 and (narrow.steps < narrow.steps.max()).any()  # robots ended apart
+
+
+def test_planning_part_of_the_batch_is_what_the_whole_batch_would_do():
+    """``act_rows`` (an env's partial reset) advances and plans only the robots named: the batch
+    advanced in two parts decides as the batch advanced whole."""
+    from aenav.envs.nav_env import NavEnv
+
+    env = NavEnv(NavConfig(moving=True), batch_size=6, seed=1)
+    td = env.reset()
+    whole, parts = PredictivePlanner(), PredictivePlanner()
+    first, second = torch.tensor([1, 4]), torch.tensor([0, 2, 3, 5])
+    for t in range(10):
+        heading = whole.act(td["grid"], td["position"], td["target"])
+        if t < 2:
+            split = parts.act(td["grid"], td["position"], td["target"])
+        else:
+            split = torch.empty(6)
+            split[first] = parts.act_rows(td["grid"], td["position"], td["target"], first)
+            split[second] = parts.act_rows(td["grid"], td["position"], td["target"], second)
+        assert torch.allclose(heading, split, atol=1e-6)
+        td = env.step(td.set("action", heading[:, None]))["next"]

@@ -1,0 +1,90 @@
+"""``obs.predictive`` and ``env.action=predictive_frame``: the predictive planner's heading as an
+observation and as the action's frame, per robot through steps and partial resets."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+from torchrl.envs.utils import check_env_specs
+
+import aenav
+from aenav.encoders.config import ObsConfig
+from aenav.envs.config import EnvConfig
+from aenav.envs.factory import make_env
+from aenav.planners import PredictivePlanner
+from aenav.task import NavConfig
+
+PREDICTIVE = ObsConfig(kind="local", patch_size=11, pose="relative", history=2, predictive=True)
+EVENTS = ("reward", "done", "terminated", "truncated", "success", "collision", "out_of_map")
+
+
+def predictive_env(nav: NavConfig | None = None, **kwargs):
+    return make_env(nav or NavConfig(moving=True), PREDICTIVE, None, batch_size=6, seed=2,
+                    action="predictive_frame", **kwargs)  # fmt: skip
+
+
+@pytest.mark.parametrize("moving", [False, True], ids=["static", "moving"])
+def test_specs_hold(moving):
+    env = predictive_env(NavConfig(moving=moving), for_agent=True)
+    check_env_specs(env)
+    assert env.observation_spec["observation"].shape[-1] == 8 + 2 + 2 * 121
+
+
+def test_action_one_zero_is_the_predictive_planner_through_partial_resets():
+    """(1, 0) in the predictive frame moves every robot as the planner itself would, also after an
+    episode restarts beside others that go on (its memory restarts for that robot alone)."""
+    env = predictive_env(for_agent=True)
+    td = env.reset()
+    planners: dict[int, PredictivePlanner] = {}
+    episode = torch.zeros(6, dtype=torch.long)  # which episode each row is in
+    restarts = 0
+    for _ in range(60):
+        expected = torch.empty(6)
+        for row in range(6):  # each episode alone, with a planner of its own
+            planner = planners.setdefault(row * 1000 + int(episode[row]), PredictivePlanner())
+            expected[row] = planner.act(td["grid"][row : row + 1], td["position"][row : row + 1],
+                                        td["target"][row : row + 1])[0]  # fmt: skip
+        assert torch.allclose(td["predictive_code"], torch.stack((expected.cos(), expected.sin()), -1), atol=1e-5)
+        td["action"] = torch.tensor([[1.0, 0.0]]).expand(6, 2)
+        out, td = env.step_and_maybe_reset(td)
+        moved = out["position"] + 0.1 * torch.stack((expected.cos(), expected.sin()), -1)
+        going = ~out["next", "out_of_map"][:, 0]
+        assert torch.allclose(out["next", "position"][going], moved[going], atol=1e-5)
+        done = out["next", "done"][:, 0]
+        episode += done.long()
+        restarts += int(done.sum())
+    assert restarts > 0  # the partial resets were exercised
+
+
+def test_policy_sees_what_the_env_showed_in_training(tmp_path):
+    from tests.test_policy import TD3, saved_policy
+
+    nav = EnvConfig(moving=True, map_kind="mixed", action="predictive_frame")
+    path, env, agent = saved_policy(tmp_path, PREDICTIVE, nav, TD3)
+    env = predictive_env(nav)
+    policy = aenav.Policy.load(path)
+    policy.reset(6)
+    td = env.reset()
+    for _ in range(5):
+        heading = policy.act(td["grid"], td["position"], td["target"])
+        with torch.no_grad():
+            td["action"] = agent.actor(td.clone())["action"]
+        out = env.step(td)["next"]
+        moved = td["position"] + 0.1 * torch.stack((heading.cos(), heading.sin()), -1)
+        going = ~out["done"][:, 0]
+        assert torch.allclose(out["position"][going], moved[going], atol=1e-5)
+        if out["done"].any():
+            break
+        td = out.exclude(*EVENTS)
+
+
+def test_bad_settings_are_named():
+    from aenav.config import TrainConfig
+
+    with pytest.raises(ValueError, match=r"obs\.predictive=true needs obs=local"):
+        ObsConfig(kind="paper", predictive=True)
+    local = ObsConfig(kind="local", patch_size=11, pose="relative")
+    with pytest.raises(ValueError, match=r"env\.action=predictive_frame.*obs\.predictive=true"):
+        TrainConfig(env=EnvConfig(action="predictive_frame"), obs=local)
+    with pytest.raises(ValueError, match=r"env\.action=predictive_frame.*obs\.predictive=true"):
+        make_env(NavConfig(), local, None, batch_size=2, action="predictive_frame")
