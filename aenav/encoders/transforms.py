@@ -373,6 +373,13 @@ class PredictiveDirection(Transform):
         elif rows.numel():
             self.planner.restart(rows)
 
+    def memory(self) -> dict:
+        """The planner's grids (a training checkpoint saves them: a resumed run plans as before)."""
+        return self.planner.history.state_dict()
+
+    def load_memory(self, state: dict, device: torch.device | str = "cpu") -> None:
+        self.planner.history.load_state_dict(state, device)
+
     def _write(self, tensordict: TensorDictBase, heading: torch.Tensor) -> TensorDictBase:
         dtype = tensordict.get("position").dtype
         tensordict.set(self.out_keys[0], torch.stack((heading.cos(), heading.sin()), -1).to(dtype))
@@ -409,6 +416,23 @@ class PredictiveDirection(Transform):
         observation_spec[self.out_keys[0]] = Bounded(-1.0, 1.0, shape=position.shape, dtype=position.dtype,
                                                      device=position.device)  # fmt: skip
         return observation_spec
+
+
+def transform_memories(transform: Transform) -> dict[str, dict]:
+    """The memories held by the transforms of an env's chain (``memory()``), by position in it."""
+    return {name: t.memory() for name, t in _with_memory(transform)}
+
+
+def load_transform_memories(transform: Transform, memories: dict[str, dict], device: torch.device | str) -> None:
+    for name, t in _with_memory(transform):
+        if name in memories:
+            t.load_memory(memories[name], device)
+
+
+def _with_memory(transform: Transform, prefix: str = "") -> list[tuple[str, Transform]]:
+    if isinstance(transform, Compose):
+        return [m for i, t in enumerate(transform.transforms) for m in _with_memory(t, f"{prefix}{i}.")]
+    return [(prefix.rstrip("."), transform)] if hasattr(transform, "memory") else []
 
 
 def pose_norm(map_size: float) -> ObservationNorm:

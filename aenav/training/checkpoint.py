@@ -4,9 +4,10 @@ Saved at batch boundaries, atomically (:func:`aenav.io.atomic_torch_save`): the 
 module (actor, critic and both targets), the optimiser, the update counter, the
 exploration state, the replay buffer, the counters and evaluation history, the
 convergence tracker, the resolved config, torch's global RNG state (exploration noise
-and replay sampling), and the episodes in flight: the env's state and generator and the
-collector's carrier (the next observation, step counts, returns). A resumed run takes
-the same steps as one that was never stopped.
+and replay sampling), and the episodes in flight: the env's state and generator, what its
+transforms remember (the predictive planner's grids) and the collector's carrier (the next
+observation, step counts, returns). A resumed run takes the same steps as one that was never
+stopped.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from typing import Any
 import torch
 
 from aenav.compat import migrate
+from aenav.encoders.transforms import load_transform_memories, transform_memories
 from aenav.io import atomic_torch_save, load_versioned
 from aenav.training.torchrl_compat import collector_carrier, load_collector_carrier
 
@@ -38,6 +40,7 @@ def save_training_state(path: Path, *, agent, buffer, progress, tracker, env, co
         "tracker": {"streak": tracker.streak, "converged": tracker.converged},
         "rng": torch.get_rng_state(),
         "env": env.base_env.snapshot(),
+        "transforms": transform_memories(env.transform),  # what a transform remembers (obs.predictive's grids)
         "carrier": collector_carrier(collector),
     }
     return atomic_torch_save(payload, path)
@@ -70,6 +73,7 @@ def restore_episodes(state: dict, *, env, collector) -> None:
     """The episodes in flight and the RNGs; call it after the collector is built (building it
     resets the env, which draws from the env's generator)."""
     env.base_env.restore(state["env"])
+    load_transform_memories(env.transform, state.get("transforms", {}), env.device)
     load_collector_carrier(collector, state["carrier"])
     torch.set_rng_state(state["rng"])
 

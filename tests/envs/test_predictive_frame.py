@@ -88,3 +88,26 @@ def test_bad_settings_are_named():
         TrainConfig(env=EnvConfig(action="predictive_frame"), obs=local)
     with pytest.raises(ValueError, match=r"env\.action=predictive_frame.*obs\.predictive=true"):
         make_env(NavConfig(), local, None, batch_size=2, action="predictive_frame")
+
+
+def test_a_checkpoints_memory_makes_a_new_env_plan_as_the_old_one():
+    """A training checkpoint keeps the planner's grids (``transform_memories``): an env restored
+    from it, episodes and memory, goes on with the same predictive headings."""
+    from aenav.encoders.transforms import load_transform_memories, transform_memories
+
+    env = predictive_env(for_agent=True)
+    td = env.reset()
+    one_zero = torch.tensor([[1.0, 0.0]]).expand(6, 2)
+    for _ in range(5):
+        _, td = env.step_and_maybe_reset(td.set("action", one_zero))
+    snapshot, memories = env.base_env.snapshot(), transform_memories(env.transform)
+    assert len(memories) == 1 and len(next(iter(memories.values()))["frames"]) == 3
+    other = predictive_env(for_agent=True)
+    other.reset()
+    other.base_env.restore(snapshot)
+    load_transform_memories(other.transform, memories, "cpu")
+    carried = td.clone()
+    for _ in range(5):
+        out, td = env.step_and_maybe_reset(td.set("action", one_zero))
+        out_other, carried = other.step_and_maybe_reset(carried.set("action", one_zero))
+        assert torch.equal(out["next", "predictive_code"], out_other["next", "predictive_code"])
