@@ -19,14 +19,10 @@ then lack the obstacles beyond it, and only the centre is exact.
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 
 import torch
-import torch.nn.functional as F
-
-_MOVES = tuple(itertools.product((-1, 0, 1), repeat=2))  # (rows, columns): one step's cell change
 
 
 def reachable(
@@ -69,21 +65,10 @@ def velocity_signs(frames: Sequence[torch.Tensor]) -> torch.Tensor:
     grids = [f > 0.5 for f in frames[-3:]]
     n = grids[-1].shape[-1]
     index = torch.arange(n, device=grids[-1].device).expand(grids[-1].shape[0], 2, n)
-    sources = _sources(grids, (index == 0) | (index == n - 1))
+    kinds = _sources(grids, (index == 0) | (index == n - 1))  # [B, 4 row kinds, 4 column kinds, N, N]
     signs = []
-    for axis in range(2):
-        plus = torch.zeros_like(grids[-1])
-        other = torch.zeros_like(grids[-1])
-        for kinds, cells in sources.items():
-            if kinds[axis] == "+":
-                plus |= cells
-            elif kinds[axis] == "-":
-                other |= cells  # a negative chain
-        minus = other.clone()
-        rest = torch.zeros_like(grids[-1])
-        for kinds, cells in sources.items():
-            if kinds[axis] not in "+-":
-                rest |= cells
+    for by_kind in (kinds, kinds.transpose(1, 2)):  # this axis's kind first
+        plus, minus, rest = by_kind[:, 0].any(1), by_kind[:, 1].any(1), by_kind[:, 2:].flatten(1, 2).any(1)
         sign = torch.zeros(grids[-1].shape, dtype=torch.int8, device=grids[-1].device)
         sign[plus & ~minus & ~rest] = 1
         sign[minus & ~plus & ~rest] = -1
@@ -91,85 +76,85 @@ def velocity_signs(frames: Sequence[torch.Tensor]) -> torch.Tensor:
     return torch.stack(signs, 1)
 
 
-def _sources(frames: list[torch.Tensor], edge: torch.Tensor) -> dict[tuple[str, str], torch.Tensor]:
-    """Occupied cells by how each axis may move: ``+``/``-`` (that sign), ``s`` (under half a
-    cell per step) or ``u`` (unknown), from every chain of cells the frames allow."""
+def _sources(frames: list[torch.Tensor], edge: torch.Tensor) -> torch.Tensor:
+    """``[B, 4, 4, S, S]``: occupied cells by how each axis (rows, then columns) may move, in the
+    order of :data:`_KINDS`: ``+``/``-`` (that sign), ``s`` (under half a cell per step) or ``u``
+    (unknown), from every chain of cells the frames allow.
+
+    A chain is the newest cell's last change ``d`` per axis and the one before, ``p``. Per axis
+    they fall in five groups, each with one ``d``: moved (``d = ±1``, any ``p``: the sign of ``d``)
+    or stayed (``d = 0``; then ``p = +1``, ``-1`` or ``0``: the sign of ``p``, or slow). So the
+    cells of a group pair are the newest grid AND the middle one shifted by ``d`` AND the oldest
+    shifted by ``d + p``, OR-ed over the group's ``p`` (a window), computed for all 5 × 5 pairs at
+    once. A chain that stayed on a border cell may hide a reflection: that axis becomes ``u``."""
     now = frames[-1]
     if len(frames) == 1:
-        chains = [((None, None), (None, None), now)]
-    elif len(frames) == 2:
-        chains = [(d, (None, None), now & _shift(frames[0], d)) for d in _MOVES]
-    else:
-        chains = [
-            (d, p, now & _shift(frames[1], d) & _shift(frames[0], (d[0] + p[0], d[1] + p[1])))
-            for d in _MOVES
-            for p in _MOVES
-        ]
-    on_edge = (edge[:, 0, :, None], edge[:, 1, None, :])  # [B, S, 1] rows, [B, 1, S] columns
-    sources: dict[tuple[str, str], torch.Tensor] = {}
-    for last, before, cells in chains:
-        kinds = tuple(_kind(a, b) for a, b in zip(last, before, strict=True))
-        stayed = [a == 0 for a in last]  # on a border cell, a reflection may hide there
-        if not any(stayed):
-            _merge(sources, kinds, cells)
-            continue
-        row_edge = on_edge[0] if stayed[0] else torch.zeros_like(on_edge[0])
-        col_edge = on_edge[1] if stayed[1] else torch.zeros_like(on_edge[1])
-        _merge(sources, kinds, cells & ~row_edge & ~col_edge)
-        _merge(sources, ("u", kinds[1]), cells & row_edge & ~col_edge)
-        _merge(sources, (kinds[0], "u"), cells & ~row_edge & col_edge)
-        _merge(sources, ("u", "u"), cells & row_edge & col_edge)
-    return sources
+        kinds = torch.zeros(now.shape[0], 4, 4, *now.shape[1:], dtype=torch.bool, device=now.device)
+        kinds[:, 3, 3] = now
+        return kinds
+    rows, cols = edge[:, 0, :, None], edge[:, 1, None, :]  # [B, S, 1], [B, 1, S]
+    if len(frames) == 2:  # one change per axis: its sign, or unknown where the cell stayed
+        cells = now[:, None, None] & _shifted(frames[0], 1)  # [:, 1 - d_row, 1 - d_col]
+        return _moved(_moved(cells, 1), 2)
+    last = torch.tensor([1 - d for d, _ in _GROUPS], device=now.device)
+    middle = _shifted(frames[1], 1)[:, last[:, None], last[None, :]]  # [B, 5, 5, S, S]: shifted by d
+    oldest = _shifted(frames[0], 2)  # [:, 2 - o_row, 2 - o_col]: shifted by o = d + p
+    oldest = torch.stack([oldest[:, [2 - o for o in offsets]].any(1) for _, offsets in _GROUPS], 1)
+    oldest = torch.stack([oldest[:, :, [2 - o for o in offsets]].any(2) for _, offsets in _GROUPS], 2)
+    return _grouped(_grouped(now[:, None, None] & middle & oldest, 1, rows[:, None]), 2, cols[:, None])
 
 
-def _merge(into: dict, key, cells: torch.Tensor) -> None:
-    """OR ``cells`` into ``into[key]``."""
-    into[key] = into[key] | cells if key in into else cells
+_KINDS = "+-su"
+_GROUPS = ((1, (0, 1, 2)), (-1, (-2, -1, 0)), (0, (1,)), (0, (-1,)), (0, (0,)))
+"""Per axis: moved +, moved −, stayed after +, stayed after −, stayed twice; each as its last
+change ``d`` and the offsets ``d + p`` of the oldest frame that it allows."""
 
 
-def _kind(last: int | None, before: int | None) -> str:
-    """How one axis may move, given its last cell change and the one before (None: no frame)."""
-    sign = last if last else before if last == 0 and before else None
-    if sign is not None:
-        return "+" if sign > 0 else "-"
-    return "s" if last == 0 and before == 0 else "u"
+def _shifted(grid: torch.Tensor, r: int) -> torch.Tensor:
+    """``[B, 2r+1, 2r+1, S, S]`` (a view): ``[:, r - di, r - dj]`` is ``grid`` shifted by
+    ``(di, dj)`` (``out[i, j] = grid[i − di, j − dj]``, False outside), for every shift of up to
+    ``r`` cells per axis."""
+    batch, size = grid.shape[0], grid.shape[-1]
+    padded = torch.zeros(batch, size + 2 * r, size + 2 * r, dtype=torch.bool, device=grid.device)
+    padded[:, r : r + size, r : r + size] = grid
+    return padded.unfold(1, size, 1).unfold(2, size, 1)
 
 
-def _spread(sources: dict[tuple[str, str], torch.Tensor], k: int, index: torch.Tensor, n: int) -> torch.Tensor:
-    """Dilate each kind of source by its ``k``-step window, then fold beyond-border cells back."""
+def _grouped(x: torch.Tensor, dim: int, edge: torch.Tensor) -> torch.Tensor:
+    """The five groups of :data:`_GROUPS` along ``dim`` → the four kinds ``+ - s u``; a group that
+    stayed counts as ``u`` on a border cell (``edge``)."""
+    plus, minus, after_plus, after_minus, still = x.unbind(dim)
+    stayed = after_plus | after_minus | still
+    inside = ~edge
+    kinds = (plus | (after_plus & inside), minus | (after_minus & inside), still & inside, stayed & edge)
+    return torch.stack(kinds, dim)
+
+
+def _moved(x: torch.Tensor, dim: int) -> torch.Tensor:
+    """Shifts ``1 - d`` (``d`` = +1, 0, −1) along ``dim`` → the four kinds (no ``s``: one change
+    says nothing of speed; a cell that stayed is unknown)."""
+    plus, stayed, minus = x.unbind(dim)
+    return torch.stack((plus, minus, torch.zeros_like(plus), stayed), dim)
+
+
+def _spread(kinds: torch.Tensor, k: int, index: torch.Tensor, n: int) -> torch.Tensor:
+    """Dilate each kind of source by its ``k``-step window (``+``: 0…k cells, ``-``: −k…0, ``s``:
+    ±⌈k/2⌉, ``u``: ±k), rows then columns, then fold beyond-border cells back."""
+    return _fold(_dilate(_dilate(kinds, k, 3), k, 3), k, index, n)
+
+
+def _dilate(kinds: torch.Tensor, k: int, dim: int) -> torch.Tensor:
+    """OR over the kinds of dim 1 of each kind's cells shifted by every ``m`` of its window, along
+    ``dim`` (which grows by ``2k``: ``out[c]`` holds the sources at ``c − k − m``); dim 1 goes."""
     s = math.ceil(k / 2)
     windows = {"+": (0, k), "-": (-k, 0), "s": (-s, s), "u": (-k, k)}
-    merged: dict[tuple[tuple[int, int], tuple[int, int]], torch.Tensor] = {}
-    for (row_kind, col_kind), cells in sources.items():
-        _merge(merged, (windows[row_kind], windows[col_kind]), cells)
-    first = next(iter(merged.values()))
-    canvas = torch.zeros(first.shape[0], first.shape[1] + 2 * k, first.shape[2] + 2 * k, dtype=torch.bool,
-                         device=first.device)  # fmt: skip
-    for ((lo_i, hi_i), (lo_j, hi_j)), cells in merged.items():
-        padded = F.pad(cells, (k + hi_j, k - lo_j, k + hi_i, k - lo_i))
-        # out[c] = any source in [c − hi, c − lo]: an OR over a window shifted by the padding
-        # (separable: along rows, then along columns).
-        canvas |= _window_any(_window_any(padded, hi_i - lo_i + 1, 1), hi_j - lo_j + 1, 2)
-    return _fold(canvas, k, index, n)
-
-
-def _window_any(x: torch.Tensor, size: int, dim: int) -> torch.Tensor:
-    """``out[i] = x[i] | … | x[i + size − 1]`` along ``dim`` (a stride-1 max-pool of bools)."""
-    length = x.shape[dim] - size + 1
-    out = x.narrow(dim, 0, length).clone()
-    for offset in range(1, size):
-        out |= x.narrow(dim, offset, length)
-    return out
-
-
-def _shift(grid: torch.Tensor, move: tuple[int, int]) -> torch.Tensor:
-    """``out[i, j] = grid[i − di, j − dj]`` (False outside): where each cell's content goes by ``move``."""
-    di, dj = move
-    n = grid.shape[-1]
-    out = torch.zeros_like(grid)
-    out[:, max(di, 0) : n + min(di, 0), max(dj, 0) : n + min(dj, 0)] = grid[
-        :, max(-di, 0) : n + min(-di, 0), max(-dj, 0) : n + min(-dj, 0)
-    ]
+    size = kinds.shape[dim]
+    shape = list(kinds.shape[:1] + kinds.shape[2:])
+    shape[dim - 1] += 2 * k
+    out = torch.zeros(shape, dtype=torch.bool, device=kinds.device)
+    for m in range(-k, k + 1):
+        chosen = [i for i, kind in enumerate(_KINDS) if windows[kind][0] <= m <= windows[kind][1]]
+        out.narrow(dim - 1, k + m, size).logical_or_(kinds[:, chosen].any(1))
     return out
 
 
