@@ -147,14 +147,18 @@ def _dilate(kinds: torch.Tensor, k: int, dim: int) -> torch.Tensor:
     """OR over the kinds of dim 1 of each kind's cells shifted by every ``m`` of its window, along
     ``dim`` (which grows by ``2k``: ``out[c]`` holds the sources at ``c − k − m``); dim 1 goes."""
     s = math.ceil(k / 2)
-    windows = {"+": (0, k), "-": (-k, 0), "s": (-s, s), "u": (-k, k)}
+    plus, minus, slow, unknown = kinds.unbind(1)
+    back, ahead = unknown | minus, unknown | plus  # the kinds whose windows reach m < −s, m > s
+    near_back, near_ahead = back | slow, ahead | slow  # −s ≤ m < 0, 0 < m ≤ s
     size = kinds.shape[dim]
-    shape = list(kinds.shape[:1] + kinds.shape[2:])
+    shape = list(unknown.shape)
     shape[dim - 1] += 2 * k
     out = torch.zeros(shape, dtype=torch.bool, device=kinds.device)
     for m in range(-k, k + 1):
-        chosen = [i for i, kind in enumerate(_KINDS) if windows[kind][0] <= m <= windows[kind][1]]
-        out.narrow(dim - 1, k + m, size).logical_or_(kinds[:, chosen].any(1))
+        sources = (
+            back if m < -s else near_back if m < 0 else near_back | plus if m == 0 else near_ahead if m <= s else ahead
+        )
+        out.narrow(dim - 1, k + m, size).logical_or_(sources)
     return out
 
 
@@ -167,10 +171,9 @@ def _fold(canvas: torch.Tensor, k: int, index: torch.Tensor, n: int) -> torch.Te
 
 def _fold_rows(canvas: torch.Tensor, cell: torch.Tensor, k: int, n: int) -> torch.Tensor:
     """:func:`_fold` along rows: ``cell`` ``[B, S]`` is the map row of each window row."""
-    out = torch.zeros(canvas.shape[0], cell.shape[1], canvas.shape[2], dtype=torch.bool, device=canvas.device)
-    for image in (cell, -1 - cell, 2 * n - 1 - cell):  # itself, beyond the low border, beyond the high one
-        local = image - cell[:, :1] + k  # its row in the padded canvas
-        valid = (local >= 0) & (local < canvas.shape[1])
-        rows = canvas.gather(1, local.clamp(0, canvas.shape[1] - 1)[:, :, None].expand(-1, -1, canvas.shape[2]))
-        out |= rows & valid[:, :, None]
+    images = torch.stack((cell, -1 - cell, 2 * n - 1 - cell), 1)  # itself, beyond the low border, the high one
+    local = (images - cell[:, None, :1] + k).flatten(1)  # [B, 3S]: each image's row in the padded canvas
+    valid = (local >= 0) & (local < canvas.shape[1])
+    rows = canvas.gather(1, local.clamp(0, canvas.shape[1] - 1)[:, :, None].expand(-1, -1, canvas.shape[2]))
+    out = (rows & valid[:, :, None]).view(canvas.shape[0], 3, cell.shape[1], canvas.shape[2]).any(1)
     return out & ((cell >= 0) & (cell < n))[:, :, None]
