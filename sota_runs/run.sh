@@ -15,7 +15,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 PY="${PY:-$([ -x .venv/bin/python ] && echo .venv/bin/python || echo python)}"
 PLANNERS=sota_runs/navigation/final
-declare -A DYNAMIC=([static]=local_td3 [moving]=local_td3_moving [route]=route_td3 [route_moving]=route_td3_moving)
+declare -A DYNAMIC=([static]=local_td3 [moving]=local_td3_moving [route]=route_td3 [route_moving]=route_td3_moving
+                   [predictive_frame]=predictive_td3)
 
 speeds() {  # two evaluations at a time, one thread each
   $PY -m aenav.evaluate --suites speeds --episodes 1000 --threads 1 "$@" > /dev/null &
@@ -32,9 +33,10 @@ dynamic() {  # the paper's configuration, the navigating planners, then the clas
 
 planners() {  # the navigating planners as trained and behind the safety shield (aenav.shield); SEEDS="0" for fewer
   for k in ${SEEDS:-0 1 2}; do
-    for config in static moving route route_moving; do
+    for config in static moving route route_moving predictive_frame; do
       local planner=$PLANNERS/$config/seed$k/agent.pt out=sota_runs/dynamic/${DYNAMIC[$config]}/seed$k
       [ -f "$out/eval.json" ] && continue  # evaluated already (delete eval.json to redo)
+      [ -f "$planner" ] || continue  # not trained (yet)
       speeds --policy "$planner,shield:$planner" --out "$out"
     done
   done
@@ -52,11 +54,13 @@ performance() {
   $PY -m aenav.bench.side_by_side
 }
 
-performance_route() {  # the route planners alone (quicker than performance): sota_runs/benchmarks/route/
+performance_route() {  # the route and predictive-frame planners alone (quicker than performance): sota_runs/benchmarks/route/
   $PY -m aenav.bench.inference --no-baselines --repeats 3 --out sota_runs/benchmarks/route \
     --policy "route_td3=$PLANNERS/route/seed0/agent.pt" --policy "route_td3+shield=shield:$PLANNERS/route/seed0/agent.pt" \
     --moving "route_td3_moving=$PLANNERS/route_moving/seed0/agent.pt" \
-    --moving "route_td3_moving+shield=shield:$PLANNERS/route_moving/seed0/agent.pt"
+    --moving "route_td3_moving+shield=shield:$PLANNERS/route_moving/seed0/agent.pt" \
+    --moving "predictive_td3=$PLANNERS/predictive_frame/seed0/agent.pt" \
+    --moving "predictive_td3+shield=shield:$PLANNERS/predictive_frame/seed0/agent.pt"
 }
 
 case "${1:-all}" in

@@ -224,9 +224,9 @@ def goal_table(runs: list[dict], baselines: dict) -> list[str]:
     evals = [r["eval"] for r in runs if r["eval"]]
     if not evals:
         return ["(not evaluated yet)"]
-    head = ["suite", "help", "asked", "worst seed", "verdict", "oracle *(privileged)*", "predictive", "replanning A*",
-            "straight line"]  # fmt: skip
-    lines = ["| " + " | ".join(head) + " |", "| --- | --- | --- | ---: | --- |" + " ---: |" * 4]
+    head = ["suite", "help", "seeds", "asked", "worst seed", "verdict", "oracle *(privileged)*", "predictive",
+            "replanning A*", "straight line"]  # fmt: skip
+    lines = ["| " + " | ".join(head) + " |", "| --- | --- | ---: | --- | ---: | --- |" + " ---: |" * 4]
     suites = baselines.get("suites", {})
     for target in TARGETS:
         for variant in ("+shield", ""):
@@ -243,7 +243,8 @@ def goal_table(runs: list[dict], baselines: dict) -> list[str]:
             by_policy = suites.get(target.suite, {})
             others = [by_policy.get(name, {}).get("success") for name in
                       ("oracle", *(base + variant for base in ("predictive", "astar", "straight")))]  # fmt: skip
-            cells = [target.suite, "shield" if variant else "none (network alone)", rule, f"{worst:.1%}", verdict,
+            cells = [target.suite, "shield" if variant else "none (network alone)", str(len(metrics)), rule,
+                     f"{worst:.1%}", verdict,
                      *("–" if v is None else f"{v:.1%}" for v in others)]  # fmt: skip
             lines.append("| " + " | ".join(cells) + " |")
     return lines

@@ -38,6 +38,7 @@ TABLE1 = (
     ("local view + TD3, `experiment=local_td3_moving`", "navigation/final/moving", "40×40, moving", None),
     ("route frame + TD3, `experiment=route_td3`", "navigation/final/route", "40×40", None),
     ("route frame + TD3, `experiment=route_td3_moving`", "navigation/final/route_moving", "40×40, moving", None),
+    ("predictive frame + TD3, `experiment=predictive_td3`", "navigation/final/predictive_frame", "40×40, moving", None),
 )  # fmt: skip
 PAPER_BUDGET = "table1/paper_budget/"
 """The Table 1 runs at the paper's own budget (``sota_runs/table1/run_paper_budget.sh``)."""
@@ -56,6 +57,7 @@ DYNAMIC = (
     ("best moving (`experiment=local_td3_moving`)", "dynamic/local_td3_moving"),
     ("route frame (`experiment=route_td3`)", "dynamic/route_td3"),
     ("route frame, moving (`experiment=route_td3_moving`)", "dynamic/route_td3_moving"),
+    ("predictive frame (`experiment=predictive_td3`)", "dynamic/predictive_td3"),
 )
 
 

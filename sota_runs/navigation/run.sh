@@ -63,9 +63,9 @@ LIST
 
 predictive() {  # experiment=predictive_td3: the route planner's twin for moving maps, acting in the predictive planner's frame
   COMPILE=true pairs <<LIST
-final predictive 0 experiment=predictive_td3
-final predictive 1 experiment=predictive_td3
-final predictive 2 experiment=predictive_td3
+final predictive_frame 0 experiment=predictive_td3
+final predictive_frame 1 experiment=predictive_td3
+final predictive_frame 2 experiment=predictive_td3
 LIST
 }
 
