@@ -89,12 +89,21 @@ def test_policy_with_memory_sees_what_the_env_showed_in_training(tmp_path, obs, 
         td = td.exclude("reward", "done", "terminated", "truncated", "success", "collision", "out_of_map")
 
 
-@pytest.mark.parametrize("moving", [False, True], ids=["static", "moving"])
-def test_route_frame_policy_heads_where_the_env_moves_the_robot(tmp_path, moving):
-    """The route's frame needs the distance field and the static cells: ``Policy`` keeps them from
-    its own calls, and its heading is the one the env turns the same action into."""
-    obs = ObsConfig(kind="local", patch_size=11, pose="relative", visits=True, field=True, route=True)
-    nav = EnvConfig(moving=moving, map_kind="rooms", action="route_frame")
+ROUTE = ObsConfig(kind="local", patch_size=11, pose="relative", visits=True, field=True, route=True)
+PREDICTIVE = ObsConfig(kind="local", patch_size=11, pose="relative", history=2, predictive=True)
+
+
+@pytest.mark.parametrize(
+    "obs, nav",
+    [(ROUTE, EnvConfig(map_kind="rooms", action="route_frame")),
+     (ROUTE, EnvConfig(moving=True, map_kind="rooms", action="route_frame")),
+     (PREDICTIVE, EnvConfig(moving=True, map_kind="mixed", action="predictive_frame"))],
+    ids=["route-static", "route-moving", "predictive-moving"],
+)  # fmt: skip
+def test_framed_policy_heads_where_the_env_moves_the_robot(tmp_path, obs, nav):
+    """The route's frame needs the distance field and the static cells, the predictive planner's
+    frame its last grids: ``Policy`` keeps them from its own calls, and its heading is the one the
+    env turns the same action into."""
     path, env, agent = saved_policy(tmp_path, obs, nav, TD3)
     policy = aenav.Policy.load(path)
     policy.reset(6)

@@ -7,7 +7,6 @@ import pytest
 import torch
 from torchrl.envs.utils import check_env_specs
 
-import aenav
 from aenav.encoders.config import ObsConfig
 from aenav.envs.config import EnvConfig
 from aenav.envs.factory import make_env
@@ -15,7 +14,6 @@ from aenav.planners import PredictivePlanner
 from aenav.task import NavConfig
 
 PREDICTIVE = ObsConfig(kind="local", patch_size=11, pose="relative", history=2, predictive=True)
-EVENTS = ("reward", "done", "terminated", "truncated", "success", "collision", "out_of_map")
 
 
 def predictive_env(nav: NavConfig | None = None, **kwargs):
@@ -54,28 +52,6 @@ def test_action_one_zero_is_the_predictive_planner_through_partial_resets():
         episode += done.long()
         restarts += int(done.sum())
     assert restarts > 0  # the partial resets were exercised
-
-
-def test_policy_sees_what_the_env_showed_in_training(tmp_path):
-    from tests.test_policy import TD3, saved_policy
-
-    nav = EnvConfig(moving=True, map_kind="mixed", action="predictive_frame")
-    path, env, agent = saved_policy(tmp_path, PREDICTIVE, nav, TD3)
-    env = predictive_env(nav)
-    policy = aenav.Policy.load(path)
-    policy.reset(6)
-    td = env.reset()
-    for _ in range(5):
-        heading = policy.act(td["grid"], td["position"], td["target"])
-        with torch.no_grad():
-            td["action"] = agent.actor(td.clone())["action"]
-        out = env.step(td)["next"]
-        moved = td["position"] + 0.1 * torch.stack((heading.cos(), heading.sin()), -1)
-        going = ~out["done"][:, 0]
-        assert torch.allclose(out["position"][going], moved[going], atol=1e-5)
-        if out["done"].any():
-            break
-        td = out.exclude(*EVENTS)
 
 
 def test_bad_settings_are_named():
