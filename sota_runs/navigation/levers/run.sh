@@ -4,6 +4,8 @@
 #   bash sota_runs/navigation/levers/run.sh train [ROW...]   # default: every row, two at a time
 #   bash sota_runs/navigation/levers/run.sh evaluate          # static and the four MovingAI maps -> levers/eval.*
 #   bash sota_runs/navigation/levers/run.sh evaluate-moving   # obstacles at 0.25, 0.5, 1 m/s -> levers/moving/eval.*
+#   bash sota_runs/navigation/levers/run.sh evaluate-predictive  # the predictive-frame rows, static and moving
+#                                                               # -> levers/predictive/eval.*
 # local_mixed:   experiment=local_td3 trained on env.map_kind=mixed (rooms, mazes, walls, clusters, scatter)
 # routed:        + the goal's distance field around the robot (experiment=routed_td3: obs.field=true)
 # routed_shield: + the shield in the training loop, 0.1 of reward per turned step
@@ -19,7 +21,10 @@
 # route_prior_moving: route_prior on maps whose obstacles move (env=grid40_moving), seeing the previous grid too
 # route_small_prior_moving: experiment=route_td3_moving (100,000 frames) with a tenth of the prior's weight
 #                (agent.prior_weight=0.05), free to leave the route's heading where obstacles move
-# Each trains 240,000 frames (route_small_prior_moving: 100,000; one thread, train.compile=true, the default)
+# predictive_prior2: experiment=predictive_td3 (100,000 frames) pulled four times harder towards the predictive
+#                planner's heading (agent.prior_weight=2.0)
+# predictive_shield: experiment=predictive_td3 with the shield in the training loop, 0.1 of reward per turned step
+# Each trains 240,000 frames (route_small_prior_moving and the predictive rows: 100,000; one thread, train.compile=true, the default)
 # into levers/<row>/seed0/; the
 # evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* (bare and shielded) and the shielded
 # straight line on the same episodes (static and the four MovingAI maps) and writes levers/eval.{md,json}.
@@ -40,9 +45,11 @@ declare -A ROWS=(
   [route_prior_moving]="experiment=routed_td3 env=grid40_moving obs.history=2 env.action=route_frame obs.route=true
                         agent.actor_start=[0.8,0.0] env.reward=route_progress agent.prior_weight=0.5"
   [route_small_prior_moving]="experiment=route_td3_moving agent.prior_weight=0.05"
+  [predictive_prior2]="experiment=predictive_td3 agent.prior_weight=2.0"
+  [predictive_shield]="experiment=predictive_td3 env.shield=true env.shield_penalty=0.1"
 )
 ORDER=(local_mixed routed routed_shield route_shield route_moving route_prior route_prior_moving
-       route_small_prior_moving)
+       route_small_prior_moving predictive_prior2 predictive_shield)
 
 train() {  # row
   local dir="$OUT/$1/seed0"
@@ -66,7 +73,7 @@ case "${1:-}" in
     committed=sota_runs/navigation/final/static/seed0/agent.pt
     policies="committed=$committed,committed+shield=shield:$committed"
     for row in "${ORDER[@]}"; do
-      [[ $row == route_prior_moving || $row == route_small_prior_moving ]] && continue  # evaluate-moving's
+      [[ $row == route_prior_moving || $row == route_small_prior_moving || $row == predictive_* ]] && continue
       policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
     done
     $PY -m aenav.evaluate --policy "$policies,astar,shield:astar,shield:straight" --suites static,movingai --episodes 300 \
@@ -79,5 +86,14 @@ case "${1:-}" in
     done
     $PY -m aenav.evaluate --policy "$policies,predictive,shield:predictive,shield:astar,shield:straight" --suites moving \
       --episodes 300 --threads 1 --out "$OUT/moving" ;;
-  *) echo "usage: $0 train [ROW...] | evaluate | evaluate-moving" >&2; exit 2 ;;
+  evaluate-predictive)  # the predictive-frame rows beside experiment=predictive_td3 seed 0 and predictive itself
+    committed=sota_runs/navigation/final/predictive_frame/seed0/agent.pt
+    policies="predictive_td3=$committed,predictive_td3+shield=shield:$committed"
+    for row in predictive_prior2 predictive_shield; do
+      [ -f "$OUT/$row/seed0/agent.pt" ] || continue
+      policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
+    done
+    $PY -m aenav.evaluate --policy "$policies,predictive,shield:predictive" --suites static,moving \
+      --episodes 300 --threads 1 --out "$OUT/predictive" ;;
+  *) echo "usage: $0 train [ROW...] | evaluate | evaluate-moving | evaluate-predictive" >&2; exit 2 ;;
 esac
