@@ -41,6 +41,9 @@ class NavConfig:
     """Obstacles move with a random constant velocity and reflect off the border."""
     v_max: float = 1.0
     """Largest obstacle speed (m/s); each obstacle's speed is uniform in [0, v_max]."""
+    still_fraction: float = 0.0
+    """On moving maps, the share of episodes whose obstacles stand still (a training mix, so that one
+    planner learns static and moving scenes; TASK.md's suites use 0)."""
     dt: float = 0.1
     """Time per step (s); obstacles move v·dt per step."""
     min_start_target_distance: float = 1.0
@@ -66,6 +69,10 @@ class NavConfig:
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ValueError(f"{name} must be a finite number, got {value!r}")
+        _check_real("still_fraction", self.still_fraction, positive=False)
+        if self.still_fraction > 1 or (self.still_fraction and not self.moving):
+            raise ValueError(f"still_fraction must be in [0, 1] and needs moving=true, got {self.still_fraction}"
+                             f" with moving={self.moving}")  # fmt: skip
         cells = self.grid_size**2
         if self.max_obstacles is not None:
             _check_int("max_obstacles", self.max_obstacles, minimum=0)

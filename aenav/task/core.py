@@ -201,6 +201,9 @@ class NavTask:
             if cfg.moving:  # obstacles start at their cells' centres
                 obstacles, active = cell_centres(cells, cfg.grid_size, cfg.cell_size), slots
                 velocities = sample_velocities(active, cfg.v_max, generator=gen)
+                if cfg.still_fraction:  # drawn only then: runs without it keep their random stream
+                    still = torch.rand(batch_size, generator=gen, device=dev) < cfg.still_fraction
+                    velocities = velocities * (~still)[:, None, None]
         occupied = grid.flatten(1) > 0.5
         # Moving maps: no obstacle within one cell (8-neighbourhood) of the start cell.
         clearance = 1 if cfg.moving else 0

@@ -104,6 +104,7 @@ LIST
 evaluate() {  # every suite, 1000 episodes (the episodes of sota_runs/baselines/), as trained and shielded
   for dir in "$OUT"/final/*/seed*; do
     [ -f "$dir/eval.json" ] && continue  # evaluated already (delete eval.json to redo)
+    [ -f "$dir/metrics.json" ] || continue  # not trained (yet)
     local policies="$dir/agent.pt,shield:$dir/agent.pt"
     # The static planner also without the shield's lookahead: the ablation of aenav.shield.
     [[ $dir == */static/* ]] && policies="$policies,shield1:$dir/agent.pt"

@@ -29,6 +29,8 @@ from aenav.task import NavConfig, NavTask
         ("max_steps", 0),
         ("min_start_target_distance", 10.0),
         ("v_max", float("inf")),
+        ("still_fraction", -0.1),
+        ("still_fraction", 0.3),  # needs moving=true
     ],
 )
 def test_bad_parameter_names_itself(field, value):
@@ -85,3 +87,22 @@ def test_gym_non_finite_action_raises():
 def test_moving_with_user_maps_is_refused():
     with pytest.raises(ValueError, match="moving"):
         NavTask(NavConfig(moving=True), maps=torch.zeros(40, 40))
+
+
+def test_still_episodes_keep_their_obstacles_where_they_are():
+    """``still_fraction``: that share of moving-map episodes has obstacles that never move; without
+    it, the episodes are those drawn before the option existed (no extra draw)."""
+    task = NavTask(NavConfig(moving=True, still_fraction=0.5), seed=0)
+    state = task.reset(64)
+    still = (state.velocities.norm(dim=-1) == 0).all(1)
+    assert 0 < still.sum() < 64
+    grid = state.grid.clone()
+    for _ in range(5):
+        state, _ = task.step(state, torch.zeros(64))
+    assert torch.equal(state.grid[still], grid[still]) and not torch.equal(state.grid[~still], grid[~still])
+    with pytest.raises(ValueError, match="still_fraction must be in"):
+        NavConfig(moving=True, still_fraction=1.5)
+    plain, zero = (
+        NavTask(NavConfig(moving=True, **extra), seed=3).reset(16) for extra in ({}, {"still_fraction": 0.0})
+    )
+    assert torch.equal(plain.velocities, zero.velocities) and torch.equal(plain.grid, zero.grid)
