@@ -121,7 +121,8 @@ class Policy:
         # A robot whose target changed starts a new episode: its memories restart, the others' go on
         # (all restart on a first call or when the batch changes).
         fresh = self._target is None or self._target.shape != target.shape
-        new = None if fresh else (self._target != target).any(-1).nonzero().squeeze(1)
+        changed = None if fresh else (self._target != target).any(-1)
+        new = None if fresh else changed.nonzero().squeeze(1)
         self._target = target.clone()
         if self.history > 1:  # the grid one call ago; the current one where an episode starts
             previous = grid if fresh else self._previous.index_copy(0, new, grid[new])
@@ -134,11 +135,16 @@ class Policy:
         if self.goal_field is not None:
             if fresh:
                 static, field = self.goal_field.start(grid, target)
-            else:
+            elif new.numel() == 0:
                 static, field = self.goal_field.advance(*self._field, grid, target)
-                if new.numel():
-                    restarted = self.goal_field.start(grid[new], target[new])
-                    static, field = (x.index_copy(0, new, y) for x, y in zip((static, field), restarted, strict=True))
+            else:  # the others go on from their fields, the new episodes start theirs
+                going = (~changed).nonzero().squeeze(1)
+                static, field = self._field
+                if going.numel():
+                    advanced = self.goal_field.advance(static[going], field[going], grid[going], target[going])
+                    static, field = (x.index_copy(0, going, y) for x, y in zip((static, field), advanced, strict=True))
+                restarted = self.goal_field.start(grid[new], target[new])
+                static, field = (x.index_copy(0, new, y) for x, y in zip((static, field), restarted, strict=True))
             self._field = (static, field)
             td.set("static_grid", static)
             td.set("goal_field", field)
