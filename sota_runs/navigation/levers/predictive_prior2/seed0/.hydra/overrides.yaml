@@ -1,0 +1,4 @@
+- experiment=predictive_td3
+- agent.prior_weight=2.0
+- seed=0
+- progress=false

@@ -1,0 +1,4 @@
+- experiment=predictive_td3
+- env.still_fraction=0.25
+- seed=0
+- progress=false
