@@ -1,0 +1,5 @@
+- experiment=predictive_td3
+- train.compile=true
+- seed=2
+- logger=none
+- progress=false
