@@ -91,14 +91,16 @@ def test_policy_with_memory_sees_what_the_env_showed_in_training(tmp_path, obs, 
 
 ROUTE = ObsConfig(kind="local", patch_size=11, pose="relative", visits=True, field=True, route=True)
 PREDICTIVE = ObsConfig(kind="local", patch_size=11, pose="relative", history=2, predictive=True)
+BOUNDS = ObsConfig(kind="local", patch_size=11, pose="relative", history=2, predictive=True, bounds=True)
 
 
 @pytest.mark.parametrize(
     "obs, nav",
     [(ROUTE, EnvConfig(map_kind="rooms", action="route_frame")),
      (ROUTE, EnvConfig(moving=True, map_kind="rooms", action="route_frame")),
-     (PREDICTIVE, EnvConfig(moving=True, map_kind="mixed", action="predictive_frame"))],
-    ids=["route-static", "route-moving", "predictive-moving"],
+     (PREDICTIVE, EnvConfig(moving=True, map_kind="mixed", action="predictive_frame")),
+     (BOUNDS, EnvConfig(moving=True, map_kind="mixed", action="predictive_frame"))],
+    ids=["route-static", "route-moving", "predictive-moving", "predictive-bounds-moving"],
 )  # fmt: skip
 def test_framed_policy_heads_where_the_env_moves_the_robot(tmp_path, obs, nav):
     """The route's frame needs the distance field and the static cells, the predictive planner's

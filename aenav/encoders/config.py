@@ -56,6 +56,11 @@ class ObsConfig:
     """Add the direction (cos, sin) of the ``predictive`` planner's heading (``local``;
     :class:`aenav.encoders.transforms.PredictiveDirection`: a space-time search against where
     obstacles can be, from the last three grids): the frame of ``env.action=predictive_frame``."""
+    bounds: bool = False
+    """Add what that planner searched against (needs ``obs.predictive``): where obstacles can be 1, 2
+    and 3 steps ahead, in the cells around the robot that its steps can touch (11×11 at the
+    defaults; beyond the border: occupied), so that the network sees which headings other than
+    the planner's are safe, not only the one it chose."""
 
     def __post_init__(self) -> None:
         if self.kind not in OBS_KINDS:
@@ -72,6 +77,8 @@ class ObsConfig:
             raise ValueError("obs.route=true reads the goal's distance field: it needs obs.field=true")
         if self.predictive and self.kind != "local":
             raise ValueError(f"obs.predictive=true needs obs=local, got obs={self.kind}")
+        if self.bounds and not self.predictive:
+            raise ValueError("obs.bounds=true shows the predictive planner's bounds: it needs obs.predictive=true")
         if self.history > 1 and self.kind != "local":
             raise ValueError(f"obs.history={self.history} needs obs=local, got obs={self.kind}")
         if self.egocentric and (isinstance(self.patch_size, bool) or self.patch_size < 1 or self.patch_size % 2 == 0):

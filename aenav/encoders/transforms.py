@@ -23,6 +23,7 @@ from torchrl.data import Bounded, Composite, Unbounded
 from torchrl.envs import CatTensors, Compose, ObservationNorm, Transform
 
 from aenav.encoders.config import AE_KINDS
+from aenav.shield.history import reach_in_cells
 from aenav.task.octile import cell_of, distance_field
 from aenav.task.route import ROUTE_CLEARANCE, flat_rows, route_heading
 from aenav.task.window import egocentric_patch, window_around
@@ -358,13 +359,19 @@ class PredictiveDirection(Transform):
     bounded from the last three grids), the x-axis of a ``predictive_frame`` action. The planner's
     memory of grids is held here, per robot: a step advances every robot's, a partial reset restarts
     only the episodes that begin; outside an env (``aenav.Policy``) :meth:`forward` advances all and
-    the caller restarts robots whose episode is new (:meth:`restart`)."""
+    the caller restarts robots whose episode is new (:meth:`restart`). With ``bounds_cell_size``
+    (``obs.bounds``), also ``bound_cells`` ``[*B, 3·S·S]``: what the planner searched against, 1 to 3
+    steps ahead, the S×S cells around the robot (:meth:`PredictivePlanner.searched_windows`)."""
 
-    def __init__(self, map_size: float, step_size: float) -> None:
-        super().__init__(in_keys=["grid", "position", "target"], out_keys=["predictive_code"])
+    def __init__(self, map_size: float, step_size: float, *, bounds_cell_size: float | None = None) -> None:
+        super().__init__(in_keys=["grid", "position", "target"],
+                         out_keys=["predictive_code", *(["bound_cells"] if bounds_cell_size else [])])  # fmt: skip
         from aenav.planners.predictive import PredictivePlanner  # the planners import the task, not this
 
         self.planner = PredictivePlanner(map_size=map_size, step_size=step_size)
+        self.bounds = bounds_cell_size is not None
+        if self.bounds:
+            self._window = bound_window(step_size, bounds_cell_size)
 
     def restart(self, rows: torch.Tensor | None = None) -> None:
         """Forget the grids of the robots ``rows`` (all with ``None``)."""
@@ -380,10 +387,15 @@ class PredictiveDirection(Transform):
     def load_memory(self, state: dict, device: torch.device | str = "cpu") -> None:
         self.planner.history.load_state_dict(state, device)
 
-    def _write(self, tensordict: TensorDictBase, heading: torch.Tensor) -> TensorDictBase:
+    def _write(self, tensordict: TensorDictBase, heading: torch.Tensor, bounds: torch.Tensor | None) -> TensorDictBase:
         dtype = tensordict.get("position").dtype
         tensordict.set(self.out_keys[0], torch.stack((heading.cos(), heading.sin()), -1).to(dtype))
+        if self.bounds:
+            tensordict.set(self.out_keys[1], bounds.flatten(1).reshape(*heading.shape, -1).to(dtype))
         return tensordict
+
+    def _searched(self, position: torch.Tensor) -> torch.Tensor | None:
+        return self.planner.searched_windows(position) if self.bounds else None
 
     def _inputs(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         batch = tensordict.get("position").shape[:-1]
@@ -391,7 +403,9 @@ class PredictiveDirection(Transform):
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
         batch = tensordict.get("position").shape[:-1]
-        return self._write(tensordict, self.planner.act(*self._inputs(tensordict)).reshape(*batch))
+        grid, position, target = self._inputs(tensordict)
+        heading = self.planner.act(grid, position, target)
+        return self._write(tensordict, heading.reshape(*batch), self._searched(position))
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
         return self.forward(next_tensordict)
@@ -406,16 +420,31 @@ class PredictiveDirection(Transform):
         rows = mask.reshape(-1).nonzero().squeeze(1)
         grid, position, target = self._inputs(tensordict_reset)
         heading = torch.zeros(position.shape[0], device=position.device)
+        bounds = torch.zeros(position.shape[0], self.planner.horizon, self._window, self._window,
+                             device=position.device) if self.bounds else None  # fmt: skip
         if rows.numel():
             self.restart(rows)
             heading[rows] = self.planner.act_rows(grid, position, target, rows)
-        return self._write(tensordict_reset, heading.reshape(tensordict_reset.get("position").shape[:-1]))
+            if self.bounds:
+                bounds[rows] = self._searched(position[rows])
+        return self._write(tensordict_reset, heading.reshape(tensordict_reset.get("position").shape[:-1]), bounds)
 
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
         position = observation_spec["position"]
         observation_spec[self.out_keys[0]] = Bounded(-1.0, 1.0, shape=position.shape, dtype=position.dtype,
                                                      device=position.device)  # fmt: skip
+        if self.bounds:
+            shape = (*position.shape[:-1], self.planner.horizon * self._window**2)
+            observation_spec[self.out_keys[1]] = Bounded(0.0, 1.0, shape=shape, dtype=position.dtype,
+                                                         device=position.device)  # fmt: skip
         return observation_spec
+
+
+def bound_window(step_size: float, cell_size: float) -> int:
+    """S: the side of the window of each bound in ``bound_cells`` (all that a plan's steps can touch)."""
+    from aenav.planners.predictive import HORIZON
+
+    return 2 * reach_in_cells(HORIZON, step_size, cell_size) + 1
 
 
 def transform_memories(transform: Transform) -> dict[str, dict]:
@@ -460,6 +489,7 @@ def observation_transforms(
     grid_size: int | None = None,
     predictive: bool = False,
     step_size: float | None = None,
+    bounds: bool = False,
 ) -> Compose:
     """The chain that builds ``observation`` = [pose features, grid features] for ``obs=kind``
     (``code_size`` is the width of one frame's grid features): an autoencoder's code under
@@ -497,7 +527,11 @@ def observation_transforms(
     if predictive:
         if step_size is None:
             raise ValueError("predictive=True needs the robot's step size")
-        steps.append(PredictiveDirection(map_size, step_size))
+        steps.append(PredictiveDirection(map_size, step_size, bounds_cell_size=cell_size if bounds else None))
+        if bounds:  # 0/1 cells: before the visit counts (ObservationLayout)
+            feature_keys.insert(len(feature_keys) - visits, "bound_cells")
+    elif bounds:
+        raise ValueError("bounds=True shows the predictive planner's bounds: it needs predictive=True")
     if pose == "absolute":
         steps.append(pose_norm(map_size))
         pose_keys = list(NORMALISED_POSE_KEYS)
@@ -518,7 +552,7 @@ def observation_transforms(
 
 INTERMEDIATE_KEYS = (
     "grid_code", "grid_cells", "grid_cells_prev", "ego_patch", "ego_patch_prev", "grid_prev", "visits_code",
-    "field_code", "route_code",
+    "field_code", "route_code", "bound_cells",
 )  # fmt: skip
 """What the chain writes on the way to ``observation`` (dropped before a collector carries it;
 ``predictive_code`` stays: a ``predictive_frame`` action reads it, and no later step can rebuild it)."""
@@ -538,11 +572,12 @@ class ObservationLayout:
 
 def observation_layout(
     kind: str, *, code_size: int, patch_size: int = 15, pose: str = "absolute", history: int = 1,
-    visits: bool = False, field: bool = False, route: bool = False, predictive: bool = False,
+    visits: bool = False, field: bool = False, route: bool = False, predictive: bool = False, bound_cells: int = 0,
 ) -> ObservationLayout:  # fmt: skip
-    """The layout of the observation that :func:`observation_transforms` builds with the same arguments."""
+    """The layout of the observation that :func:`observation_transforms` builds with the same arguments
+    (``bound_cells``: the width of ``bound_cells``, 0 without ``bounds``)."""
     raw = kind not in AE_KINDS  # the grid features are the cells themselves
-    cells = (code_size if raw else 0) + (patch_size**2 if history == 2 else 0)
+    cells = (code_size if raw else 0) + (patch_size**2 if history == 2 else 0) + bound_cells
     floats = (
         POSE_DIMS[pose]
         + (patch_size**2 if field else 0)

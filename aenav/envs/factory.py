@@ -8,12 +8,19 @@ from torchrl.envs import Compose, ExcludeTransform, RewardSum, StepCounter, Tran
 
 from aenav.encoders.checkpoint import AECheckpoint
 from aenav.encoders.config import AEConfig, ObsConfig
-from aenav.encoders.transforms import INTERMEDIATE_KEYS, ObservationLayout, observation_layout, observation_transforms
+from aenav.encoders.transforms import (
+    INTERMEDIATE_KEYS,
+    ObservationLayout,
+    bound_window,
+    observation_layout,
+    observation_transforms,
+)
 from aenav.envs.action import ACTIONS, HeadingFromVector
 from aenav.envs.config import check_field_readers
 from aenav.envs.nav_env import NavEnv
 from aenav.envs.reward import REWARDS, ProgressReward, RouteProgressReward, ShieldPenalty
 from aenav.envs.shielded import ShieldedNavEnv
+from aenav.planners.predictive import HORIZON
 from aenav.task import NavConfig
 from aenav.task.route import ROUTE_CLEARANCE
 
@@ -35,7 +42,7 @@ def feature_transforms(
         obs.kind, map_size=nav.map_size, cell_size=nav.cell_size, encoder=encoder, code_size=code_size,
         patch_size=obs.patch_size, pose=obs.pose, history=obs.history, visits=obs.visits, field=obs.field,
         route=obs.route, route_clearance=route_clearance, grid_size=nav.grid_size, predictive=obs.predictive,
-        step_size=nav.step_size,
+        step_size=nav.step_size, bounds=obs.bounds,
     )  # fmt: skip
 
 
@@ -47,9 +54,10 @@ def raw_width(nav: NavConfig, obs: ObsConfig) -> int:
 def feature_layout(nav: NavConfig, obs: ObsConfig, ae: AEConfig) -> ObservationLayout:
     """How the ``observation`` of :func:`feature_transforms` is laid out (for compact replay storage)."""
     code_size = ae.code_size if obs.encoded else raw_width(nav, obs)
+    bound_cells = HORIZON * bound_window(nav.step_size, nav.cell_size) ** 2 if obs.bounds else 0
     return observation_layout(obs.kind, code_size=code_size, patch_size=obs.patch_size, pose=obs.pose,
                               history=obs.history, visits=obs.visits, field=obs.field, route=obs.route,
-                              predictive=obs.predictive)  # fmt: skip
+                              predictive=obs.predictive, bound_cells=bound_cells)  # fmt: skip
 
 
 def make_env(

@@ -22,6 +22,10 @@ from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import velocity_signs
 from aenav.task import NavTask
 from aenav.task.core import rules_for
+from aenav.task.window import window_around
+
+HORIZON = 3
+"""Steps of the space-time search (and of the bounds that ``obs.bounds`` shows)."""
 
 
 class PredictivePlanner:
@@ -29,13 +33,16 @@ class PredictivePlanner:
 
     name = "predictive"
 
-    def __init__(self, horizon: int = 3, branching: int = 8, beam: int = 16, settle: int = 5,
+    def __init__(self, horizon: int = HORIZON, branching: int = 8, beam: int = 16, settle: int = 5,
                  map_size: float = 4.0, step_size: float = 0.1) -> None:  # fmt: skip
         check_search(horizon=horizon, branching=branching, beam=beam)
         self.horizon, self.branching, self.beam = horizon, branching, beam
         self.map_size, self.step_size = map_size, step_size
         self.history = GridHistory(settle)
         self._fields = FieldCache()
+        self.searched: list[torch.Tensor] = []
+        """What the last plan searched against, step ``k`` of the horizon each ``[R, N, N]`` (float 0/1,
+        for the robots it planned for): the bound ``k`` steps ahead near each robot, the grid where it stays."""
 
     def reset(self, batch_size: int | None = None) -> None:
         self.history.reset()
@@ -80,6 +87,7 @@ class PredictivePlanner:
             blocked = [torch.where(moving[:, None, None], b, grid > 0.5).float() for b in bounds]
         else:
             blocked = [grid] * self.horizon
+        self.searched = blocked
         cost = self._cost_to_go(grid, target, moving, cell, fields)
         heading, survived = search_headings(task, position, target, blocked, cost, branching=self.branching,
                                             beam=self.beam)  # fmt: skip
@@ -89,6 +97,17 @@ class PredictivePlanner:
                                        _rows(cost, stuck), branching=self.branching, beam=self.beam)  # fmt: skip
             heading[stuck] = retry
         return heading
+
+    def searched_windows(self, position: torch.Tensor) -> torch.Tensor:
+        """``[R, horizon, S, S]``: the cells around each robot (``position`` ``[R, 2]``, those of the
+        last plan) that :attr:`searched` holds, S = 2·reach + 1, all that a plan's steps can touch;
+        beyond the border, occupied (as the task's out-of-map rule)."""
+        n = self.searched[0].shape[-1]
+        cell = self._task(n).config.cell_size
+        size = 2 * reach_in_cells(self.horizon, self.step_size, cell) + 1
+        stacked = torch.stack(self.searched, 1)
+        where = position[:, None].expand(-1, self.horizon, 2)
+        return window_around(stacked, where, size, cell, outside=1.0)
 
     def motion(self) -> torch.Tensor:
         """Its motion estimate from the grids seen so far (:func:`~aenav.shield.reachable.velocity_signs`):

@@ -14,35 +14,41 @@ from aenav.planners import PredictivePlanner
 from aenav.task import NavConfig
 
 PREDICTIVE = ObsConfig(kind="local", patch_size=11, pose="relative", history=2, predictive=True)
+BOUNDS = ObsConfig(kind="local", patch_size=11, pose="relative", history=2, predictive=True, bounds=True)
 
 
-def predictive_env(nav: NavConfig | None = None, **kwargs):
-    return make_env(nav or NavConfig(moving=True), PREDICTIVE, None, batch_size=6, seed=2,
+def predictive_env(nav: NavConfig | None = None, obs: ObsConfig = PREDICTIVE, **kwargs):
+    return make_env(nav or NavConfig(moving=True), obs, None, batch_size=6, seed=2,
                     action="predictive_frame", **kwargs)  # fmt: skip
 
 
+@pytest.mark.parametrize("obs, width", [(PREDICTIVE, 8 + 2 + 2 * 121), (BOUNDS, 8 + 2 + 2 * 121 + 3 * 121)],
+                         ids=["heading", "bounds"])  # fmt: skip
 @pytest.mark.parametrize("moving", [False, True], ids=["static", "moving"])
-def test_specs_hold(moving):
-    env = predictive_env(NavConfig(moving=moving), for_agent=True)
+def test_specs_hold(moving, obs, width):
+    env = predictive_env(NavConfig(moving=moving), obs, for_agent=True)
     check_env_specs(env)
-    assert env.observation_spec["observation"].shape[-1] == 8 + 2 + 2 * 121
+    assert env.observation_spec["observation"].shape[-1] == width
 
 
 def test_action_one_zero_is_the_predictive_planner_through_partial_resets():
     """(1, 0) in the predictive frame moves every robot as the planner itself would, also after an
-    episode restarts beside others that go on (its memory restarts for that robot alone)."""
-    env = predictive_env(for_agent=True)
+    episode restarts beside others that go on (its memory restarts for that robot alone); the
+    bounds it shows (``obs.bounds``) are those that planner searched against, around the robot."""
+    env = predictive_env(obs=BOUNDS)
     td = env.reset()
     planners: dict[int, PredictivePlanner] = {}
     episode = torch.zeros(6, dtype=torch.long)  # which episode each row is in
     restarts = 0
     for _ in range(60):
-        expected = torch.empty(6)
+        expected, searched = torch.empty(6), torch.empty(6, 3 * 121)
         for row in range(6):  # each episode alone, with a planner of its own
             planner = planners.setdefault(row * 1000 + int(episode[row]), PredictivePlanner())
-            expected[row] = planner.act(td["grid"][row : row + 1], td["position"][row : row + 1],
-                                        td["target"][row : row + 1])[0]  # fmt: skip
+            position = td["position"][row : row + 1]
+            expected[row] = planner.act(td["grid"][row : row + 1], position, td["target"][row : row + 1])[0]
+            searched[row] = planner.searched_windows(position).flatten()
         assert torch.allclose(td["predictive_code"], torch.stack((expected.cos(), expected.sin()), -1), atol=1e-5)
+        assert torch.equal(td["bound_cells"], searched)
         td["action"] = torch.tensor([[1.0, 0.0]]).expand(6, 2)
         out, td = env.step_and_maybe_reset(td)
         moved = out["position"] + 0.1 * torch.stack((expected.cos(), expected.sin()), -1)
@@ -59,6 +65,8 @@ def test_bad_settings_are_named():
 
     with pytest.raises(ValueError, match=r"obs\.predictive=true needs obs=local"):
         ObsConfig(kind="paper", predictive=True)
+    with pytest.raises(ValueError, match=r"obs\.bounds=true.*needs obs\.predictive=true"):
+        ObsConfig(kind="local", bounds=True)
     local = ObsConfig(kind="local", patch_size=11, pose="relative")
     with pytest.raises(ValueError, match=r"env\.action=predictive_frame.*obs\.predictive=true"):
         TrainConfig(env=EnvConfig(action="predictive_frame"), obs=local)

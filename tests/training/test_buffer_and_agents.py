@@ -33,7 +33,10 @@ def composed(*overrides):
 
 @pytest.mark.parametrize("obs, nav", [(ObsConfig(kind="local", patch_size=7, pose="relative", visits=True, history=2),
                                        NavConfig(moving=True)),
-                                      (ObsConfig(kind="raw"), NavConfig(grid_size=10))])  # fmt: skip
+                                      (ObsConfig(kind="local", patch_size=7, pose="relative", visits=True, history=2,
+                                                 predictive=True, bounds=True), NavConfig(moving=True)),
+                                      (ObsConfig(kind="raw"), NavConfig(grid_size=10))],
+                         ids=["local", "local-bounds", "raw"])  # fmt: skip
 def test_compact_buffer_samples_exactly_what_the_float_one_does(obs, nav):
     env = make_env(nav, obs, None, batch_size=16, seed=0, for_agent=True)
     data = env.rollout(12, break_when_any_done=False).reshape(-1).select(*BUFFER_KEYS)
