@@ -25,6 +25,9 @@ class EnvConfig(NavConfig):
     """``task``: TASK.md's reward. ``progress``: (d_prev − d_new)/d0 ± ``reward_terminal``.
     ``route_progress``: the same with d along the shortest route (needs ``obs.field=true``)."""
     reward_terminal: float = 10.0
+    reward_failure: float | None = None
+    """What a collision or leaving the map costs in the progress rewards (``None``: ``reward_terminal``,
+    as much as the goal earns); larger, and the critic weighs every risk of a collision more."""
     step_cost: float = 0.0
     """Subtracted from the progress reward every step."""
     route_clearance: float = ROUTE_CLEARANCE
@@ -50,6 +53,9 @@ class EnvConfig(NavConfig):
             raise ValueError(
                 f"env.step_cost and env.reward_terminal must be ≥ 0, got {self.step_cost}, {self.reward_terminal}"
             )
+        if self.reward_failure is not None and (self.reward_failure < 0 or self.reward == "task"):
+            raise ValueError(f"env.reward_failure must be ≥ 0 and needs a progress reward (env.reward=progress or "
+                             f"route_progress), got {self.reward_failure} with env.reward={self.reward}")  # fmt: skip
 
     @property
     def task(self) -> NavConfig:
@@ -58,7 +64,8 @@ class EnvConfig(NavConfig):
 
     def learning(self) -> dict:
         """The keyword arguments of :func:`aenav.envs.factory.make_env` that these fields set."""
-        return {key: getattr(self, key) for key in (*LEARNING_FIELDS, "route_clearance", "shield", "shield_penalty")}
+        keys = (*LEARNING_FIELDS, "reward_failure", "route_clearance", "shield", "shield_penalty")
+        return {key: getattr(self, key) for key in keys}
 
 
 LEARNING_FIELDS = ("action", "reward", "reward_terminal", "step_cost")

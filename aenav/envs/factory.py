@@ -73,6 +73,7 @@ def make_env(
     action: str = "heading",
     reward: str = "task",
     reward_terminal: float = 10.0,
+    reward_failure: float | None = None,
     step_cost: float = 0.0,
     route_clearance: float = ROUTE_CLEARANCE,
     shield: bool = False,
@@ -104,9 +105,10 @@ def make_env(
     if action != "heading":
         transforms.append(HeadingFromVector(action, cell_size=nav.map_size / nav.grid_size, clearance=route_clearance))
     if reward == "progress":
-        transforms.append(ProgressReward(nav.step_size, reward_terminal, step_cost))
+        transforms.append(ProgressReward(nav.step_size, reward_terminal, step_cost, failure=reward_failure))
     elif reward == "route_progress":
-        transforms.append(RouteProgressReward(nav.step_size, reward_terminal, step_cost, nav.map_size / nav.grid_size))
+        transforms.append(RouteProgressReward(nav.step_size, reward_terminal, step_cost, nav.map_size / nav.grid_size,
+                                              failure=reward_failure))  # fmt: skip
     if shield_penalty:
         transforms.append(ShieldPenalty(shield_penalty))
     env = TransformedEnv(base, transforms)

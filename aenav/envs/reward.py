@@ -6,7 +6,8 @@ its sum along an episode telescopes to the distance covered, so a shortest path 
 the best return. ``route_progress`` measures the same progress along the shortest route instead
 of the straight line (:func:`aenav.task.route.route_distance`, from ``obs.field``'s distance
 field), so that the detour round a wall or out of a room is progress too and the reward no longer
-pulls the heading at the target through the wall. Terminal events add ±``terminal``;
+pulls the heading at the target through the wall. The goal adds ``terminal``, a collision or
+leaving the map takes ``failure`` (``terminal`` unless given);
 ``step_cost`` is taken every step, so that going round in circles (zero progress) costs
 something. Evaluation never reads rewards (it counts the step's events), so the shaping changes
 what is learnt, not what is measured."""
@@ -25,9 +26,12 @@ REWARDS = ("task", "progress", "route_progress")
 class ProgressReward(Transform):
     """Replaces ``reward`` on every step; reads the step's input ``position`` (kept by the collector)."""
 
-    def __init__(self, step_size: float, terminal: float, step_cost: float = 0.0) -> None:
+    def __init__(
+        self, step_size: float, terminal: float, step_cost: float = 0.0, *, failure: float | None = None
+    ) -> None:
         super().__init__(in_keys=["position", "target"], out_keys=["reward"])
         self.step_size, self.terminal, self.step_cost = step_size, terminal, step_cost
+        self.failure = terminal if failure is None else failure
 
     def distances(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> tuple[torch.Tensor, ...]:
         """Distance to the target before and after the step, ``[*B, 1]`` each."""
@@ -39,7 +43,7 @@ class ProgressReward(Transform):
         before, after = self.distances(tensordict, next_tensordict)
         failed = next_tensordict.get("collision") | next_tensordict.get("out_of_map")
         reward = (before - after) / self.step_size - self.step_cost
-        reward = reward + self.terminal * (next_tensordict.get("success").to(reward.dtype) - failed.to(reward.dtype))
+        reward = reward + self.terminal * next_tensordict.get("success").to(reward.dtype) - self.failure * failed
         next_tensordict.set("reward", reward.to(next_tensordict.get("reward").dtype))
         return next_tensordict
 
@@ -52,8 +56,9 @@ class RouteProgressReward(ProgressReward):
     the step (``goal_field``, written by :class:`aenav.encoders.transforms.GoalField`), so that a
     field that changes as moving obstacles free cells changes no step's progress by itself."""
 
-    def __init__(self, step_size: float, terminal: float, step_cost: float = 0.0, cell_size: float = 0.1) -> None:
-        super().__init__(step_size, terminal, step_cost)
+    def __init__(self, step_size: float, terminal: float, step_cost: float = 0.0, cell_size: float = 0.1, *,
+                 failure: float | None = None) -> None:  # fmt: skip
+        super().__init__(step_size, terminal, step_cost, failure=failure)
         self.cell_size = cell_size
 
     def distances(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> tuple[torch.Tensor, ...]:

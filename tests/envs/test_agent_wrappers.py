@@ -10,6 +10,7 @@ from torchrl.envs.utils import check_env_specs
 
 from aenav.encoders.config import ObsConfig
 from aenav.envs.action import vector_to_heading
+from aenav.envs.config import EnvConfig
 from aenav.envs.factory import make_env
 from aenav.task import NavConfig
 from aenav.task.window import egocentric_patch
@@ -43,15 +44,18 @@ def test_vector_action_moves_the_robot_along_its_direction():
     assert torch.allclose(vector_to_heading(torch.tensor([[-1.0, -1e-7]])), torch.tensor([[-math.pi]]), atol=1e-6)
 
 
-@pytest.mark.parametrize("step_cost", [0.0, 0.1])
-def test_progress_reward_is_distance_gained_per_step_plus_terminal_bonus(step_cost):
-    env = local_env(for_agent=True, action="vector", reward="progress", reward_terminal=10.0, step_cost=step_cost)
+@pytest.mark.parametrize("step_cost, failure", [(0.0, None), (0.1, None), (0.0, 30.0)])
+def test_progress_reward_is_distance_gained_per_step_plus_terminal_bonus(step_cost, failure):
+    env = local_env(for_agent=True, action="vector", reward="progress", reward_terminal=10.0, step_cost=step_cost,
+                    reward_failure=failure)  # fmt: skip
     data = env.rollout(30, break_when_any_done=False)
     target = data["target"]
     before = (data["position"] - target).norm(dim=-1)
     after = (data["next", "position"] - target).norm(dim=-1)
     nxt = data["next"]
-    terminal = 10.0 * (nxt["success"].float() - (nxt["collision"] | nxt["out_of_map"]).float())[..., 0]
+    failed = (nxt["collision"] | nxt["out_of_map"]).float()[..., 0]
+    assert failed.any()  # the failure penalty was exercised
+    terminal = 10.0 * nxt["success"].float()[..., 0] - (10.0 if failure is None else failure) * failed
     assert torch.allclose(nxt["reward"][..., 0], (before - after) / 0.1 - step_cost + terminal, atol=1e-4)
 
 
@@ -223,3 +227,11 @@ def test_route_progress_reward_credits_the_detour():
     assert euclidean.min() < rewards.min()
     with pytest.raises(ValueError, match=r"route_progress.*obs\.field=true"):
         local_env(action="vector", reward="route_progress")
+
+
+def test_a_failure_penalty_needs_a_progress_reward_and_is_named():
+    with pytest.raises(ValueError, match=r"env\.reward_failure must be ≥ 0.*env\.reward=task"):
+        EnvConfig(reward_failure=30.0)
+    with pytest.raises(ValueError, match=r"env\.reward_failure must be ≥ 0.*got -1\.0"):
+        EnvConfig(reward="progress", reward_failure=-1.0)
+    assert EnvConfig(reward="progress", reward_failure=30.0).learning()["reward_failure"] == 30.0

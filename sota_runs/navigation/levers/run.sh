@@ -28,6 +28,8 @@
 #                still (env.still_fraction=0.25): static scenes in the moving planner's training
 # predictive_bounds: experiment=predictive_td3 also seeing what the predictive planner searched against
 #                (obs.bounds=true: where obstacles can be 1 to 3 steps ahead, around the robot)
+# predictive_failure: experiment=predictive_td3 with a collision (or leaving the map) costing three times what the goal
+#                earns (env.reward_failure=30, env.reward_terminal=10)
 # Each trains 240,000 frames (route_small_prior_moving and the predictive rows: 100,000; one thread, train.compile=true, the default)
 # into levers/<row>/seed0/; the
 # evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* (bare and shielded) and the shielded
@@ -53,9 +55,11 @@ declare -A ROWS=(
   [predictive_shield]="experiment=predictive_td3 env.shield=true env.shield_penalty=0.1"
   [predictive_still]="experiment=predictive_td3 env.still_fraction=0.25"
   [predictive_bounds]="experiment=predictive_td3 obs.bounds=true"
+  [predictive_failure]="experiment=predictive_td3 env.reward_failure=30"
 )
 ORDER=(local_mixed routed routed_shield route_shield route_moving route_prior route_prior_moving
-       route_small_prior_moving predictive_prior2 predictive_shield predictive_still predictive_bounds)
+       route_small_prior_moving predictive_prior2 predictive_shield predictive_still predictive_bounds
+       predictive_failure)
 
 train() {  # row
   local dir="$OUT/$1/seed0"
@@ -95,7 +99,7 @@ case "${1:-}" in
   evaluate-predictive)  # the predictive-frame rows beside experiment=predictive_td3 seed 0 and predictive itself
     committed=sota_runs/navigation/final/predictive_frame/seed0/agent.pt
     policies="predictive_td3=$committed,predictive_td3+shield=shield:$committed"
-    for row in predictive_prior2 predictive_shield predictive_still predictive_bounds; do
+    for row in predictive_prior2 predictive_shield predictive_still predictive_bounds predictive_failure; do
       [ -f "$OUT/$row/seed0/agent.pt" ] || continue
       policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
     done
