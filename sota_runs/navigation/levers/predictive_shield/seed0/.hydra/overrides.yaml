@@ -1,0 +1,5 @@
+- experiment=predictive_td3
+- env.shield=true
+- env.shield_penalty=0.1
+- seed=0
+- progress=false
