@@ -364,13 +364,14 @@ class PredictiveDirection(Transform):
     steps ahead, the S×S cells around the robot (:meth:`PredictivePlanner.searched_windows`)."""
 
     def __init__(self, map_size: float, step_size: float, *, bounds_cell_size: float | None = None) -> None:
+        bounds = bounds_cell_size is not None
         super().__init__(in_keys=["grid", "position", "target"],
-                         out_keys=["predictive_code", *(["bound_cells"] if bounds_cell_size else [])])  # fmt: skip
+                         out_keys=["predictive_code", *(["bound_cells"] if bounds else [])])  # fmt: skip
         from aenav.planners.predictive import PredictivePlanner  # the planners import the task, not this
 
         self.planner = PredictivePlanner(map_size=map_size, step_size=step_size)
-        self.bounds = bounds_cell_size is not None
-        if self.bounds:
+        self.bounds = bounds
+        if bounds:
             self._window = bound_window(step_size, bounds_cell_size)
 
     def restart(self, rows: torch.Tensor | None = None) -> None:
