@@ -1,0 +1,4 @@
+- experiment=predictive_td3
+- env.reward_failure=30
+- seed=0
+- progress=false
