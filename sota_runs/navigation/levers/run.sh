@@ -6,6 +6,9 @@
 #   bash sota_runs/navigation/levers/run.sh evaluate-moving   # obstacles at 0.25, 0.5, 1 m/s -> levers/moving/eval.*
 #   bash sota_runs/navigation/levers/run.sh evaluate-predictive  # the predictive-frame rows, static and moving
 #                                                               # -> levers/predictive/eval.*
+#   bash sota_runs/navigation/levers/run.sh train ROW@SEED        # another seed of a row -> levers/<row>/seed<SEED>/
+#   bash sota_runs/navigation/levers/run.sh evaluate-seeds ROW    # every seed of a predictive-frame row beside the three
+#                                                               # of experiment=predictive_td3, moving -> levers/<row>/eval.*
 # local_mixed:   experiment=local_td3 trained on env.map_kind=mixed (rooms, mazes, walls, clusters, scatter)
 # routed:        + the goal's distance field around the robot (experiment=routed_td3: obs.field=true)
 # routed_shield: + the shield in the training loop, 0.1 of reward per turned step
@@ -61,11 +64,13 @@ ORDER=(local_mixed routed routed_shield route_shield route_moving route_prior ro
        route_small_prior_moving predictive_prior2 predictive_shield predictive_still predictive_bounds
        predictive_failure)
 
-train() {  # row
-  local dir="$OUT/$1/seed0"
-  mkdir -p "$OUT/$1"
+train() {  # row, or row@seed (seed 0 unless given)
+  local row=${1%@*} seed=0
+  [[ $1 == *@* ]] && seed=${1#*@}
+  local dir="$OUT/$row/seed$seed"
+  mkdir -p "$OUT/$row"
   # shellcheck disable=SC2086
-  $PY train.py ${ROWS[$1]} seed=0 progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1
+  $PY train.py ${ROWS[$row]} seed=$seed progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1
   rm -rf "$dir/checkpoint.pt" "$dir/checkpoints" "$dir.log"
 }
 
@@ -73,7 +78,9 @@ case "${1:-}" in
   train)
     shift
     rows=("${@:-${ORDER[@]}}")
-    for row in "${rows[@]}"; do [ -n "${ROWS[$row]+x}" ] || { echo "unknown row: $row (one of ${ORDER[*]})" >&2; exit 2; }; done
+    for row in "${rows[@]}"; do
+      [ -n "${ROWS[${row%@*}]+x}" ] || { echo "unknown row: ${row%@*} (one of ${ORDER[*]})" >&2; exit 2; }
+    done
     for ((k = 0; k < ${#rows[@]}; k += 2)); do
       train "${rows[k]}" &
       if ((k + 1 < ${#rows[@]})); then train "${rows[k + 1]}" & fi
@@ -105,5 +112,20 @@ case "${1:-}" in
     done
     $PY -m aenav.evaluate --policy "$policies,predictive,shield:predictive" --suites static,moving \
       --episodes 300 --threads 1 --out "$OUT/predictive" ;;
-  *) echo "usage: $0 train [ROW...] | evaluate | evaluate-moving | evaluate-predictive" >&2; exit 2 ;;
+  evaluate-seeds)  # every trained seed of one predictive-frame row beside experiment=predictive_td3's three seeds
+    row=${2:?usage: $0 evaluate-seeds ROW}
+    policies=""
+    for k in 0 1 2; do
+      final=sota_runs/navigation/final/predictive_frame/seed$k/agent.pt
+      policies="$policies,predictive_td3_s$k=$final,predictive_td3_s$k+shield=shield:$final"
+    done
+    for dir in "$OUT/$row"/seed*; do
+      [ -f "$dir/agent.pt" ] || continue
+      k=${dir##*seed}
+      policies="$policies,${row}_s$k=$dir/agent.pt,${row}_s$k+shield=shield:$dir/agent.pt"
+    done
+    $PY -m aenav.evaluate --policy "${policies#,},predictive,shield:predictive" --suites moving --episodes 300 \
+      --threads 1 --out "$OUT/$row" ;;
+  *) echo "usage: $0 train [ROW[@SEED]...] | evaluate | evaluate-moving | evaluate-predictive | evaluate-seeds ROW" >&2
+     exit 2 ;;
 esac

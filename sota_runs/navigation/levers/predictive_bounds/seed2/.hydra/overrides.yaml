@@ -1,0 +1,4 @@
+- experiment=predictive_td3
+- obs.bounds=true
+- seed=2
+- progress=false
