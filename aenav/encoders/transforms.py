@@ -23,7 +23,6 @@ from torchrl.data import Bounded, Composite, Unbounded
 from torchrl.envs import CatTensors, Compose, ObservationNorm, Transform
 
 from aenav.encoders.config import AE_KINDS
-from aenav.shield.history import reach_in_cells
 from aenav.task.octile import cell_of, distance_field
 from aenav.task.route import ROUTE_CLEARANCE, flat_rows, route_heading
 from aenav.task.window import egocentric_patch, window_around
@@ -372,7 +371,7 @@ class PredictiveDirection(Transform):
         self.planner = PredictivePlanner(map_size=map_size, step_size=step_size)
         self.bounds = bounds
         if bounds:
-            self._window = bound_window(step_size, bounds_cell_size)
+            self._width = bound_width(step_size, bounds_cell_size)
 
     def restart(self, rows: torch.Tensor | None = None) -> None:
         """Forget the grids of the robots ``rows`` (all with ``None``)."""
@@ -392,11 +391,11 @@ class PredictiveDirection(Transform):
         dtype = tensordict.get("position").dtype
         tensordict.set(self.out_keys[0], torch.stack((heading.cos(), heading.sin()), -1).to(dtype))
         if self.bounds:
-            tensordict.set(self.out_keys[1], bounds.flatten(1).reshape(*heading.shape, -1).to(dtype))
+            tensordict.set(self.out_keys[1], bounds.reshape(*heading.shape, -1).to(dtype))
         return tensordict
 
     def _searched(self, position: torch.Tensor) -> torch.Tensor | None:
-        return self.planner.searched_windows(position) if self.bounds else None
+        return self.planner.searched_windows(position).flatten(1) if self.bounds else None
 
     def _inputs(self, tensordict: TensorDictBase) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:
         batch = tensordict.get("position").shape[:-1]
@@ -421,8 +420,7 @@ class PredictiveDirection(Transform):
         rows = mask.reshape(-1).nonzero().squeeze(1)
         grid, position, target = self._inputs(tensordict_reset)
         heading = torch.zeros(position.shape[0], device=position.device)
-        bounds = torch.zeros(position.shape[0], self.planner.horizon, self._window, self._window,
-                             device=position.device) if self.bounds else None  # fmt: skip
+        bounds = torch.zeros(position.shape[0], self._width, device=position.device) if self.bounds else None
         if rows.numel():
             self.restart(rows)
             heading[rows] = self.planner.act_rows(grid, position, target, rows)
@@ -435,17 +433,17 @@ class PredictiveDirection(Transform):
         observation_spec[self.out_keys[0]] = Bounded(-1.0, 1.0, shape=position.shape, dtype=position.dtype,
                                                      device=position.device)  # fmt: skip
         if self.bounds:
-            shape = (*position.shape[:-1], self.planner.horizon * self._window**2)
+            shape = (*position.shape[:-1], self._width)
             observation_spec[self.out_keys[1]] = Bounded(0.0, 1.0, shape=shape, dtype=position.dtype,
                                                          device=position.device)  # fmt: skip
         return observation_spec
 
 
-def bound_window(step_size: float, cell_size: float) -> int:
-    """S: the side of the window of each bound in ``bound_cells`` (all that a plan's steps can touch)."""
-    from aenav.planners.predictive import HORIZON
+def bound_width(step_size: float, cell_size: float) -> int:
+    """The width of ``bound_cells``: one S×S window per step of the predictive planner's horizon."""
+    from aenav.planners.predictive import HORIZON, window_side
 
-    return 2 * reach_in_cells(HORIZON, step_size, cell_size) + 1
+    return HORIZON * window_side(step_size, cell_size) ** 2
 
 
 def transform_memories(transform: Transform) -> dict[str, dict]:
@@ -518,7 +516,6 @@ def observation_transforms(
         if grid_size is None:
             raise ValueError("visits=True needs the grid size")
         steps += [VisitCounts(grid_size, cell_size), VisitPatch(patch_size, cell_size)]
-        feature_keys.append("visits_code")
     if field:  # real-valued: laid out with the pose features, before the cells (ObservationLayout)
         steps.append(GoalField(patch_size, cell_size))
     if route:
@@ -529,10 +526,12 @@ def observation_transforms(
         if step_size is None:
             raise ValueError("predictive=True needs the robot's step size")
         steps.append(PredictiveDirection(map_size, step_size, bounds_cell_size=cell_size if bounds else None))
-        if bounds:  # 0/1 cells: before the visit counts (ObservationLayout)
-            feature_keys.insert(len(feature_keys) - visits, "bound_cells")
+        if bounds:
+            feature_keys.append("bound_cells")
     elif bounds:
         raise ValueError("bounds=True shows the predictive planner's bounds: it needs predictive=True")
+    if visits:  # counts after every 0/1 cell (ObservationLayout)
+        feature_keys.append("visits_code")
     if pose == "absolute":
         steps.append(pose_norm(map_size))
         pose_keys = list(NORMALISED_POSE_KEYS)

@@ -11,7 +11,7 @@ from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.transforms import (
     INTERMEDIATE_KEYS,
     ObservationLayout,
-    bound_window,
+    bound_width,
     observation_layout,
     observation_transforms,
 )
@@ -20,7 +20,6 @@ from aenav.envs.config import check_field_readers
 from aenav.envs.nav_env import NavEnv
 from aenav.envs.reward import REWARDS, ProgressReward, RouteProgressReward, ShieldPenalty
 from aenav.envs.shielded import ShieldedNavEnv
-from aenav.planners.predictive import HORIZON
 from aenav.task import NavConfig
 from aenav.task.route import ROUTE_CLEARANCE
 
@@ -54,7 +53,7 @@ def raw_width(nav: NavConfig, obs: ObsConfig) -> int:
 def feature_layout(nav: NavConfig, obs: ObsConfig, ae: AEConfig) -> ObservationLayout:
     """How the ``observation`` of :func:`feature_transforms` is laid out (for compact replay storage)."""
     code_size = ae.code_size if obs.encoded else raw_width(nav, obs)
-    bound_cells = HORIZON * bound_window(nav.step_size, nav.cell_size) ** 2 if obs.bounds else 0
+    bound_cells = bound_width(nav.step_size, nav.cell_size) if obs.bounds else 0
     return observation_layout(obs.kind, code_size=code_size, patch_size=obs.patch_size, pose=obs.pose,
                               history=obs.history, visits=obs.visits, field=obs.field, route=obs.route,
                               predictive=obs.predictive, bound_cells=bound_cells)  # fmt: skip

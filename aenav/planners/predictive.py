@@ -28,6 +28,11 @@ HORIZON = 3
 """Steps of the space-time search (and of the bounds that ``obs.bounds`` shows)."""
 
 
+def window_side(step_size: float, cell_size: float, horizon: int = HORIZON) -> int:
+    """S: the side of the square of cells around a robot that ``horizon`` planned steps can touch."""
+    return 2 * reach_in_cells(horizon, step_size, cell_size) + 1
+
+
 class PredictivePlanner:
     """Policy-API planner: ``act(grid, position, target) -> heading``, remembering the last grids."""
 
@@ -102,12 +107,10 @@ class PredictivePlanner:
         """``[R, horizon, S, S]``: the cells around each robot (``position`` ``[R, 2]``, those of the
         last plan) that :attr:`searched` holds, S = 2·reach + 1, all that a plan's steps can touch;
         beyond the border, occupied (as the task's out-of-map rule)."""
-        n = self.searched[0].shape[-1]
-        cell = self._task(n).config.cell_size
-        size = 2 * reach_in_cells(self.horizon, self.step_size, cell) + 1
-        stacked = torch.stack(self.searched, 1)
+        cell = self._task(self.searched[0].shape[-1]).config.cell_size
         where = position[:, None].expand(-1, self.horizon, 2)
-        return window_around(stacked, where, size, cell, outside=1.0)
+        side = window_side(self.step_size, cell, self.horizon)
+        return window_around(torch.stack(self.searched, 1), where, side, cell, outside=1.0)
 
     def motion(self) -> torch.Tensor:
         """Its motion estimate from the grids seen so far (:func:`~aenav.shield.reachable.velocity_signs`):
