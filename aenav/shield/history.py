@@ -118,11 +118,12 @@ class GridHistory:
         size = 2 * (reach + 2 + max(steps)) + 1  # plus the two steps of history and those of prediction
         centre = (position / cell_size).floor().long().clamp(0, n - 1).flip(-1)  # (row, column); a robot off
         middle = (centre.flip(-1) + 0.5) * cell_size  # the map (its episode over) is seen from the nearest cell
-        windows = [window_around(f, middle, size, cell_size, outside=0.0) for f in self.frames]
-        bounds = list(reachable(windows, steps, origin=centre - size // 2, grid_size=n))
+        frames = torch.stack(self.frames)  # one window per frame, at once
+        windows = window_around(frames, middle.expand(len(self.frames), -1, -1), size, cell_size, outside=0.0)
+        bounds = torch.cat(reachable(list(windows), tuple(steps), origin=centre - size // 2, grid_size=n))
         if exempt_own_cell:
-            bounds[0][:, size // 2, size // 2] = False
-        return [_paste(b, centre, reach, n) for b in bounds]
+            bounds[: len(position), size // 2, size // 2] = False
+        return list(_paste(bounds, centre.repeat(len(steps), 1), reach, n).split(len(position)))
 
 
 def reach_in_cells(steps: int, step_size: float, cell_size: float) -> int:

@@ -19,6 +19,7 @@ then lack the obstacles beyond it, and only the centre is exact.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 
@@ -51,7 +52,7 @@ def reachable(
     n = size if grid_size is None else grid_size
     index = origin[:, :, None] + torch.arange(size, device=now.device)  # [B, 2, S]: map rows, map columns
     sources = _sources(frames, (index == 0) | (index == n - 1))
-    bounds = tuple(_spread(sources, k, index, n) for k in horizons)
+    bounds = _spread(sources, horizons, index, n)
     return bounds if many else bounds[0]
 
 
@@ -96,11 +97,10 @@ def _sources(frames: list[torch.Tensor], edge: torch.Tensor) -> torch.Tensor:
     if len(frames) == 2:  # one change per axis: its sign, or unknown where the cell stayed
         cells = now[:, None, None] & _shifted(frames[0], 1)  # [:, 1 - d_row, 1 - d_col]
         return _moved(_moved(cells, 1), 2)
-    last = torch.tensor([1 - d for d, _ in _GROUPS], device=now.device)
-    middle = _shifted(frames[1], 1)[:, last[:, None], last[None, :]]  # [B, 5, 5, S, S]: shifted by d
-    oldest = _shifted(frames[0], 2)  # [:, 2 - o_row, 2 - o_col]: shifted by o = d + p
-    oldest = torch.stack([oldest[:, [2 - o for o in offsets]].any(1) for _, offsets in _GROUPS], 1)
-    oldest = torch.stack([oldest[:, :, [2 - o for o in offsets]].any(2) for _, offsets in _GROUPS], 2)
+    # Per axis, the five groups' shifts of the middle frame (by d) and OR-ed shifts of the oldest (by
+    # every d + p of the group): separable, columns first, then rows of each column group.
+    middle = _group_shifts(_group_shifts(frames[1], -1, _LAST), -2, _LAST)  # [B, 5 row, 5 column groups, S, S]
+    oldest = _group_shifts(_group_shifts(frames[0], -1, _OLDEST), -2, _OLDEST)
     return _grouped(_grouped(now[:, None, None] & middle & oldest, 1, rows[:, None]), 2, cols[:, None])
 
 
@@ -108,6 +108,20 @@ _KINDS = "+-su"
 _GROUPS = ((1, (0, 1, 2)), (-1, (-2, -1, 0)), (0, (1,)), (0, (-1,)), (0, (0,)))
 """Per axis: moved +, moved −, stayed after +, stayed after −, stayed twice; each as its last
 change ``d`` and the offsets ``d + p`` of the oldest frame that it allows."""
+
+
+_LAST = tuple((d,) for d, _ in _GROUPS)
+_OLDEST = tuple(offsets for _, offsets in _GROUPS)
+
+
+def _group_shifts(x: torch.Tensor, dim: int, groups: tuple[tuple[int, ...], ...]) -> torch.Tensor:
+    """``[B, G, ...]``: per group of shifts (each ``|m| ≤ 2``), ``x`` ``[B, ..., S, S]`` shifted along
+    ``dim`` (−2: rows, −1: columns) by each ``m`` of the group (``out[c] = x[c − m]``, False
+    outside), OR-ed; the new dim of groups comes after the batch."""
+    size = x.shape[dim]
+    padded = torch.nn.functional.pad(x, (2, 2) if dim == -1 else (0, 0, 2, 2))
+    shifts = {m: padded.narrow(dim, 2 - m, size) for m in range(-2, 3)}
+    return torch.stack([functools.reduce(torch.logical_or, (shifts[m] for m in group)) for group in groups], 1)
 
 
 def _shifted(grid: torch.Tensor, r: int) -> torch.Tensor:
@@ -137,10 +151,15 @@ def _moved(x: torch.Tensor, dim: int) -> torch.Tensor:
     return torch.stack((plus, minus, torch.zeros_like(plus), stayed), dim)
 
 
-def _spread(kinds: torch.Tensor, k: int, index: torch.Tensor, n: int) -> torch.Tensor:
-    """Dilate each kind of source by its ``k``-step window (``+``: 0…k cells, ``-``: −k…0, ``s``:
-    ±⌈k/2⌉, ``u``: ±k), rows then columns, then fold beyond-border cells back."""
-    return _fold(_dilate(_dilate(kinds, k, 3), k, 3), k, index, n)
+def _spread(kinds: torch.Tensor, steps: tuple[int, ...], index: torch.Tensor, n: int) -> tuple[torch.Tensor, ...]:
+    """Per ``k`` of ``steps``, dilate each kind of source by its ``k``-step window (``+``: 0…k cells,
+    ``-``: −k…0, ``s``: ±⌈k/2⌉, ``u``: ±k), rows then columns, then fold beyond-border cells back:
+    all ``k`` in one fold, each canvas padded to the largest ``k`` (the padding is free, so it folds
+    nothing in)."""
+    largest, batch = max(steps), kinds.shape[0]
+    canvases = [torch.nn.functional.pad(_dilate(_dilate(kinds, k, 3), k, 3), (largest - k,) * 4) for k in steps]
+    folded = _fold(torch.cat(canvases), largest, index.repeat(len(steps), 1, 1), n)
+    return folded.split(batch)
 
 
 def _dilate(kinds: torch.Tensor, k: int, dim: int) -> torch.Tensor:
@@ -170,10 +189,20 @@ def _fold(canvas: torch.Tensor, k: int, index: torch.Tensor, n: int) -> torch.Te
 
 
 def _fold_rows(canvas: torch.Tensor, cell: torch.Tensor, k: int, n: int) -> torch.Tensor:
-    """:func:`_fold` along rows: ``cell`` ``[B, S]`` is the map row of each window row."""
-    images = torch.stack((cell, -1 - cell, 2 * n - 1 - cell), 1)  # itself, beyond the low border, the high one
-    local = (images - cell[:, None, :1] + k).flatten(1)  # [B, 3S]: each image's row in the padded canvas
-    valid = (local >= 0) & (local < canvas.shape[1])
-    rows = canvas.gather(1, local.clamp(0, canvas.shape[1] - 1)[:, :, None].expand(-1, -1, canvas.shape[2]))
-    out = (rows & valid[:, :, None]).view(canvas.shape[0], 3, cell.shape[1], canvas.shape[2]).any(1)
+    """:func:`_fold` along rows: ``cell`` ``[B, S]`` is the map row of each window row (consecutive).
+    Only the ``k`` map rows next to each border can receive an image (from ``k`` rows beyond it), so
+    those 2k rows are read and OR-ed in; the rest is the canvas itself."""
+    batch, size, width = cell.shape[0], cell.shape[1], canvas.shape[2]
+    first = cell[:, :1]  # [B, 1]: the map row of window row 0
+    near = torch.arange(k, device=cell.device)
+    receiving = torch.cat((near, n - 1 - near))  # [2k] map rows next to the borders
+    image = torch.cat((-1 - near, n + near))  # the mirror of each beyond its border
+    row = receiving - first  # [B, 2k]: the window rows that receive, and the canvas rows they read
+    local = image - first + k
+    valid = (row >= 0) & (row < size) & (local >= 0) & (local < canvas.shape[1])
+    band = canvas.gather(1, local.clamp(0, canvas.shape[1] - 1)[:, :, None].expand(-1, -1, width))
+    out = torch.zeros(batch, size + 1, width, dtype=torch.bool, device=canvas.device)  # row S: the discarded
+    out[:, :size] = canvas[:, k : k + size]
+    into = torch.where(valid, row, size)[:, :, None].expand(-1, -1, width)
+    out = out.scatter_reduce(1, into, band, "amax")[:, :size]
     return out & ((cell >= 0) & (cell < n))[:, :, None]

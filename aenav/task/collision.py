@@ -13,6 +13,8 @@ import math
 
 import torch
 
+from aenav.task.window import window_around
+
 
 def window_size(step_size: float, cell_size: float) -> int:
     """Cells per axis that a segment of length ≤ ``step_size`` can touch, plus a margin."""
@@ -57,15 +59,69 @@ def segment_hits_grid(
     else:
         occupied = grid.reshape(-1)[(rows + grid_index[:, None] * (n * n))[:, :, None] + cols[:, None, :]]
     candidate = (occupied > 0.5) & (usable[:, 1, :, None] & usable[:, 0, None, :])
-    # Overlap on the segment's normal, for the occupied cells that overlap the segment's box only:
-    # s(c) = dx·(c_y − p_y) − dy·(c_x − p_x) is separable into a row term minus a column term, so
-    # its min / max over a cell's four corners come from per-row and per-column extremes.
+    # Overlap on the segment's normal, for the occupied cells that overlap the segment's box only.
     seg, r, c = candidate.nonzero().unbind(1)
     p = p[seg]
-    d = q[seg] - p
-    row_terms = d[:, 0, None] * (torch.stack((edge_lo[seg, 1, r], edge_hi[seg, 1, r]), -1) - p[:, 1, None])
-    col_terms = d[:, 1, None] * (torch.stack((edge_lo[seg, 0, c], edge_hi[seg, 0, c]), -1) - p[:, 0, None])
+    rows = torch.stack((edge_lo[seg, 1, r], edge_hi[seg, 1, r]), -1)
+    cols = torch.stack((edge_lo[seg, 0, c], edge_hi[seg, 0, c]), -1)
+    hit = _crosses(p, q[seg] - p, rows, cols)
+    return torch.zeros(start.shape[0], dtype=torch.bool, device=grid.device).index_put_((seg[hit],), hit[hit])
+
+
+def fan_hits_grid(
+    origin: torch.Tensor,
+    ends: torch.Tensor,
+    grid: torch.Tensor,
+    cell_size: float,
+    reach: int,
+    tolerance: float = 0.0,
+) -> torch.Tensor:
+    """``[B, K]``: whether each segment ``origin[b] → ends[b, k]`` (``[B, 2]``, ``[B, K, 2]``, metres)
+    meets an occupied cell of ``grid[b]``, by the rule of :func:`segment_hits_grid` (bit for bit).
+
+    Many segments from one point (a route's candidate waypoints) share their cells: one pass over
+    the occupied cells of the box around all of a robot's segments tests each against every segment,
+    so the work follows the obstacles there, not K windows of cells. Every end must lie within
+    ``reach`` cells of the origin's cell along each axis, the inflated squares included (a
+    ``(2·reach + 1)``-cell window around the origin holds every cell that can be met).
+    """
+    side = 2 * reach + 1
+    batch, count = ends.shape[:2]
+    origin_cell = torch.floor(origin / cell_size).long()  # (j, i)
+    # The occupied cells of the window that lie in the box around the robot's segments (per axis).
+    both = torch.cat((origin[:, None], ends), 1).double()
+    first = torch.floor((both.amin(1) - tolerance) / cell_size).long() - 1 - origin_cell + reach  # [B, 2]
+    last = torch.floor((both.amax(1) + tolerance) / cell_size).long() + 1 - origin_cell + reach
+    offsets = torch.arange(side, device=grid.device)
+    box = (offsets >= first[:, :, None]) & (offsets <= last[:, :, None])  # [B, 2, S]: columns, rows
+    near = window_around(grid, origin, side, cell_size, outside=0.0) > 0.5  # beyond the map: free
+    robot, r, c = (near & box[:, 1, :, None] & box[:, 0, None, :]).nonzero().unbind(1)
+    # The squares' low and high x (columns) and y (rows), [P, K, 2], as segment_hits_grid computes them.
+    cols, rows = (_edges(origin_cell[robot, axis] + cell - reach, cell_size, tolerance).expand(-1, count, 2)
+                  for axis, cell in ((0, c), (1, r)))  # fmt: skip
+    p = origin.double()[robot][:, None].expand(-1, count, 2)  # [P, K, 2]
+    q = ends.double()[robot]
+    lo, hi = torch.minimum(p, q), torch.maximum(p, q)
+    overlap = (lo[..., 0] <= cols[..., 1]) & (hi[..., 0] >= cols[..., 0])
+    overlap &= (lo[..., 1] <= rows[..., 1]) & (hi[..., 1] >= rows[..., 0])
+    hit = overlap & _crosses(p, q - p, rows, cols)
+    return torch.zeros(batch, count, device=grid.device).index_add_(0, robot, hit.float()) > 0
+
+
+def _edges(cells: torch.Tensor, cell_size: float, tolerance: float) -> torch.Tensor:
+    """``[P, 1, 2]``: the low and high edge of each of ``cells`` (indices), inflated by ``tolerance``."""
+    return torch.stack((cells.double() * cell_size - tolerance, (cells + 1).double() * cell_size + tolerance), -1)[
+        :, None
+    ]
+
+
+def _crosses(p: torch.Tensor, d: torch.Tensor, rows: torch.Tensor, cols: torch.Tensor) -> torch.Tensor:
+    """Overlap on the segment's normal: the line through ``p`` along ``d`` (``[..., 2]``) has the
+    square (low and high y ``rows``, x ``cols``, ``[..., 2]``) on neither side strictly.
+    s(c) = dx·(c_y − p_y) − dy·(c_x − p_x) is a row term minus a column term, so its min / max over
+    the four corners come from per-row and per-column extremes."""
+    row_terms = d[..., 0, None] * (rows - p[..., 1, None])
+    col_terms = d[..., 1, None] * (cols - p[..., 0, None])
     s_min = row_terms.amin(-1) - col_terms.amax(-1)
     s_max = row_terms.amax(-1) - col_terms.amin(-1)
-    hit = (s_min <= 0) & (s_max >= 0)
-    return torch.zeros(start.shape[0], dtype=torch.bool, device=grid.device).index_put_((seg[hit],), hit[hit])
+    return (s_min <= 0) & (s_max >= 0)

@@ -7,15 +7,15 @@ import math
 
 import torch
 
-from aenav.task.collision import segment_hits_grid, window_size
+from aenav.task.collision import fan_hits_grid, segment_hits_grid, window_size
 from aenav.task.octile import cell_centre, cell_of, descend
 from aenav.task.window import window_around
 
 LOOKAHEAD = 12
 """Path cells ahead among which the farthest visible one is the waypoint."""
-SPLIT_SEGMENTS = 512
-"""Above this many candidate segments, :func:`waypoint` tests the near ones in a smaller window (less
-work); below it, all in one (fewer tensor ops)."""
+FAN_SEGMENTS = 512
+"""Above this many candidate segments, :func:`waypoint` tests each robot's as one fan (the work
+follows the obstacles near the robot); below it, each in its own window (fewer tensor ops)."""
 ROUTE_CLEARANCE = 0.3
 """Cells of clearance the route frame's waypoint keeps: it must be visible with every occupied cell
 inflated by this much. Replanning A*'s farthest visible waypoint (no clearance) grazes corners, so a
@@ -41,21 +41,20 @@ def waypoint(
     path = descend(field, grid, here, lookahead)  # [B, K]
     points = cell_centre(path.flatten(), cell_size, n).view(batch, lookahead, 2)
     points = torch.where((path == goal[:, None])[..., None], target[:, None], points)
-    # The exact test of the env, on every candidate at once; rows share grids, no copies. Path cell k
-    # (from 0) lies at most k + 1 cells from the robot's along each axis (the target within its cell): in
-    # large batches, the near half of the candidates is tested in a smaller window than the far half.
-    blocked = []
-    half = lookahead // 2 if batch * lookahead > SPLIT_SEGMENTS else 0
-    for first, end in ((0, half), (half, lookahead)):
-        if end > first:
-            ends = points[:, first:end].reshape(-1, 2)
-            rows = torch.arange(batch, device=grid.device).repeat_interleave(end - first)
-            window = window_size((end + 1) * cell_size, cell_size) + 2 * math.ceil(clearance)
-            hits = segment_hits_grid(position[rows], ends, grid, cell_size, window, tolerance=clearance * cell_size,
-                                     grid_index=rows)  # fmt: skip
-            blocked.append(hits.view(batch, -1))
+    # The exact test of the env, on every candidate at once. Path cell k (from 0) lies at most k + 1
+    # cells from the robot's along each axis (the target within its cell), and a segment meets
+    # cells at most one beyond its end's, plus the clearance.
+    reach = lookahead + 2 + math.ceil(clearance)
+    tolerance = clearance * cell_size
+    if batch * lookahead > FAN_SEGMENTS:
+        blocked = fan_hits_grid(position, points, grid, cell_size, reach, tolerance=tolerance)
+    else:
+        rows = torch.arange(batch, device=grid.device).repeat_interleave(lookahead)
+        window = window_size((lookahead + 1) * cell_size, cell_size) + 2 * math.ceil(clearance)
+        blocked = segment_hits_grid(position[rows], points.flatten(0, 1), grid, cell_size, window,
+                                    tolerance=tolerance, grid_index=rows).view(batch, lookahead)  # fmt: skip
     last = torch.arange(lookahead, device=grid.device).expand(batch, -1)
-    choice = torch.where(~torch.cat(blocked, 1), last, -1).amax(1).clamp_min(0)  # none visible: next cell
+    choice = torch.where(~blocked, last, -1).amax(1).clamp_min(0)  # none visible: next cell
     point = points[torch.arange(batch, device=grid.device), choice]
     reachable = torch.isfinite(field.flatten(1).gather(1, here[:, None])[:, 0])
     return torch.where(reachable[:, None], point, target)

@@ -130,8 +130,8 @@ def test_descend_follows_the_distance_move_by_move(monkeypatch, successor_cells)
     assert (paths[reached, -1] == goals[reached]).any()  # some paths arrive, and then stay
 
 
-def test_waypoint_is_the_same_in_one_window_and_in_two(monkeypatch):
-    """Large batches test near candidates in a smaller window: the same waypoints as one large window."""
+def test_waypoint_is_the_same_with_fans_and_with_windows(monkeypatch):
+    """Large batches test each robot's candidates as one fan: the same waypoints as a window each."""
     from aenav.task import route
 
     grids, goals = random_grids(64, 40, 0.3, seed=3)
@@ -140,7 +140,7 @@ def test_waypoint_is_the_same_in_one_window_and_in_two(monkeypatch):
     position = torch.rand(64, 2, generator=gen) * 4.0
     field = distance_field(grids, goals)
     found = {}
-    for split in (0, 10**9):
-        monkeypatch.setattr(route, "SPLIT_SEGMENTS", split)
-        found[split] = [route.waypoint(field, grids, position, target, 0.1, clearance=c) for c in (0.0, 0.3)]
+    for fan in (0, 10**9):
+        monkeypatch.setattr(route, "FAN_SEGMENTS", fan)
+        found[fan] = [route.waypoint(field, grids, position, target, 0.1, clearance=c) for c in (0.0, 0.3)]
     assert all(torch.equal(a, b) for a, b in zip(found[0], found[10**9], strict=True))

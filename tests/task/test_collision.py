@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import math
 
+import pytest
 import torch
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from aenav.task.collision import segment_hits_grid, window_size
+from aenav.task.collision import fan_hits_grid, segment_hits_grid, window_size
 
 
 def liang_barsky_hits(p, q, grid, cell):
@@ -81,3 +82,25 @@ def test_grid_index_reads_the_named_grid_without_copies():
     q = p + 0.1 * torch.stack((angle.cos(), angle.sin()), -1)
     shared = segment_hits_grid(p, q, grids, 0.1, window_size(0.1, 0.1), grid_index=index)
     assert torch.equal(shared, segment_hits_grid(p, q, grids[index], 0.1, window_size(0.1, 0.1)))
+
+
+@pytest.mark.parametrize("tolerance", [0.0, 0.03])
+def test_a_fan_of_segments_meets_the_cells_that_each_segment_meets(tolerance):
+    """Segments from one point (a route's candidate waypoints), tested together, bit for bit as one
+    by one over the whole map: dense grids, origins on the border, ends on cell corners (grazes)."""
+    gen = torch.Generator().manual_seed(5)
+    batch, count, n, cell, reach = 96, 12, 20, 0.1, 8
+    grids = (torch.rand(batch, n, n, generator=gen) < 0.35).float()
+    origin = torch.rand(batch, 2, generator=gen) * n * cell
+    origin[:8, 0] = 0.0  # on the border
+    origin[8:16] = torch.randint(0, n + 1, (8, 2), generator=gen) * cell  # on cell corners
+    offset = torch.randint(-(reach - 2), reach - 1, (batch, count, 2), generator=gen) * cell
+    jitter = torch.rand(batch, count, 2, generator=gen) * cell
+    ends = origin[:, None] + offset + torch.where(torch.arange(count) % 2 == 0, 0.0, 1.0)[:, None] * jitter
+    ends = ends.clamp(0.0, n * cell)
+    fan = fan_hits_grid(origin, ends, grids, cell, reach, tolerance=tolerance)
+    rows = torch.arange(batch).repeat_interleave(count)
+    one_by_one = segment_hits_grid(origin[rows], ends.reshape(-1, 2), grids, cell, n + 3, tolerance=tolerance,
+                                   grid_index=rows).view(batch, count)  # fmt: skip
+    assert torch.equal(fan, one_by_one)
+    assert 0.2 < fan.float().mean() < 0.95  # both answers occur
