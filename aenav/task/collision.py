@@ -110,9 +110,8 @@ def fan_hits_grid(
 
 def _edges(cells: torch.Tensor, cell_size: float, tolerance: float) -> torch.Tensor:
     """``[P, 1, 2]``: the low and high edge of each of ``cells`` (indices), inflated by ``tolerance``."""
-    return torch.stack((cells.double() * cell_size - tolerance, (cells + 1).double() * cell_size + tolerance), -1)[
-        :, None
-    ]
+    low, high = cells.double() * cell_size - tolerance, (cells + 1).double() * cell_size + tolerance
+    return torch.stack((low, high), -1)[:, None]
 
 
 def _crosses(p: torch.Tensor, d: torch.Tensor, rows: torch.Tensor, cols: torch.Tensor) -> torch.Tensor:
