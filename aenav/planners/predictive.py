@@ -14,6 +14,8 @@ and the cost-to-go is the octile distance field (replanning A*'s), else the stra
 
 from __future__ import annotations
 
+import math
+
 import torch
 
 from aenav.planners.astar import FieldCache
@@ -39,9 +41,14 @@ class PredictivePlanner:
     name = "predictive"
 
     def __init__(self, horizon: int = HORIZON, branching: int = 8, beam: int = 16, settle: int = 5,
-                 map_size: float = 4.0, step_size: float = 0.1) -> None:  # fmt: skip
+                 map_size: float = 4.0, step_size: float = 0.1, risk: float = 0.0) -> None:  # fmt: skip
         check_search(horizon=horizon, branching=branching, beam=beam)
+        if isinstance(risk, bool) or not isinstance(risk, int | float) or not math.isfinite(risk) or risk < 0:
+            raise ValueError(f"risk must be a finite number ≥ 0, got {risk!r}")
         self.horizon, self.branching, self.beam = horizon, branching, beam
+        self.risk = float(risk)
+        """Weight (metres) of a node's risk in the search's ranking on moving maps: the share of the
+        3×3 cells around it where an obstacle can be one step later (0: none, the committed planner)."""
         self.map_size, self.step_size = map_size, step_size
         self.history = GridHistory(settle)
         self._fields = FieldCache()
@@ -94,14 +101,27 @@ class PredictivePlanner:
             blocked = [grid] * self.horizon
         self.searched = blocked
         cost = self._cost_to_go(grid, target, moving, cell, fields)
+        penalty = self._risk(blocked, moving, cell) if self.risk > 0 and moving.any() else None
         heading, survived = search_headings(task, position, target, blocked, cost, branching=self.branching,
-                                            beam=self.beam)  # fmt: skip
+                                            beam=self.beam, penalty=penalty)  # fmt: skip
         stuck = (survived == 0).nonzero().squeeze(1)
         if stuck.numel():  # no first step avoids the bound: plan on the grid as it is (the shield's last resort)
             retry, _ = search_headings(task, position[stuck], target[stuck], [grid[stuck]] * self.horizon,
                                        _rows(cost, stuck), branching=self.branching, beam=self.beam)  # fmt: skip
             heading[stuck] = retry
         return heading
+
+    def _risk(self, blocked: list[torch.Tensor], moving: torch.Tensor, cell: float):
+        """The search's :data:`~aenav.planners.search.Penalty`: ``risk`` times the share of the 3×3
+        cells around a node at depth d that the bound of step d + 2 holds (the last one at the
+        horizon), for robots whose grid moves; beyond the border counts as held."""
+
+        def penalty(depth: int, points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
+            later = blocked[min(depth + 1, len(blocked) - 1)]
+            near = window_around(later, points, 3, cell, outside=1.0, grid_index=rows).flatten(1).mean(1)
+            return self.risk * near * moving[rows]
+
+        return penalty
 
     def searched_windows(self, position: torch.Tensor) -> torch.Tensor:
         """``[R, horizon, S, S]``: the cells around each robot (``position`` ``[R, 2]``, those of the

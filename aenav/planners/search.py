@@ -24,6 +24,9 @@ CostToGo = Callable[[torch.Tensor, torch.Tensor], torch.Tensor]
 """``cost(points [P, 2], rows [P]) -> [P]``: metres still to go from each point for robot ``rows[p]``.
 It may carry ``cost.guide(points, rows) -> [P]``, one more heading to try from each node (down a
 distance field: the way through a corridor that no fixed heading threads)."""
+Penalty = Callable[[int, torch.Tensor, torch.Tensor], torch.Tensor]
+"""``penalty(depth, points [P, 2], rows [P]) -> [P]``: added to the cost-to-go of the nodes that a
+search reaches at ``depth`` (from 0), for robot ``rows[p]`` (a risk that ranks, not a rule that prunes)."""
 UNREACHABLE = 1e3
 """Added to the straight-line distance where the distance field has no path (the target is walled
 off): such robots still rank their steps, by plain distance."""
@@ -47,11 +50,13 @@ def search_headings(
     *,
     branching: int,
     beam: int,
+    penalty: Penalty | None = None,
 ) -> tuple[torch.Tensor, torch.Tensor]:
     """Headings ``[B]``, and how many steps deep the chosen branch survives ``[B]`` (0: none of the
     first steps does, and the heading points at the target; ``len(blocked) + 1``: it reaches the
     goal). ``blocked[d]`` ``[B, N, N]`` (float 0/1) holds the cells that the robot's step ``d + 1``
-    must avoid; ``len(blocked)`` is the horizon."""
+    must avoid; ``len(blocked)`` is the horizon. ``penalty`` (:data:`Penalty`) adds to the ranking of
+    the nodes of each depth."""
     batch, device = position.shape[0], position.device
     goal_radius = task.config.goal_radius
     angles = torch.arange(branching, device=device) * (2 * math.pi / branching)
@@ -86,7 +91,8 @@ def search_headings(
             hits = new.nonzero().squeeze(1).flip(0)  # writes in reverse, so the first found stays
             best[rows[hits]] = firsts[hits]
             reached[rows[hits]] = True
-        cost = torch.where(ok & ~at_goal, cost_to_go(end, rows), math.inf)
+        to_go = cost_to_go(end, rows) if penalty is None else cost_to_go(end, rows) + penalty(depth, end, rows)
+        cost = torch.where(ok & ~at_goal, to_go, math.inf)
         # Dense [B, M·K] views of this depth's nodes, for a per-robot choice and beam.
         width = nodes.shape[1] * k
         slot = (robot * width + node * k).repeat_interleave(k) + torch.arange(k, device=device).repeat(len(robot))

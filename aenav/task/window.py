@@ -7,11 +7,18 @@ import torch
 
 
 def window_around(
-    grid: torch.Tensor, position: torch.Tensor, size: int, cell_size: float, *, outside: float
+    grid: torch.Tensor,
+    position: torch.Tensor,
+    size: int,
+    cell_size: float,
+    *,
+    outside: float,
+    grid_index: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """``[..., S, S]`` occupancy of the ``size``×``size`` cells centred on the cell of
     ``position`` (row ↔ y, column ↔ x, as the grid); cells beyond the map's border read
-    ``outside``. ``grid`` is ``[..., N, N]``, ``position`` ``[..., 2]`` (metres)."""
+    ``outside``. ``grid`` is ``[..., N, N]``, ``position`` ``[..., 2]`` (metres); with ``grid_index``
+    ``[P]``, point ``p`` of ``position`` ``[P, 2]`` reads ``grid[grid_index[p]]`` (no copies of grids)."""
     batch_shape = grid.shape[:-2]
     n = grid.shape[-1]
     flat_grid = grid.reshape(-1, n * n)
@@ -21,9 +28,12 @@ def window_around(
     cols = cell[:, 0, None] + offsets
     inside = ((rows >= 0) & (rows < n))[:, :, None] & ((cols >= 0) & (cols < n))[:, None, :]
     index = rows.clamp(0, n - 1)[:, :, None] * n + cols.clamp(0, n - 1)[:, None, :]
-    values = flat_grid.gather(1, index.flatten(1)).view(-1, size, size)
+    if grid_index is None:
+        values = flat_grid.gather(1, index.flatten(1)).view(-1, size, size)
+    else:
+        values = flat_grid.reshape(-1)[grid_index[:, None] * (n * n) + index.flatten(1)].view(-1, size, size)
     window = torch.where(inside, values, torch.full((), outside, dtype=grid.dtype, device=grid.device))
-    return window.reshape(*batch_shape, size, size)
+    return window.reshape(*(batch_shape if grid_index is None else grid_index.shape), size, size)
 
 
 def egocentric_patch(grid: torch.Tensor, position: torch.Tensor, patch_size: int, cell_size: float) -> torch.Tensor:

@@ -97,6 +97,55 @@ def test_bad_search_arguments_are_named(planner, name, bad):
         planner(**{name: bad})
 
 
+@pytest.mark.parametrize("bad", [-0.1, float("nan"), True, "0.5"])
+def test_bad_risk_is_named(bad):
+    with pytest.raises(ValueError, match="risk"):
+        PredictivePlanner(risk=bad)
+
+
+def test_a_search_penalty_reranks_the_nodes():
+    """``penalty`` adds to the cost-to-go of each depth's nodes: a penalty that grows eastwards,
+    steeper than the distance falls, turns the plan round, away from a target due east."""
+    from aenav.planners.search import euclidean_cost, search_headings
+
+    task = NavTask(NavConfig())
+    position, target = torch.tensor([[1.05, 2.05]]), torch.tensor([[3.05, 2.05]])
+    free = [torch.zeros(1, 40, 40)] * 3
+
+    def east(depth, points, rows):
+        return 100.0 * (points[:, 0] - position[rows, 0])
+
+    plain, _ = search_headings(task, position, target, free, euclidean_cost(target), branching=8, beam=16)
+    turned, _ = search_headings(task, position, target, free, euclidean_cost(target), branching=8, beam=16,
+                                penalty=east)  # fmt: skip
+    assert plain.cos() > 0.99 and turned.cos() < -0.99
+
+
+def test_risk_leaves_plans_on_a_settled_grid_alone():
+    """The risk ranks nodes only where the grid moves: once a grid has stayed, the plan is the one without it."""
+    task = NavTask(NavConfig(), seed=3)
+    state = task.reset(16)
+    planners = PredictivePlanner(), PredictivePlanner(risk=1.0)
+    for planner in planners:
+        planner.reset(16)
+        for _ in range(6):  # settle = 5 steps of the same grid
+            heading = planner.act(state.grid, state.position, state.target)
+        planner.final = heading
+    assert torch.equal(planners[0].final, planners[1].final)
+
+
+def test_risk_keeps_the_robot_away_from_where_obstacles_can_be():
+    """On moving maps the risk changes plans (and the committed planner is risk = 0)."""
+    task = NavTask(NavConfig(moving=True), seed=4)
+    state = task.reset(64)
+    headings = []
+    for planner in (PredictivePlanner(), PredictivePlanner(risk=1.0)):
+        planner.reset(64)
+        planner.act(state.grid, state.position, state.target)
+        headings.append(planner.act(state.grid, state.position, state.target))
+    assert not torch.equal(*headings)
+
+
 def test_bad_settle_is_named():
     with pytest.raises(ValueError, match="settle"):
         GridHistory(settle=0)

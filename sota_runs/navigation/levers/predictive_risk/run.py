@@ -1,0 +1,74 @@
+"""A classical lever (issue 15): the ``predictive`` planner ranking its search's nodes by risk too
+(``PredictivePlanner(risk=λ)``: λ metres times the share of the 3×3 cells around a node where an
+obstacle can be one step later). Its failures at 1 m/s are collisions, none are timeouts
+(``sota_runs/baselines/predictive/eval.json``), so the question is whether keeping room to dodge
+buys more than it costs in path length.
+
+    python sota_runs/navigation/levers/predictive_risk/run.py   # -> predictive_risk/eval.{md,json}
+
+Tuned on training-like episodes: env seeds 7 and 8 (small integers, as training envs use), never the
+evaluation suites' seeds nor the MovingAI maps. Every λ runs on the same episodes (same seed, same
+obstacles); one thread.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+from pathlib import Path
+
+import torch
+
+from aenav.evaluation.rollout import rollout
+from aenav.planners import PredictivePlanner
+from aenav.shield import SafetyShield
+from aenav.task import NavConfig, NavTask
+
+RISKS = (0.0, 0.25, 0.5, 1.0)
+SHIELDED = (0.0, 0.5)
+SPEEDS = (0.5, 1.0)
+SEEDS = (7, 8)
+EPISODES = 1000
+
+
+def rates(planner, speed: float, seed: int) -> dict[str, float]:
+    episodes = rollout(NavTask(NavConfig(moving=True, v_max=speed), seed=seed), planner, EPISODES,
+                       record_obstacles=False)  # fmt: skip
+    return {k: round(v, 4) for k, v in episodes.rates().items()}
+
+
+def main() -> None:
+    torch.set_num_threads(1)
+    out = Path(__file__).parent
+    rows, started = [], time.time()
+    for speed in SPEEDS:
+        for shielded in (False, True):
+            for risk in SHIELDED if shielded else RISKS:
+                planner = PredictivePlanner(risk=risk)
+                name = f"predictive(risk={risk:g})" + ("+shield" if shielded else "")
+                per_seed = {seed: rates(SafetyShield(planner) if shielded else planner, speed, seed) for seed in SEEDS}
+                rows.append({"planner": name, "speed": speed, "seeds": per_seed})
+                print(name, speed, {s: r["success"] for s, r in per_seed.items()}, flush=True)
+    command = "python sota_runs/navigation/levers/predictive_risk/run.py"
+    (out / "eval.json").write_text(json.dumps({"command": command, "episodes": EPISODES, "rows": rows}, indent=1))
+    lines = [
+        "# The predictive planner with a risk term in its ranking",
+        "",
+        f"`{command}` (torch {torch.__version__}, one thread, {time.time() - started:.0f} s). {EPISODES} episodes "
+        f"per env seed ({', '.join(map(str, SEEDS))}: training-like seeds, not the evaluation suites), the same "
+        "episodes for every λ. Success (collision) in %, per seed, and their mean.",
+        "",
+        "| planner | v_max (m/s) | " + " | ".join(f"seed {s}" for s in SEEDS) + " | mean success |",
+        "| --- | ---: | " + " | ".join("---:" for _ in SEEDS) + " | ---: |",
+    ]
+    for row in rows:
+        cells = [f"{100 * r['success']:.1f} ({100 * r['collision']:.1f})" for r in row["seeds"].values()]
+        mean = 100 * sum(r["success"] for r in row["seeds"].values()) / len(SEEDS)
+        lines.append(f"| {row['planner']} | {row['speed']:g} | " + " | ".join(cells) + f" | {mean:.1f} |")
+    (out / "eval.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {out / 'eval.md'}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
