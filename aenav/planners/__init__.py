@@ -5,7 +5,7 @@ every table): it is handed the true episode state instead (``act_privileged``)."
 from aenav.planners.apf import PotentialField
 from aenav.planners.astar import AStarPlanner
 from aenav.planners.oracle import OraclePlanner
-from aenav.planners.predictive import PredictivePlanner
+from aenav.planners.predictive import PredictivePlanner, RiskAwarePlanner
 from aenav.planners.straight import StraightLine
 
 BASELINES = {
@@ -13,6 +13,7 @@ BASELINES = {
     "astar": AStarPlanner,
     "apf": PotentialField,
     "predictive": PredictivePlanner,
+    "predictive_risk": RiskAwarePlanner,
     "oracle": OraclePlanner,
 }
 PRIVILEGED = frozenset(name for name, planner in BASELINES.items() if getattr(planner, "privileged", False))
@@ -24,5 +25,6 @@ __all__ = [
     "OraclePlanner",
     "PotentialField",
     "PredictivePlanner",
+    "RiskAwarePlanner",
     "StraightLine",
 ]

@@ -167,6 +167,18 @@ class PredictivePlanner:
         return rules_for(grid_size, self.map_size, self.step_size)
 
 
+class RiskAwarePlanner(PredictivePlanner):
+    """``predictive_risk``: the ``predictive`` planner ranking its search's nodes by risk too, with
+    the weight that the lever of ``sota_runs/navigation/levers/predictive_risk/`` chose on
+    training-like episodes (never the evaluation suites). A second classical baseline, so that the
+    committed ``predictive`` figures, and the frame of ``experiment=predictive_td3``, stay as they were."""
+
+    name = "predictive_risk"
+
+    def __init__(self, risk: float = 0.25, **kwargs) -> None:
+        super().__init__(risk=risk, **kwargs)
+
+
 def _rows(cost, rows: torch.Tensor):
     """A cost-to-go (and its guide) over a subset ``rows`` of the batch, indexed by position in the subset."""
 
