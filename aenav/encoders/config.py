@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 from dataclasses import asdict, dataclass, field
 from typing import Any, List, Optional  # noqa: UP035 - OmegaConf needs typing generics
 
@@ -56,6 +57,10 @@ class ObsConfig:
     """Add the direction (cos, sin) of the ``predictive`` planner's heading (``local``;
     :class:`aenav.encoders.transforms.PredictiveDirection`: a space-time search against where
     obstacles can be, from the last three grids): the frame of ``env.action=predictive_frame``."""
+    predictive_risk: float = 0.0
+    """The risk weight of that planner's search (``PredictivePlanner(risk=...)``; needs
+    ``obs.predictive``): 0 is the ``predictive`` baseline, 0.25 the ``predictive_risk`` one. It sets
+    the frame of ``env.action=predictive_frame`` too, since that frame is this planner's heading."""
     bounds: bool = False
     """Add what that planner searched against (needs ``obs.predictive``): where obstacles can be 1, 2
     and 3 steps ahead, in the cells around the robot that its steps can touch (11×11 at the
@@ -77,6 +82,11 @@ class ObsConfig:
             raise ValueError("obs.route=true reads the goal's distance field: it needs obs.field=true")
         if self.predictive and self.kind != "local":
             raise ValueError(f"obs.predictive=true needs obs=local, got obs={self.kind}")
+        risk = self.predictive_risk
+        if isinstance(risk, bool) or not isinstance(risk, int | float) or not math.isfinite(risk) or risk < 0:
+            raise ValueError(f"obs.predictive_risk must be a finite number ≥ 0, got {risk!r}")
+        if risk and not self.predictive:
+            raise ValueError("obs.predictive_risk weighs the predictive planner's search: it needs obs.predictive=true")
         if self.bounds and not self.predictive:
             raise ValueError("obs.bounds=true shows the predictive planner's bounds: it needs obs.predictive=true")
         if self.history > 1 and self.kind != "local":

@@ -362,13 +362,14 @@ class PredictiveDirection(Transform):
     (``obs.bounds``), also ``bound_cells`` ``[*B, 3·S·S]``: what the planner searched against, 1 to 3
     steps ahead, the S×S cells around the robot (:meth:`PredictivePlanner.searched_windows`)."""
 
-    def __init__(self, map_size: float, step_size: float, *, bounds_cell_size: float | None = None) -> None:
+    def __init__(self, map_size: float, step_size: float, *, bounds_cell_size: float | None = None,
+                 risk: float = 0.0) -> None:  # fmt: skip
         bounds = bounds_cell_size is not None
         super().__init__(in_keys=["grid", "position", "target"],
                          out_keys=["predictive_code", *(["bound_cells"] if bounds else [])])  # fmt: skip
         from aenav.planners.predictive import PredictivePlanner  # the planners import the task, not this
 
-        self.planner = PredictivePlanner(map_size=map_size, step_size=step_size)
+        self.planner = PredictivePlanner(map_size=map_size, step_size=step_size, risk=risk)
         self.bounds = bounds
         if bounds:
             self._width = bound_width(step_size, bounds_cell_size)
@@ -489,6 +490,7 @@ def observation_transforms(
     predictive: bool = False,
     step_size: float | None = None,
     bounds: bool = False,
+    predictive_risk: float = 0.0,
 ) -> Compose:
     """The chain that builds ``observation`` = [pose features, grid features] for ``obs=kind``
     (``code_size`` is the width of one frame's grid features): an autoencoder's code under
@@ -525,7 +527,8 @@ def observation_transforms(
     if predictive:
         if step_size is None:
             raise ValueError("predictive=True needs the robot's step size")
-        steps.append(PredictiveDirection(map_size, step_size, bounds_cell_size=cell_size if bounds else None))
+        steps.append(PredictiveDirection(map_size, step_size, bounds_cell_size=cell_size if bounds else None,
+                                         risk=predictive_risk))  # fmt: skip
         if bounds:
             feature_keys.append("bound_cells")
     elif bounds:

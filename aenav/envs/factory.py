@@ -41,7 +41,7 @@ def feature_transforms(
         obs.kind, map_size=nav.map_size, cell_size=nav.cell_size, encoder=encoder, code_size=code_size,
         patch_size=obs.patch_size, pose=obs.pose, history=obs.history, visits=obs.visits, field=obs.field,
         route=obs.route, route_clearance=route_clearance, grid_size=nav.grid_size, predictive=obs.predictive,
-        step_size=nav.step_size, bounds=obs.bounds,
+        step_size=nav.step_size, bounds=obs.bounds, predictive_risk=obs.predictive_risk,
     )  # fmt: skip
 
 

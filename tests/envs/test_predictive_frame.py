@@ -67,6 +67,11 @@ def test_bad_settings_are_named():
         ObsConfig(kind="paper", predictive=True)
     with pytest.raises(ValueError, match=r"obs\.bounds=true.*needs obs\.predictive=true"):
         ObsConfig(kind="local", bounds=True)
+    with pytest.raises(ValueError, match=r"obs\.predictive_risk.*needs obs\.predictive=true"):
+        ObsConfig(kind="local", predictive_risk=0.25)
+    for bad in (-0.5, float("inf"), True):
+        with pytest.raises(ValueError, match=r"obs\.predictive_risk must be a finite number"):
+            ObsConfig(kind="local", predictive=True, predictive_risk=bad)
     local = ObsConfig(kind="local", patch_size=11, pose="relative")
     with pytest.raises(ValueError, match=r"env\.action=predictive_frame.*obs\.predictive=true"):
         TrainConfig(env=EnvConfig(action="predictive_frame"), obs=local)
@@ -95,3 +100,22 @@ def test_a_checkpoints_memory_makes_a_new_env_plan_as_the_old_one():
         out, td = env.step_and_maybe_reset(td.set("action", one_zero))
         out_other, carried = other.step_and_maybe_reset(carried.set("action", one_zero))
         assert torch.equal(out["next", "predictive_code"], out_other["next", "predictive_code"])
+
+
+def test_the_frame_is_the_risk_aware_planner_with_obs_predictive_risk(tmp_path):
+    """``obs.predictive_risk`` weighs the search of the planner whose heading is the frame, in the env
+    and in ``aenav.Policy`` loaded from ``agent.pt`` (older files, without the key, plan at 0)."""
+    from aenav.agents import AgentConfig, build_agent
+    from aenav.encoders.config import AEConfig
+    from aenav.encoders.transforms import PredictiveDirection
+    from aenav.policy import Policy, save_policy
+
+    obs = ObsConfig(kind="local", patch_size=11, pose="relative", history=2, predictive=True, predictive_risk=0.25)
+    env = predictive_env(obs=obs)
+    direction = next(t for t in env.transform if isinstance(t, PredictiveDirection))
+    assert direction.planner.risk == 0.25
+    agent_cfg = AgentConfig(name="td3")
+    agent = build_agent(agent_cfg, predictive_env(obs=obs, for_agent=True))
+    path = save_policy(tmp_path / "agent.pt", agent.actor, env=EnvConfig(action="predictive_frame"), obs=obs,
+                       ae=AEConfig(), agent=agent_cfg, checkpoint=None, summary={})  # fmt: skip
+    assert Policy.load(path).predictive.planner.risk == 0.25
