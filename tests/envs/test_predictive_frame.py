@@ -119,3 +119,7 @@ def test_the_frame_is_the_risk_aware_planner_with_obs_predictive_risk(tmp_path):
     path = save_policy(tmp_path / "agent.pt", agent.actor, env=EnvConfig(action="predictive_frame"), obs=obs,
                        ae=AEConfig(), agent=agent_cfg, checkpoint=None, summary={})  # fmt: skip
     assert Policy.load(path).predictive.planner.risk == 0.25
+    older = torch.load(path, weights_only=False)
+    del older["obs"]["predictive_risk"]
+    torch.save(older, tmp_path / "older.pt")
+    assert Policy.load(tmp_path / "older.pt").predictive.planner.risk == 0.0
