@@ -5,9 +5,10 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 from dataclasses import asdict, dataclass, field
 from typing import Any, List, Optional  # noqa: UP035 - OmegaConf needs typing generics
+
+from aenav.task.config import check_real
 
 OBS_KINDS = ("paper", "raw", "ego", "local")
 AE_KINDS = ("paper", "ego")
@@ -82,10 +83,8 @@ class ObsConfig:
             raise ValueError("obs.route=true reads the goal's distance field: it needs obs.field=true")
         if self.predictive and self.kind != "local":
             raise ValueError(f"obs.predictive=true needs obs=local, got obs={self.kind}")
-        risk = self.predictive_risk
-        if isinstance(risk, bool) or not isinstance(risk, int | float) or not math.isfinite(risk) or risk < 0:
-            raise ValueError(f"obs.predictive_risk must be a finite number ≥ 0, got {risk!r}")
-        if risk and not self.predictive:
+        check_real("obs.predictive_risk", self.predictive_risk, positive=False)
+        if self.predictive_risk and not self.predictive:
             raise ValueError("obs.predictive_risk weighs the predictive planner's search: it needs obs.predictive=true")
         if self.bounds and not self.predictive:
             raise ValueError("obs.bounds=true shows the predictive planner's bounds: it needs obs.predictive=true")

@@ -14,8 +14,6 @@ and the cost-to-go is the octile distance field (replanning A*'s), else the stra
 
 from __future__ import annotations
 
-import math
-
 import torch
 
 from aenav.planners.astar import FieldCache
@@ -23,6 +21,7 @@ from aenav.planners.search import check_search, euclidean_cost, field_cost, sear
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import velocity_signs
 from aenav.task import NavTask
+from aenav.task.config import check_real
 from aenav.task.core import rules_for
 from aenav.task.window import window_around
 
@@ -43,8 +42,7 @@ class PredictivePlanner:
     def __init__(self, horizon: int = HORIZON, branching: int = 8, beam: int = 16, settle: int = 5,
                  map_size: float = 4.0, step_size: float = 0.1, risk: float = 0.0) -> None:  # fmt: skip
         check_search(horizon=horizon, branching=branching, beam=beam)
-        if isinstance(risk, bool) or not isinstance(risk, int | float) or not math.isfinite(risk) or risk < 0:
-            raise ValueError(f"risk must be a finite number ≥ 0, got {risk!r}")
+        check_real("risk", risk, positive=False)
         self.horizon, self.branching, self.beam = horizon, branching, beam
         self.risk = float(risk)
         """Weight (metres) of a node's risk in the search's ranking on moving maps: the share of the

@@ -91,7 +91,9 @@ def search_headings(
             hits = new.nonzero().squeeze(1).flip(0)  # writes in reverse, so the first found stays
             best[rows[hits]] = firsts[hits]
             reached[rows[hits]] = True
-        to_go = cost_to_go(end, rows) if penalty is None else cost_to_go(end, rows) + penalty(depth, end, rows)
+        to_go = cost_to_go(end, rows)
+        if penalty is not None:
+            to_go = to_go + penalty(depth, end, rows)
         cost = torch.where(ok & ~at_goal, to_go, math.inf)
         # Dense [B, M·K] views of this depth's nodes, for a per-robot choice and beam.
         width = nodes.shape[1] * k

@@ -62,14 +62,14 @@ class NavConfig:
             raise ValueError(f"map_kind must be one of {', '.join(MAP_KINDS)}, got {self.map_kind!r}")
         _check_int("max_steps", self.max_steps, minimum=1)
         for name in ("map_size", "step_size", "goal_radius", "dt"):
-            _check_real(name, getattr(self, name), positive=True)
+            check_real(name, getattr(self, name), positive=True)
         for name in ("v_max", "min_start_target_distance", "contact_tolerance"):
-            _check_real(name, getattr(self, name), positive=False)
+            check_real(name, getattr(self, name), positive=False)
         for name in ("reward_goal", "reward_collision", "reward_out_of_map"):
             value = getattr(self, name)
             if not isinstance(value, (int, float)) or not math.isfinite(value):
                 raise ValueError(f"{name} must be a finite number, got {value!r}")
-        _check_real("still_fraction", self.still_fraction, positive=False)
+        check_real("still_fraction", self.still_fraction, positive=False)
         if self.still_fraction > 1 or (self.still_fraction and not self.moving):
             raise ValueError(f"still_fraction must be in [0, 1] and needs moving=true, got {self.still_fraction}"
                              f" with moving={self.moving}")  # fmt: skip
@@ -126,10 +126,11 @@ def _check_int(name: str, value: Any, *, minimum: int) -> None:
         raise ValueError(f"{name} must be ≥ {minimum}, got {value}")
 
 
-def _check_real(name: str, value: Any, *, positive: bool) -> None:
+def check_real(name: str, value: Any, *, positive: bool) -> None:
+    """A finite real ``value`` > 0 (``positive``) or ≥ 0, else a ValueError naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
         raise ValueError(f"{name} must be a finite number, got {value!r}")
     if positive and value <= 0:
-        raise ValueError(f"{name} must be > 0, got {value}")
+        raise ValueError(f"{name} must be a finite number > 0, got {value}")
     if not positive and value < 0:
-        raise ValueError(f"{name} must be ≥ 0, got {value}")
+        raise ValueError(f"{name} must be a finite number ≥ 0, got {value}")
