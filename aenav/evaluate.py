@@ -4,9 +4,9 @@
     python -m aenav.evaluate --policy oracle,predictive,shield:predictive,shield:astar,astar --suites speeds
     python -m aenav.evaluate --policy outputs/train/<run>/agent.pt --suites static,moving --out eval/
 
-``--policy`` takes planner names (straight, astar, apf, predictive, predictive_risk; oracle, which is privileged:
-handed the true obstacle state, an upper bound, marked so in every table) and ``agent.pt`` files
-(or run dirs) of trained policies, comma-separated, each optionally named as ``LABEL=SPEC``;
+``--policy`` takes planner names (straight, astar, apf, predictive, predictive_risk, predictive_tracked;
+oracle, which is privileged: handed the true obstacle state, an upper bound, marked so in every table)
+and ``agent.pt`` files (or run dirs) of trained policies, comma-separated, each optionally named as ``LABEL=SPEC``;
 ``shield:SPEC`` puts the safety filter of ``aenav.shield`` around a policy (``shield1:SPEC``: without
 its lookahead). The default compares like with like: each classical planner bare and behind the
 same shield.

@@ -62,6 +62,10 @@ class ObsConfig:
     """The risk weight of that planner's search (``PredictivePlanner(risk=...)``; needs
     ``obs.predictive``): 0 is the ``predictive`` baseline, 0.25 the ``predictive_risk`` one. It sets
     the frame of ``env.action=predictive_frame`` too, since that frame is this planner's heading."""
+    predictive_depth: int = 3
+    """Grids that planner remembers (``PredictivePlanner(depth=...)``; needs ``obs.predictive``): 3 is the
+    committed planners, 8 with ``obs.predictive_risk=0.25`` the ``predictive_tracked`` baseline, whose
+    bound also tests motion hypotheses against the older grids (:mod:`aenav.shield.tracked`)."""
     bounds: bool = False
     """Add what that planner searched against (needs ``obs.predictive``): where obstacles can be 1, 2
     and 3 steps ahead, in the cells around the robot that its steps can touch (11×11 at the
@@ -86,6 +90,11 @@ class ObsConfig:
         check_real("obs.predictive_risk", self.predictive_risk, positive=False)
         if self.predictive_risk and not self.predictive:
             raise ValueError("obs.predictive_risk weighs the predictive planner's search: it needs obs.predictive=true")
+        depth = self.predictive_depth
+        if isinstance(depth, bool) or not isinstance(depth, int) or depth < 3:
+            raise ValueError(f"obs.predictive_depth must be an integer ≥ 3 (grids remembered), got {depth!r}")
+        if depth != 3 and not self.predictive:
+            raise ValueError("obs.predictive_depth sets the predictive planner's memory: it needs obs.predictive=true")
         if self.bounds and not self.predictive:
             raise ValueError("obs.bounds=true shows the predictive planner's bounds: it needs obs.predictive=true")
         if self.history > 1 and self.kind != "local":

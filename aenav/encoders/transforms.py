@@ -363,13 +363,13 @@ class PredictiveDirection(Transform):
     steps ahead, the S×S cells around the robot (:meth:`PredictivePlanner.searched_windows`)."""
 
     def __init__(self, map_size: float, step_size: float, *, bounds_cell_size: float | None = None,
-                 risk: float = 0.0) -> None:  # fmt: skip
+                 risk: float = 0.0, depth: int = 3) -> None:  # fmt: skip
         bounds = bounds_cell_size is not None
         super().__init__(in_keys=["grid", "position", "target"],
                          out_keys=["predictive_code", *(["bound_cells"] if bounds else [])])  # fmt: skip
         from aenav.planners.predictive import PredictivePlanner  # the planners import the task, not this
 
-        self.planner = PredictivePlanner(map_size=map_size, step_size=step_size, risk=risk)
+        self.planner = PredictivePlanner(map_size=map_size, step_size=step_size, risk=risk, depth=depth)
         self.bounds = bounds
         if bounds:
             self._width = bound_width(step_size, bounds_cell_size)
@@ -491,6 +491,7 @@ def observation_transforms(
     step_size: float | None = None,
     bounds: bool = False,
     predictive_risk: float = 0.0,
+    predictive_depth: int = 3,
 ) -> Compose:
     """The chain that builds ``observation`` = [pose features, grid features] for ``obs=kind``
     (``code_size`` is the width of one frame's grid features): an autoencoder's code under
@@ -528,7 +529,7 @@ def observation_transforms(
         if step_size is None:
             raise ValueError("predictive=True needs the robot's step size")
         steps.append(PredictiveDirection(map_size, step_size, bounds_cell_size=cell_size if bounds else None,
-                                         risk=predictive_risk))  # fmt: skip
+                                         risk=predictive_risk, depth=predictive_depth))  # fmt: skip
         if bounds:
             feature_keys.append("bound_cells")
     elif bounds:

@@ -42,6 +42,7 @@ def feature_transforms(
         patch_size=obs.patch_size, pose=obs.pose, history=obs.history, visits=obs.visits, field=obs.field,
         route=obs.route, route_clearance=route_clearance, grid_size=nav.grid_size, predictive=obs.predictive,
         step_size=nav.step_size, bounds=obs.bounds, predictive_risk=obs.predictive_risk,
+        predictive_depth=obs.predictive_depth,
     )  # fmt: skip
 
 

@@ -5,7 +5,7 @@ every table): it is handed the true episode state instead (``act_privileged``)."
 from aenav.planners.apf import PotentialField
 from aenav.planners.astar import AStarPlanner
 from aenav.planners.oracle import OraclePlanner
-from aenav.planners.predictive import PredictivePlanner, RiskAwarePlanner
+from aenav.planners.predictive import PredictivePlanner, RiskAwarePlanner, TrackedPlanner
 from aenav.planners.straight import StraightLine
 
 BASELINES = {
@@ -14,6 +14,7 @@ BASELINES = {
     "apf": PotentialField,
     "predictive": PredictivePlanner,
     "predictive_risk": RiskAwarePlanner,
+    "predictive_tracked": TrackedPlanner,
     "oracle": OraclePlanner,
 }
 PRIVILEGED = frozenset(name for name, planner in BASELINES.items() if getattr(planner, "privileged", False))
@@ -27,4 +28,5 @@ __all__ = [
     "PredictivePlanner",
     "RiskAwarePlanner",
     "StraightLine",
+    "TrackedPlanner",
 ]

@@ -40,7 +40,8 @@ class PredictivePlanner:
     name = "predictive"
 
     def __init__(self, horizon: int = HORIZON, branching: int = 8, beam: int = 16, settle: int = 5,
-                 map_size: float = 4.0, step_size: float = 0.1, risk: float = 0.0) -> None:  # fmt: skip
+                 map_size: float = 4.0, step_size: float = 0.1, risk: float = 0.0,
+                 depth: int = 3) -> None:  # fmt: skip
         check_search(horizon=horizon, branching=branching, beam=beam)
         check_real("risk", risk, positive=False)
         self.horizon, self.branching, self.beam = horizon, branching, beam
@@ -48,7 +49,9 @@ class PredictivePlanner:
         """Weight (metres) of a node's risk in the search's ranking on moving maps: the share of the
         3×3 cells around it where an obstacle can be one step later (0: none, the committed planner)."""
         self.map_size, self.step_size = map_size, step_size
-        self.history = GridHistory(settle)
+        self.history = GridHistory(settle, depth)
+        """``depth`` grids remembered (3: the committed planner; more also tests motion hypotheses against
+        the older ones, :mod:`aenav.shield.tracked`)."""
         self._fields = FieldCache()
         self.searched: list[torch.Tensor] = []
         """What the last plan searched against, step ``k`` of the horizon each ``[R, N, N]`` (float 0/1,
@@ -175,6 +178,18 @@ class RiskAwarePlanner(PredictivePlanner):
 
     def __init__(self, risk: float = 0.25, **kwargs) -> None:
         super().__init__(risk=risk, **kwargs)
+
+
+class TrackedPlanner(RiskAwarePlanner):
+    """``predictive_tracked``: the risk-aware planner remembering eight grids, so that its bound also
+    tests motion hypotheses against the five older ones (:mod:`aenav.shield.tracked`): a fast obstacle's
+    bound a few steps ahead shrinks to a few cells. The depth is the lever of
+    ``sota_runs/navigation/levers/tracked_history/``, chosen on training-like episodes."""
+
+    name = "predictive_tracked"
+
+    def __init__(self, depth: int = 8, **kwargs) -> None:
+        super().__init__(depth=depth, **kwargs)
 
 
 def _rows(cost, rows: torch.Tensor):

@@ -219,14 +219,14 @@ def asked(target: Target, variant: str, baselines: dict) -> tuple[float, str]:
 
 def goal_table(runs: list[dict], baselines: dict) -> list[str]:
     """Issue 15's targets for one final row, the worst seed behind the shield and as the network
-    alone, beside the oracle, ``predictive`` (and its risk-aware variant), A* and the straight line
+    alone, beside the oracle, ``predictive`` (and its risk-aware and tracked variants), A* and the straight line
     given the same help, on the same episodes."""
     evals = [r["eval"] for r in runs if r["eval"]]
     if not evals:
         return ["(not evaluated yet)"]
     head = ["suite", "help", "seeds", "asked", "worst seed", "verdict", "oracle *(privileged)*", "predictive",
-            "predictive, risk-aware", "replanning A*", "straight line"]  # fmt: skip
-    lines = ["| " + " | ".join(head) + " |", "| --- | --- | ---: | --- | ---: | --- |" + " ---: |" * 5]
+            "predictive, risk-aware", "predictive, tracked", "replanning A*", "straight line"]  # fmt: skip
+    lines = ["| " + " | ".join(head) + " |", "| --- | --- | ---: | --- | ---: | --- |" + " ---: |" * 6]
     suites = baselines.get("suites", {})
     for target in TARGETS:
         for variant in ("+shield", ""):
@@ -241,7 +241,7 @@ def goal_table(runs: list[dict], baselines: dict) -> list[str]:
                 rule += f", median path ratio ≤ {target.path_ratio}"
                 verdict += f"; path ratio {ratio:.3f}: " + ("met" if ratio <= target.path_ratio else "**missed**")
             by_policy = suites.get(target.suite, {})
-            bases = ("predictive", "predictive_risk", "astar", "straight")
+            bases = ("predictive", "predictive_risk", "predictive_tracked", "astar", "straight")
             others = [by_policy.get(name, {}).get("success") for name in
                       ("oracle", *(base + variant for base in bases))]  # fmt: skip
             cells = [target.suite, "shield" if variant else "none (network alone)", str(len(metrics)), rule,

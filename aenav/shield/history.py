@@ -1,4 +1,4 @@
-"""What a planner that only sees grids remembers of them: the last three, and whether each
+"""What a planner that only sees grids remembers of them: the last few, and whether each
 robot's obstacles may move. The shield and the predictive planner share it, so both read a
 grid's motion by the same rule."""
 
@@ -9,20 +9,26 @@ import math
 import torch
 
 from aenav.shield.reachable import reachable
+from aenav.shield.tracked import LEVELS, tracked
 from aenav.task.window import window_around
 
 
 class GridHistory:
-    """The last three grids of a batch of episodes (oldest first), and per robot whether its
+    """The last ``depth`` grids of a batch of episodes (oldest first), and per robot whether its
     obstacles may move: until its grid is seen to stay the same for ``settle`` steps in a row, and
     for the whole episode once it has changed. A grid of another shape starts a new batch. (A slow
     obstacle can stay in its cell for several steps, so ``settle = 1``, the shield's rule, can take
     a moving map for a still one.)"""
 
-    def __init__(self, settle: int = 1) -> None:
+    def __init__(self, settle: int = 1, depth: int = 3, levels: int = LEVELS) -> None:
         if isinstance(settle, bool) or not isinstance(settle, int) or settle < 1:
             raise ValueError(f"settle must be an integer ≥ 1, got {settle!r}")
-        self.settle = settle
+        if isinstance(depth, bool) or not isinstance(depth, int) or depth < 3:
+            raise ValueError(f"depth must be an integer ≥ 3 (grids remembered), got {depth!r}")
+        if isinstance(levels, bool) or not isinstance(levels, int) or levels < 0:
+            raise ValueError(f"levels must be an integer ≥ 0, got {levels!r}")
+        self.settle, self.depth, self.levels = settle, depth, levels
+        """``levels``: the refinements of the longer history's motion hypotheses (:func:`tracked`)."""
         self.frames: list[torch.Tensor] = []
         self.moving: torch.Tensor | None = None
         self._changed: torch.Tensor | None = None
@@ -79,12 +85,12 @@ class GridHistory:
             self.moving = self._changed | (self._seen < self.settle)
         self._seen = self._seen + 1
         self._fresh = torch.zeros_like(self._changed)
-        self.frames = [*self.frames[-2:], grid.clone()]
+        self.frames = [*self.frames[1 - self.depth :], grid.clone()]
         return self.moving
 
     def _update_rows(self, grid: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
         # Missing older frames are all occupied: the bound of no history, as after a restart.
-        frames = [torch.ones_like(grid)] * (3 - len(self.frames)) + self.frames
+        frames = [torch.ones_like(grid)] * (self.depth - len(self.frames)) + self.frames
         shifted = [*frames[1:], frames[-1]]
         self.frames = [f.index_copy(0, rows, s[rows]) for f, s in zip(frames, shifted, strict=True)]
         self.frames[-1] = self.frames[-1].index_copy(0, rows, grid[rows])
@@ -100,7 +106,7 @@ class GridHistory:
 
     def subset(self, rows: torch.Tensor) -> GridHistory:
         """The memory of the robots ``rows`` alone (a view for planning part of the batch)."""
-        part = GridHistory(self.settle)
+        part = GridHistory(self.settle, self.depth, self.levels)
         part.frames = [f[rows] for f in self.frames]
         if self.moving is not None:
             part.moving, part._changed = self.moving[rows], self._changed[rows]
@@ -113,17 +119,26 @@ class GridHistory:
         the newest grid (:func:`reachable`), within ``reach`` cells of each robot (False beyond,
         where no planned step goes). Computed on windows around the robots, wide enough for the
         history and the prediction; ``exempt_own_cell`` frees the robot's cell in the first bound
-        (it is already there: it must be free to leave)."""
+        (it is already there: it must be free to leave). With more than three grids remembered, the
+        bound is also intersected with the longer history's (:func:`~aenav.shield.tracked.tracked`, from
+        the obstacles near each robot); both are sound, so their intersection is."""
         n = self.frames[-1].shape[-1]
         size = 2 * (reach + 2 + max(steps)) + 1  # plus the two steps of history and those of prediction
         centre = (position / cell_size).floor().long().clamp(0, n - 1).flip(-1)  # (row, column); a robot off
         middle = (centre.flip(-1) + 0.5) * cell_size  # the map (its episode over) is seen from the nearest cell
-        frames = torch.stack(self.frames)  # one window per frame, at once
-        windows = window_around(frames, middle.expand(len(self.frames), -1, -1), size, cell_size, outside=0.0)
+        recent = self.frames[-3:]
+        frames = torch.stack(recent)  # one window per frame, at once
+        windows = window_around(frames, middle.expand(len(recent), -1, -1), size, cell_size, outside=0.0)
         bounds = torch.cat(reachable(list(windows), tuple(steps), origin=centre - size // 2, grid_size=n))
         if exempt_own_cell:
             bounds[: len(position), size // 2, size // 2] = False
-        return list(_paste(bounds, centre.repeat(len(steps), 1), reach, n).split(len(position)))
+        out = _paste(bounds, centre.repeat(len(steps), 1), reach, n).split(len(position))
+        if len(self.frames) > 3:  # and where a longer history puts the obstacles near the robot
+            cells = torch.arange(n, device=centre.device)
+            near = (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :])
+            longer = tracked(self.frames, tuple(steps), sources=near <= reach + max(steps) + 1, levels=self.levels)
+            out = [a & b for a, b in zip(out, longer, strict=True)]
+        return list(out)
 
 
 def reach_in_cells(steps: int, step_size: float, cell_size: float) -> int:

@@ -11,8 +11,8 @@ cd "$(dirname "$0")/../.."
 PY="${PY:-$([ -x .venv/bin/python ] && echo .venv/bin/python || echo python)}"
 LANES="${1:-2}"
 # The slowest first (the shield and the space-time planners on moving maps), so that the lanes end together.
-PLANNERS=(shield:predictive_risk shield:predictive predictive_risk shield:astar predictive astar shield:apf shield:straight oracle apf
-          straight)
+PLANNERS=(shield:predictive_tracked predictive_tracked shield:predictive_risk shield:predictive predictive_risk shield:astar
+          predictive astar shield:apf shield:straight oracle apf straight)
 
 folder() { local spec=$1; [[ $spec == shield:* ]] && echo "${spec#shield:}+shield" || echo "$spec"; }
 

@@ -72,6 +72,11 @@ def test_bad_settings_are_named():
     for bad in (-0.5, float("inf"), True):
         with pytest.raises(ValueError, match=r"obs\.predictive_risk must be a finite number"):
             ObsConfig(kind="local", predictive=True, predictive_risk=bad)
+    with pytest.raises(ValueError, match=r"obs\.predictive_depth.*needs obs\.predictive=true"):
+        ObsConfig(kind="local", predictive_depth=8)
+    for bad in (2, 8.0, True):
+        with pytest.raises(ValueError, match=r"obs\.predictive_depth must be an integer ≥ 3"):
+            ObsConfig(kind="local", predictive=True, predictive_depth=bad)
     local = ObsConfig(kind="local", patch_size=11, pose="relative")
     with pytest.raises(ValueError, match=r"env\.action=predictive_frame.*obs\.predictive=true"):
         TrainConfig(env=EnvConfig(action="predictive_frame"), obs=local)
@@ -102,24 +107,28 @@ def test_a_checkpoints_memory_makes_a_new_env_plan_as_the_old_one():
         assert torch.equal(out["next", "predictive_code"], out_other["next", "predictive_code"])
 
 
-def test_the_frame_is_the_risk_aware_planner_with_obs_predictive_risk(tmp_path):
-    """``obs.predictive_risk`` weighs the search of the planner whose heading is the frame, in the env
-    and in ``aenav.Policy`` loaded from ``agent.pt`` (older files, without the key, plan at 0)."""
+def test_the_frame_is_the_risk_aware_tracked_planner_with_obs_predictive_risk_and_depth(tmp_path):
+    """``obs.predictive_risk`` weighs the search of the planner whose heading is the frame and
+    ``obs.predictive_depth`` sets its memory, in the env and in ``aenav.Policy`` loaded from ``agent.pt``
+    (older files, without the keys, plan at 0 with three grids)."""
     from aenav.agents import AgentConfig, build_agent
     from aenav.encoders.config import AEConfig
     from aenav.encoders.transforms import PredictiveDirection
     from aenav.policy import Policy, save_policy
 
-    obs = ObsConfig(kind="local", patch_size=11, pose="relative", history=2, predictive=True, predictive_risk=0.25)
+    obs = ObsConfig(kind="local", patch_size=11, pose="relative", history=2, predictive=True, predictive_risk=0.25,
+                    predictive_depth=8)  # fmt: skip
     env = predictive_env(obs=obs)
     direction = next(t for t in env.transform if isinstance(t, PredictiveDirection))
-    assert direction.planner.risk == 0.25
+    assert direction.planner.risk == 0.25 and direction.planner.history.depth == 8
     agent_cfg = AgentConfig(name="td3")
     agent = build_agent(agent_cfg, predictive_env(obs=obs, for_agent=True))
     path = save_policy(tmp_path / "agent.pt", agent.actor, env=EnvConfig(action="predictive_frame"), obs=obs,
                        ae=AEConfig(), agent=agent_cfg, checkpoint=None, summary={})  # fmt: skip
-    assert Policy.load(path).predictive.planner.risk == 0.25
+    loaded = Policy.load(path).predictive.planner
+    assert loaded.risk == 0.25 and loaded.history.depth == 8
     older = torch.load(path, weights_only=False)
-    del older["obs"]["predictive_risk"]
+    del older["obs"]["predictive_risk"], older["obs"]["predictive_depth"]
     torch.save(older, tmp_path / "older.pt")
-    assert Policy.load(tmp_path / "older.pt").predictive.planner.risk == 0.0
+    planner = Policy.load(tmp_path / "older.pt").predictive.planner
+    assert planner.risk == 0.0 and planner.history.depth == 3

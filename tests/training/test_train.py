@@ -65,6 +65,14 @@ def test_navigating_experiments_compose(experiment, moving, history, maps):
     assert composed("agent=ddpg_ae").agent == AgentConfig()  # the reproduction stays the paper's
 
 
+@pytest.mark.parametrize("experiment, risk, depth", [("predictive_td3", 0.0, 3), ("predictive_risk_td3", 0.25, 3),
+                                                   ("predictive_tracked_td3", 0.25, 8)])  # fmt: skip
+def test_the_predictive_frame_experiments_compose(experiment, risk, depth):
+    run = composed(f"experiment={experiment}")
+    assert (run.env.action, run.obs.predictive, run.env.moving) == ("predictive_frame", True, True)
+    assert (run.obs.predictive_risk, run.obs.predictive_depth) == (risk, depth)
+
+
 def test_ae_override_beats_the_observations_default_and_experiment_composes():
     assert composed("obs=raw", "ae=ego").ae.kind == "ego"  # unused by obs=raw, but still the user's choice
     ego = composed("obs=ego", "ae.patch_size=7")

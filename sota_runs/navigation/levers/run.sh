@@ -35,6 +35,8 @@
 #                earns (env.reward_failure=30, env.reward_terminal=10)
 # predictive_risk_frame: experiment=predictive_risk_td3, in the frame of the risk-aware predictive planner
 #                (obs.predictive_risk=0.25: the predictive_risk baseline)
+# predictive_tracked_frame: experiment=predictive_tracked_td3, in the frame of the tracked predictive planner
+#                (obs.predictive_depth=8 too: the predictive_tracked baseline)
 # Each trains 240,000 frames (route_small_prior_moving and the predictive rows: 100,000; one thread, train.compile=true, the default)
 # into levers/<row>/seed0/; the
 # evaluation puts every one, bare and shielded, beside the committed local_td3 planner, A* (bare and shielded) and the shielded
@@ -62,10 +64,11 @@ declare -A ROWS=(
   [predictive_bounds]="experiment=predictive_td3 obs.bounds=true"
   [predictive_failure]="experiment=predictive_td3 env.reward_failure=30"
   [predictive_risk_frame]="experiment=predictive_risk_td3"
+  [predictive_tracked_frame]="experiment=predictive_tracked_td3"
 )
 ORDER=(local_mixed routed routed_shield route_shield route_moving route_prior route_prior_moving
        route_small_prior_moving predictive_prior2 predictive_shield predictive_still predictive_bounds
-       predictive_failure predictive_risk_frame)
+       predictive_failure predictive_risk_frame predictive_tracked_frame)
 
 train() {  # row, or row@seed (seed 0 unless given)
   local row=${1%@*} seed=0
@@ -127,7 +130,9 @@ case "${1:-}" in
       k=${dir##*seed}
       policies="$policies,${row}_s$k=$dir/agent.pt,${row}_s$k+shield=shield:$dir/agent.pt"
     done
-    $PY -m aenav.evaluate --policy "${policies#,},predictive,shield:predictive,predictive_risk,shield:predictive_risk" \
+    bases=predictive,shield:predictive,predictive_risk,shield:predictive_risk
+    [[ $row == predictive_tracked_* ]] && bases="$bases,predictive_tracked,shield:predictive_tracked"
+    $PY -m aenav.evaluate --policy "${policies#,},$bases" \
       --suites moving --episodes 300 --threads 1 --out "$OUT/$row" ;;
   *) echo "usage: $0 train [ROW[@SEED]...] | evaluate | evaluate-moving | evaluate-predictive | evaluate-seeds ROW" >&2
      exit 2 ;;

@@ -1,0 +1,113 @@
+"""tracked(): motion hypotheses tested against a longer run of grids, a sound bound that a longer
+history makes smaller."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from aenav.planners import PredictivePlanner
+from aenav.shield import SafetyShield
+from aenav.shield.history import GridHistory
+from aenav.shield.reachable import reachable
+from aenav.shield.tracked import tracked
+from aenav.task import NavConfig, NavTask
+from aenav.task.obstacles import move_obstacles, rasterise
+
+
+def _grids(v_max: float, batch: int = 24, steps: int = 24, seed: int = 3) -> list[torch.Tensor]:
+    task = NavTask(NavConfig(moving=True, v_max=v_max), seed=seed)
+    state = task.reset(batch)
+    grids = [state.grid]
+    for _ in range(steps):
+        state, _ = task.step(state, torch.zeros(batch))
+        grids.append(state.grid)
+    return grids
+
+
+@pytest.mark.parametrize("v_max", [0.25, 1.0])
+@pytest.mark.parametrize("depth", [5, 10])
+def test_every_obstacle_stays_inside_the_bound(v_max, depth):
+    """The task's own dynamics (straight lines, reflections, passing through each other), from the
+    first grid on (a history shorter than ``depth`` while it fills)."""
+    grids = _grids(v_max)
+    for t in range(len(grids) - 3):
+        bounds = tracked(grids[max(0, t + 1 - depth) : t + 1], (1, 2, 3))
+        for k, bound in enumerate(bounds, 1):
+            assert not ((grids[t + k] > 0.5) & ~bound).any(), f"an obstacle left the {k}-step bound at t={t}"
+
+
+def _one_obstacle(velocity: tuple[float, float], steps: int = 12) -> list[torch.Tensor]:
+    centre, v = torch.tensor([[[2.03, 1.57]]]), torch.tensor([[velocity]])
+    active = torch.ones(1, 1, dtype=torch.bool)
+    grids = []
+    for _ in range(steps):
+        grids.append(rasterise(centre, active, 40, 0.1))
+        centre, v = move_obstacles(centre, v, 0.1, 4.0)
+    return grids
+
+
+@pytest.mark.parametrize("velocity", [(0.83, -0.41), (0.3, 0.6)])
+def test_a_longer_history_pins_a_fast_obstacle_down(velocity):
+    grids = _one_obstacle(velocity)
+    three = reachable(grids[6:9], 3)
+    longer = tracked(grids[1:9], (3,))[0]
+    assert (grids[11] > 0.5)[~longer].sum() == 0
+    assert longer.sum() < three.sum()
+
+
+def test_frames_all_occupied_allow_every_motion_under_the_speed_limit():
+    now = torch.zeros(1, 12, 12)
+    now[0, 6, 6] = 1.0
+    bound = tracked([torch.ones(1, 12, 12), torch.ones(1, 12, 12), now], (1, 2))
+    assert bound[0][0].nonzero().tolist() == [[r, c] for r in (5, 6, 7) for c in (5, 6, 7)]
+    assert bound[1][0, 4:9, 4:9].all() and bound[1].sum() == 25  # two steps: two cells per axis at most
+
+
+def test_sources_leave_other_obstacles_out():
+    grids = _grids(1.0, batch=4)
+    near = torch.zeros(4, 40, 40, dtype=torch.bool)
+    near[:, :20] = True
+    part, whole = tracked(grids[:6], (1,), sources=near)[0], tracked(grids[:6], (1,))[0]
+    assert (part <= whole).all() and part.sum() < whole.sum()
+    # an obstacle in rows 0-18 one step later was in rows 0-19 (a source) before
+    assert not ((grids[6] > 0.5) & ~part)[:, :19].any()
+
+
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [({"steps": (0,)}, "steps"), ({"steps": (1,), "speed": 1.5}, "speed"), ({"steps": (1,), "levels": -1}, "levels")],
+)
+def test_bad_arguments_name_themselves(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        tracked([torch.zeros(1, 5, 5)], **kwargs)
+
+
+def test_a_deeper_history_remembers_more_grids_and_bounds_soundly():
+    with pytest.raises(ValueError, match="depth"):
+        GridHistory(depth=2)
+    grids = _grids(1.0, batch=8, steps=12)
+    history = GridHistory(depth=6)
+    position = torch.full((8, 2), 2.0)
+    for t, grid in enumerate(grids[:-1]):
+        history.update(grid)
+        assert len(history.frames) == min(t + 1, 6)
+        if t >= 3:
+            (bound,) = history.bounds_around(position, (1,), cell_size=0.1, reach=4, exempt_own_cell=False)
+            near = torch.zeros(40, 40, dtype=torch.bool)
+            near[16:25, 16:25] = True  # the cells within reach of the robots' cell (20, 20)
+            assert not ((grids[t + 1] > 0.5) & near & ~bound).any()
+    history.restart(torch.tensor([1, 4]))
+    history.update(grids[-1], rows=torch.tensor([1, 4]))
+    assert len(history.frames) == 6 and history.frames[0][1].eq(1).all()
+
+
+def test_the_planner_and_the_shield_take_a_depth():
+    task = NavTask(NavConfig(moving=True), seed=2)
+    state = task.reset(6)
+    for policy in (PredictivePlanner(depth=8), SafetyShield(PredictivePlanner(), depth=8)):
+        policy.reset(6)
+        for _ in range(10):
+            heading = policy.act(state.grid, state.position, state.target)
+            assert heading.shape == (6,) and heading.isfinite().all()
+            state, _ = task.step(state, heading)
