@@ -47,3 +47,14 @@ def random_grids(batch: int, n: int, density: float, seed: int) -> tuple[torch.T
     goals = torch.randint(0, n * n, (batch,), generator=gen)
     grids.view(batch, -1)[torch.arange(batch), goals] = 0.0
     return grids, goals
+
+
+def moving_grids(v_max: float, batch: int, steps: int, seed: int) -> list[torch.Tensor]:
+    """The grids of ``steps`` steps of moving-obstacle episodes (the robots stand still), first one included."""
+    task = NavTask(NavConfig(moving=True, v_max=v_max), seed=seed)
+    state = task.reset(batch)
+    grids = [state.grid]
+    for _ in range(steps):
+        state, _ = task.step(state, torch.zeros(batch))
+        grids.append(state.grid)
+    return grids

@@ -7,17 +7,11 @@ import torch
 import torch.nn.functional as F
 
 from aenav.shield.reachable import reachable
-from aenav.task import NavConfig, NavTask
+from tests.helpers import moving_grids
 
 
-def _grids(v_max: float, batch: int = 32, steps: int = 25, seed: int = 5) -> list[torch.Tensor]:
-    task = NavTask(NavConfig(moving=True, v_max=v_max), seed=seed)
-    state = task.reset(batch)
-    grids = [state.grid]
-    for _ in range(steps):
-        state, _ = task.step(state, torch.zeros(batch))
-        grids.append(state.grid)
-    return grids
+def _grids(v_max: float) -> list[torch.Tensor]:
+    return moving_grids(v_max, batch=32, steps=25, seed=5)
 
 
 @pytest.mark.parametrize("v_max", [0.25, 1.0])

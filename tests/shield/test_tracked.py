@@ -13,16 +13,11 @@ from aenav.shield.reachable import reachable
 from aenav.shield.tracked import tracked
 from aenav.task import NavConfig, NavTask
 from aenav.task.obstacles import move_obstacles, rasterise
+from tests.helpers import moving_grids
 
 
-def _grids(v_max: float, batch: int = 24, steps: int = 24, seed: int = 3) -> list[torch.Tensor]:
-    task = NavTask(NavConfig(moving=True, v_max=v_max), seed=seed)
-    state = task.reset(batch)
-    grids = [state.grid]
-    for _ in range(steps):
-        state, _ = task.step(state, torch.zeros(batch))
-        grids.append(state.grid)
-    return grids
+def _grids(v_max: float, batch: int = 24, steps: int = 24) -> list[torch.Tensor]:
+    return moving_grids(v_max, batch=batch, steps=steps, seed=3)
 
 
 @pytest.mark.parametrize("v_max", [0.25, 1.0])

@@ -20,7 +20,6 @@ from pathlib import Path
 
 import torch
 
-from aenav.evaluation.rollout import rollout
 from aenav.planners import RiskAwarePlanner
 from aenav.shield import SafetyShield
 from aenav.shield.reachable import reachable
@@ -30,14 +29,8 @@ from aenav.task import NavConfig, NavTask
 ROWS = ((3, None, False), (8, 8, False), (12, 8, False), (8, 12, False), (3, None, True), (8, 8, True))
 """(grids remembered, refinements of the hypothesis boxes, shielded); depth 3 is ``predictive_risk``."""
 SPEEDS = (0.5, 1.0)
-SEEDS = (7, 8)
-EPISODES = 1000
-
-
-def rates(planner, speed: float, seed: int) -> dict[str, float]:
-    episodes = rollout(NavTask(NavConfig(moving=True, v_max=speed), seed=seed), planner, EPISODES,
-                       record_obstacles=False)  # fmt: skip
-    return {k: round(v, 4) for k, v in episodes.rates().items()}
+sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
+from predictive_risk.run import EPISODES, SEEDS, rates  # noqa: E402
 
 
 def tightness(depth: int, batch: int = 64, steps: int = 30) -> dict[int, dict[str, float]]:
