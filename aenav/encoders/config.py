@@ -8,7 +8,7 @@ import json
 from dataclasses import asdict, dataclass, field
 from typing import Any, List, Optional  # noqa: UP035 - OmegaConf needs typing generics
 
-from aenav.task.config import check_real
+from aenav.task.config import check_int, check_real
 
 OBS_KINDS = ("paper", "raw", "ego", "local")
 AE_KINDS = ("paper", "ego")
@@ -90,10 +90,8 @@ class ObsConfig:
         check_real("obs.predictive_risk", self.predictive_risk, positive=False)
         if self.predictive_risk and not self.predictive:
             raise ValueError("obs.predictive_risk weighs the predictive planner's search: it needs obs.predictive=true")
-        depth = self.predictive_depth
-        if isinstance(depth, bool) or not isinstance(depth, int) or depth < 3:
-            raise ValueError(f"obs.predictive_depth must be an integer ≥ 3 (grids remembered), got {depth!r}")
-        if depth != 3 and not self.predictive:
+        check_int("obs.predictive_depth", self.predictive_depth, minimum=3)
+        if self.predictive_depth != 3 and not self.predictive:
             raise ValueError("obs.predictive_depth sets the predictive planner's memory: it needs obs.predictive=true")
         if self.bounds and not self.predictive:
             raise ValueError("obs.bounds=true shows the predictive planner's bounds: it needs obs.predictive=true")

@@ -10,6 +10,7 @@ import torch
 
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import LEVELS, tracked
+from aenav.task.config import check_int
 from aenav.task.window import window_around
 
 
@@ -21,12 +22,9 @@ class GridHistory:
     a moving map for a still one.)"""
 
     def __init__(self, settle: int = 1, depth: int = 3, levels: int = LEVELS) -> None:
-        if isinstance(settle, bool) or not isinstance(settle, int) or settle < 1:
-            raise ValueError(f"settle must be an integer ≥ 1, got {settle!r}")
-        if isinstance(depth, bool) or not isinstance(depth, int) or depth < 3:
-            raise ValueError(f"depth must be an integer ≥ 3 (grids remembered), got {depth!r}")
-        if isinstance(levels, bool) or not isinstance(levels, int) or levels < 0:
-            raise ValueError(f"levels must be an integer ≥ 0, got {levels!r}")
+        check_int("settle", settle, minimum=1)
+        check_int("depth", depth, minimum=3)
+        check_int("levels", levels, minimum=0)
         self.settle, self.depth, self.levels = settle, depth, levels
         """``levels``: the refinements of the longer history's motion hypotheses (:func:`tracked`)."""
         self.frames: list[torch.Tensor] = []

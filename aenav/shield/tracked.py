@@ -27,6 +27,8 @@ from collections.abc import Sequence
 
 import torch
 
+from aenav.task.config import check_int
+
 _EPS = 1e-4
 """Cells of slack on every range, for the simulator's float32 positions."""
 
@@ -62,8 +64,7 @@ def tracked(
         raise ValueError("tracked needs at least one grid")
     if not (isinstance(speed, int | float) and not isinstance(speed, bool) and 0 < speed <= 1):
         raise ValueError(f"speed must be a number in (0, 1] cells per step, got {speed!r}")
-    if isinstance(levels, bool) or not isinstance(levels, int) or levels < 0:
-        raise ValueError(f"levels must be an integer ≥ 0, got {levels!r}")
+    check_int("levels", levels, minimum=0)
     grids = torch.stack([f > 0.5 for f in frames])  # [H, B, N, N]
     now = grids[-1]
     batch, n = now.shape[0], now.shape[-1]

@@ -57,10 +57,10 @@ class NavConfig:
     that must collide."""
 
     def __post_init__(self) -> None:
-        _check_int("grid_size", self.grid_size, minimum=1)
+        check_int("grid_size", self.grid_size, minimum=1)
         if self.map_kind not in MAP_KINDS:
             raise ValueError(f"map_kind must be one of {', '.join(MAP_KINDS)}, got {self.map_kind!r}")
-        _check_int("max_steps", self.max_steps, minimum=1)
+        check_int("max_steps", self.max_steps, minimum=1)
         for name in ("map_size", "step_size", "goal_radius", "dt"):
             check_real(name, getattr(self, name), positive=True)
         for name in ("v_max", "min_start_target_distance", "contact_tolerance"):
@@ -75,14 +75,14 @@ class NavConfig:
                              f" with moving={self.moving}")  # fmt: skip
         cells = self.grid_size**2
         if self.max_obstacles is not None:
-            _check_int("max_obstacles", self.max_obstacles, minimum=0)
+            check_int("max_obstacles", self.max_obstacles, minimum=0)
             if self.max_obstacles >= cells - 1:
                 raise ValueError(
                     f"max_obstacles={self.max_obstacles} leaves fewer than 2 free cells on a "
                     f"{self.grid_size}×{self.grid_size} grid (need max_obstacles ≤ {cells - 2})"
                 )
         if self.min_obstacles is not None:
-            _check_int("min_obstacles", self.min_obstacles, minimum=0)
+            check_int("min_obstacles", self.min_obstacles, minimum=0)
             if self.min_obstacles > self.k_max:
                 raise ValueError(f"min_obstacles={self.min_obstacles} is larger than max_obstacles={self.k_max}")
         if self.v_max * self.dt >= self.map_size:
@@ -119,11 +119,10 @@ class NavConfig:
         return asdict(self)
 
 
-def _check_int(name: str, value: Any, *, minimum: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, int):
-        raise ValueError(f"{name} must be an integer, got {value!r}")
-    if value < minimum:
-        raise ValueError(f"{name} must be ≥ {minimum}, got {value}")
+def check_int(name: str, value: Any, *, minimum: int) -> None:
+    """An integer ``value`` ≥ ``minimum`` (not a bool), else a ValueError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, int) or value < minimum:
+        raise ValueError(f"{name} must be an integer ≥ {minimum}, got {value!r}")
 
 
 def check_real(name: str, value: Any, *, positive: bool) -> None:

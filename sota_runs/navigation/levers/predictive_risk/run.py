@@ -38,6 +38,13 @@ def rates(planner, speed: float, seed: int) -> dict[str, float]:
     return {k: round(v, 4) for k, v in episodes.rates().items()}
 
 
+def table_row(row: dict) -> str:
+    """A row's table line: planner, speed, success (collision) per seed, and the mean success (no closing bar)."""
+    cells = [f"{100 * r['success']:.1f} ({100 * r['collision']:.1f})" for r in row["seeds"].values()]
+    mean = 100 * sum(r["success"] for r in row["seeds"].values()) / len(row["seeds"])
+    return f"| {row['planner']} | {row['speed']:g} | " + " | ".join(cells) + f" | {mean:.1f}"
+
+
 def main() -> None:
     torch.set_num_threads(1)
     out = Path(__file__).parent
@@ -62,10 +69,7 @@ def main() -> None:
         "| planner | v_max (m/s) | " + " | ".join(f"seed {s}" for s in SEEDS) + " | mean success |",
         "| --- | ---: | " + " | ".join("---:" for _ in SEEDS) + " | ---: |",
     ]
-    for row in rows:
-        cells = [f"{100 * r['success']:.1f} ({100 * r['collision']:.1f})" for r in row["seeds"].values()]
-        mean = 100 * sum(r["success"] for r in row["seeds"].values()) / len(SEEDS)
-        lines.append(f"| {row['planner']} | {row['speed']:g} | " + " | ".join(cells) + f" | {mean:.1f} |")
+    lines += [table_row(row) + " |" for row in rows]
     (out / "eval.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {out / 'eval.md'}", file=sys.stderr)
 

@@ -30,7 +30,7 @@ ROWS = ((3, None, False), (8, 8, False), (12, 8, False), (8, 12, False), (3, Non
 """(grids remembered, refinements of the hypothesis boxes, shielded); depth 3 is ``predictive_risk``."""
 SPEEDS = (0.5, 1.0)
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import EPISODES, SEEDS, rates  # noqa: E402
+from predictive_risk.run import EPISODES, SEEDS, rates, table_row  # noqa: E402
 
 
 def tightness(depth: int, batch: int = 64, steps: int = 30) -> dict[int, dict[str, float]]:
@@ -86,11 +86,7 @@ def main() -> None:
         "| planner | v_max (m/s) | " + " | ".join(f"seed {s}" for s in SEEDS) + " | mean success | seconds |",
         "| --- | ---: | " + " | ".join("---:" for _ in SEEDS) + " | ---: | ---: |",
     ]
-    for row in rows:
-        cells = [f"{100 * r['success']:.1f} ({100 * r['collision']:.1f})" for r in row["seeds"].values()]
-        mean = 100 * sum(r["success"] for r in row["seeds"].values()) / len(SEEDS)
-        lines.append(f"| {row['planner']} | {row['speed']:g} | " + " | ".join(cells) + f" | {mean:.1f} | "
-                     f"{row['seconds']} |")  # fmt: skip
+    lines += [table_row(row) + f" | {row['seconds']} |" for row in rows]
     lines += [
         "",
         f"Bound cells per true obstacle cell, k steps ahead (v_max = 1 m/s, seed {SEEDS[0]}, 64 maps, steps 10-26):",
