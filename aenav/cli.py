@@ -14,6 +14,7 @@ COMMANDS = {
     "plan": ("aenav.plan", "run a policy on a user's map: --checkpoint --map --start x,y --goal x,y"),
     "evaluate": ("aenav.evaluate", "evaluate policies on the named suites (--policy, --suites, --episodes)"),
     "train-ae": ("aenav.encoders.train", "train an autoencoder (ae=paper|ego), report its quality, save it"),
+    "train-forecast": ("aenav.forecast.train", "train the obstacle forecaster behind --policy forecast:PATH"),
     "bench-env": ("aenav.bench.env_throughput", "robot-steps/s of the core, NavEnv and the Gymnasium env"),
     "bench-ae": ("aenav.bench.ae_throughput", "autoencoder training vs matmul roofline; encoder throughput"),
 }

@@ -16,6 +16,7 @@ from hydra.core.config_store import ConfigStore
 from aenav.agents.config import AgentConfig
 from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.envs.config import EnvConfig, check_field_readers
+from aenav.forecast.config import ForecastConfig
 from aenav.logger import LoggerConfig
 from aenav.task import NavConfig
 from aenav.training.config import ConvergenceConfig, LoopConfig
@@ -48,6 +49,15 @@ class TrainAEConfig:
 
 
 @dataclass
+class TrainForecastConfig:
+    """``python -m aenav.forecast.train``: train the obstacle forecaster alone."""
+
+    forecast: ForecastConfig = field(default_factory=ForecastConfig)
+    logger: LoggerConfig = field(default_factory=LoggerConfig)
+    progress: bool = True
+
+
+@dataclass
 class TrainConfig:
     """``python train.py``: train an agent (groups ``env``, ``obs``, ``ae``, ``agent``, ``logger``)."""
 
@@ -76,4 +86,5 @@ def register_configs() -> None:
     cs = ConfigStore.instance()
     cs.store(name="demo_schema", node=DemoConfig)
     cs.store(name="train_ae_schema", node=TrainAEConfig)
+    cs.store(name="train_forecast_schema", node=TrainForecastConfig)
     cs.store(name="train_schema", node=TrainConfig)

@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from aenav.planners import BASELINES
+from aenav.planners.forecast import ForecastPlanner
 from aenav.policy import Policy
 from aenav.shield import SafetyShield
 
@@ -15,13 +16,15 @@ DEFAULT_POLICIES = "straight,astar,apf,predictive,shield:straight,shield:astar,s
 """Every classical planner bare and behind the same shield, and the privileged upper bound."""
 SHIELD = "shield:"
 SHIELD_ONE_STEP = "shield1:"  # the shield without its lookahead (an ablation)
+FORECAST = "forecast:"  # the tracked planner ranking by a learned forecast (aenav.planners.forecast)
 
 
 def load_policy(spec: str):
     """``(name, policy)`` for a baseline name or an ``agent.pt`` / run dir (named after its
     folder); ``shield:SPEC`` wraps it in :class:`~aenav.shield.SafetyShield` (named
     ``<name>+shield``; ``shield1:SPEC``, ``<name>+shield1``, without the lookahead);
-    ``LABEL=SPEC`` names it."""
+    ``forecast:PATH`` is the tracked planner ranking by a trained ``forecast.pt``
+    (:class:`~aenav.planners.forecast.ForecastPlanner`); ``LABEL=SPEC`` names it."""
     label, sep, rest = spec.partition("=")
     if sep:
         if not label or not rest:
@@ -31,6 +34,8 @@ def load_policy(spec: str):
         if spec.startswith(prefix):
             name, policy = load_policy(spec[len(prefix) :])
             return f"{name}+{prefix[:-1]}", SafetyShield(policy, lookahead=lookahead)
+    if spec.startswith(FORECAST):
+        return "forecast", ForecastPlanner.load(spec[len(FORECAST) :])
     if spec in BASELINES:
         return spec, BASELINES[spec]()
     if not Path(spec).exists():

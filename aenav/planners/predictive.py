@@ -102,7 +102,7 @@ class PredictivePlanner:
             blocked = [grid] * self.horizon
         self.searched = blocked
         cost = self._cost_to_go(grid, target, moving, cell, fields)
-        penalty = self._risk(blocked, moving, cell) if self.risk > 0 and moving.any() else None
+        penalty = self._risk(history, blocked, moving, cell) if moving.any() else None
         heading, survived = search_headings(task, position, target, blocked, cost, branching=self.branching,
                                             beam=self.beam, penalty=penalty)  # fmt: skip
         stuck = (survived == 0).nonzero().squeeze(1)
@@ -112,10 +112,12 @@ class PredictivePlanner:
             heading[stuck] = retry
         return heading
 
-    def _risk(self, blocked: list[torch.Tensor], moving: torch.Tensor, cell: float):
-        """The search's :data:`~aenav.planners.search.Penalty`: ``risk`` times the share of the 3×3
-        cells around a node at depth d that the bound of step d + 2 holds (the last one at the
-        horizon), for robots whose grid moves; beyond the border counts as held."""
+    def _risk(self, history: GridHistory, blocked: list[torch.Tensor], moving: torch.Tensor, cell: float):
+        """The search's :data:`~aenav.planners.search.Penalty` (None without one): ``risk`` times the
+        share of the 3×3 cells around a node at depth d that the bound of step d + 2 holds (the last
+        one at the horizon), for robots whose grid moves; beyond the border counts as held."""
+        if self.risk == 0:
+            return None
 
         def penalty(depth: int, points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
             later = blocked[min(depth + 1, len(blocked) - 1)]

@@ -47,6 +47,14 @@ class GridHistory:
             None if state[k] is None else state[k].to(device) for k in ("moving", "changed", "seen", "fresh")
         )
 
+    @property
+    def seen(self) -> torch.Tensor:
+        """``[B]``: grids seen in each robot's current episode (the newest ``min(seen, depth)`` of
+        :attr:`frames` are its own; older ones, after a restart, are placeholders)."""
+        if self._seen is None:
+            raise ValueError("no grid seen yet: call update first")
+        return self._seen
+
     def keep(self, mask: torch.Tensor) -> None:
         """Go on with the robots of ``mask`` ``[B]`` only (the others' episodes are over)."""
         self.frames = [f[mask] for f in self.frames]

@@ -45,6 +45,21 @@ def table_row(row: dict) -> str:
     return f"| {row['planner']} | {row['speed']:g} | " + " | ".join(cells) + f" | {mean:.1f}"
 
 
+def timed_table(command: str, seconds: float, rows: list[dict], note: str = "") -> list[str]:
+    """What a lever that times its rows writes under its title: the command, the episodes (``note``
+    after them), and a line per row with the seconds it took."""
+    return [
+        f"`{command}` (torch {torch.__version__}, one thread, {seconds:.0f} s on a shared machine). "
+        f"{EPISODES} episodes per env seed ({', '.join(map(str, SEEDS))}: training-like seeds, not the evaluation "
+        "suites), the same episodes for every row; the shield is the committed one (three grids), the same help "
+        f"for every planner. {note}Success (collision) in %, per seed, and their mean; seconds for both seeds.",
+        "",
+        "| planner | v_max (m/s) | " + " | ".join(f"seed {s}" for s in SEEDS) + " | mean success | seconds |",
+        "| --- | ---: | " + " | ".join("---:" for _ in SEEDS) + " | ---: | ---: |",
+        *(table_row(row) + f" | {row['seconds']} |" for row in rows),
+    ]
+
+
 def main() -> None:
     torch.set_num_threads(1)
     out = Path(__file__).parent

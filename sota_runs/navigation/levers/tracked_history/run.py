@@ -30,7 +30,7 @@ ROWS = ((3, None, False), (8, 8, False), (12, 8, False), (8, 12, False), (3, Non
 """(grids remembered, refinements of the hypothesis boxes, shielded); depth 3 is ``predictive_risk``."""
 SPEEDS = (0.5, 1.0)
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import EPISODES, SEEDS, rates, table_row  # noqa: E402
+from predictive_risk.run import EPISODES, SEEDS, rates, timed_table  # noqa: E402
 
 
 def tightness(depth: int, batch: int = 64, steps: int = 30) -> dict[int, dict[str, float]]:
@@ -77,16 +77,8 @@ def main() -> None:
     lines = [
         "# The predictive planner with a longer history behind its bound",
         "",
-        f"`{command}` (torch {torch.__version__}, one thread, {time.time() - started:.0f} s on a shared machine). "
-        f"{EPISODES} episodes per env seed ({', '.join(map(str, SEEDS))}: training-like seeds, not the evaluation "
-        "suites), the same episodes for every row; the shield is the committed one (three grids), the same help "
-        "for every planner. "
-        "Success (collision) in %, per seed, and their mean; seconds for both seeds.",
-        "",
-        "| planner | v_max (m/s) | " + " | ".join(f"seed {s}" for s in SEEDS) + " | mean success | seconds |",
-        "| --- | ---: | " + " | ".join("---:" for _ in SEEDS) + " | ---: | ---: |",
+        *timed_table(command, time.time() - started, rows),
     ]
-    lines += [table_row(row) + f" | {row['seconds']} |" for row in rows]
     lines += [
         "",
         f"Bound cells per true obstacle cell, k steps ahead (v_max = 1 m/s, seed {SEEDS[0]}, 64 maps, steps 10-26):",

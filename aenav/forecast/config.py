@@ -1,0 +1,61 @@
+"""The schema of the ``forecast`` group: the forecaster's network and its supervised training."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import List  # noqa: UP035 - OmegaConf needs typing generics
+
+from aenav.task.config import check_int, check_real
+from aenav.task.generators import MAP_KINDS
+
+
+@dataclass
+class ForecastConfig:
+    depth: int = 8
+    """Grids it sees, the newest last (the tracked planner's history)."""
+    horizon: int = 3
+    """Steps ahead it forecasts, one output channel each (the predictive search's horizon)."""
+    channels: int = 32
+    dilations: List[int] = field(default_factory=lambda: [1, 2, 4, 8])  # noqa: UP006
+    """One 3×3 convolution each: the receptive field's radius is their sum (15 cells: an obstacle
+    at 1 m/s crosses 7 cells in 8 grids and 3 more ahead)."""
+    grid_size: int = 40
+    map_kind: str = "scatter"
+    """The maps its obstacles move on (walls stay where they are)."""
+    v_max_low: float = 0.25
+    v_max_high: float = 1.0
+    """Each batch of sequences draws v_max uniformly from [low, high]; obstacle speeds are uniform in [0, v_max]."""
+    sequences: int = 64
+    sequence_steps: int = 60
+    refresh_every: int = 100
+    """Updates between new batches of sequences (fresh episodes: no data is seen twice for long)."""
+    updates: int = 6000
+    batch_size: int = 32
+    lr: float = 1e-3
+    lr_final: float = 3e-4
+    """The learning rate of the last 30 % of the updates."""
+    seed: int = 0
+    eval_sequences: int = 64
+    eval_seed: int = 1_000_003
+    """Held-out sequences for the reported loss: an env seed no training batch uses."""
+    threads: int = 1
+
+    def __post_init__(self) -> None:
+        for name in ("depth", "horizon", "channels", "grid_size", "sequences", "refresh_every", "updates",
+                     "batch_size", "eval_sequences", "threads"):  # fmt: skip
+            check_int(f"forecast.{name}", getattr(self, name), minimum=1)
+        check_int("forecast.sequence_steps", self.sequence_steps, minimum=self.horizon + 1)
+        if not self.dilations:
+            raise ValueError("forecast.dilations must list at least one dilation")
+        for d in self.dilations:
+            check_int("forecast.dilations[]", d, minimum=1)
+        for name in ("lr", "lr_final"):
+            check_real(f"forecast.{name}", getattr(self, name), positive=True)
+        check_real("forecast.v_max_low", self.v_max_low, positive=False)
+        check_real("forecast.v_max_high", self.v_max_high, positive=True)
+        if self.v_max_low > self.v_max_high:
+            raise ValueError(
+                f"forecast.v_max_low ({self.v_max_low}) must not exceed forecast.v_max_high ({self.v_max_high})"
+            )
+        if self.map_kind not in MAP_KINDS:
+            raise ValueError(f"forecast.map_kind must be one of {', '.join(MAP_KINDS)}, got {self.map_kind!r}")

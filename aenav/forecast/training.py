@@ -1,0 +1,69 @@
+"""Supervised training of the forecaster: binary cross-entropy against the grids that followed."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import torch
+from torch import nn
+
+from aenav.forecast.config import ForecastConfig
+from aenav.forecast.data import obstacle_sequences, random_windows, windows
+from aenav.forecast.model import ForecastNet
+
+EVAL_SPEEDS = (0.5, 1.0)
+"""The held-out sequences' v_max: the moving suites' two speeds."""
+
+
+@torch.no_grad()
+def evaluate(net: ForecastNet, config: ForecastConfig, every: int = 4) -> dict[str, float]:
+    """Held-out binary cross-entropy per step ahead and speed (sequences from ``config.eval_seed``)."""
+    out: dict[str, float] = {}
+    loss = nn.BCEWithLogitsLoss()
+    was_training = net.training
+    net.eval()
+    for v_max in EVAL_SPEEDS:
+        seq = obstacle_sequences(config, v_max, config.eval_seed, batch=config.eval_sequences)
+        ends = torch.arange(0, seq.shape[1] - config.horizon, every)
+        rows = torch.arange(seq.shape[0]).repeat_interleave(len(ends))
+        x, y = windows(seq, config, rows, ends.repeat(seq.shape[0]))
+        logits = torch.cat([net(part) for part in x.split(256)])
+        for k in range(config.horizon):
+            out[f"bce_v{v_max:g}_k{k + 1}"] = round(loss(logits[:, k], y[:, k]).item(), 5)
+    net.train(was_training)
+    return out
+
+
+def train_forecaster(config: ForecastConfig, logger=None, progress: bool = False) -> tuple[ForecastNet, dict[str, Any]]:
+    """The trained forecaster and its metrics (held-out losses, wall time)."""
+    torch.manual_seed(config.seed)
+    generator = torch.Generator().manual_seed(config.seed)
+    net = ForecastNet(config)
+    optimiser = torch.optim.Adam(net.parameters(), lr=config.lr)
+    loss_fn = nn.BCEWithLogitsLoss()
+    started = time.time()
+    sequences = None
+    for update in range(config.updates):
+        if update % config.refresh_every == 0:  # fresh maps, at a fresh v_max, from a seed of their own
+            draw = torch.rand((), generator=generator).item()
+            v_max = config.v_max_low + draw * (config.v_max_high - config.v_max_low)
+            batch_seed = config.seed * 1_000_000 + update // config.refresh_every
+            sequences = obstacle_sequences(config, v_max, batch_seed)
+        for group in optimiser.param_groups:
+            group["lr"] = config.lr if update < 0.7 * config.updates else config.lr_final
+        x, y = random_windows(sequences, config, config.batch_size, generator)
+        loss = loss_fn(net(x), y)
+        optimiser.zero_grad()
+        loss.backward()
+        optimiser.step()
+        if logger is not None and update % 50 == 0:
+            logger.log_scalar("train/bce", loss.item(), step=update)
+        if progress and update % 500 == 0:
+            print(f"update {update}: bce {loss.item():.4f} ({time.time() - started:.0f} s)", flush=True)
+    seconds = time.time() - started
+    metrics = {"updates": config.updates, "wall_s": round(seconds, 1), **evaluate(net, config)}
+    if logger is not None:
+        for name, value in metrics.items():
+            logger.log_scalar(f"eval/{name}", value, step=config.updates)
+    return net.eval(), metrics

@@ -1,0 +1,57 @@
+"""The tracked planner ranking by a learned forecast: the same planner at weight 0, loadable by spec."""
+
+from __future__ import annotations
+
+import pytest
+import torch
+
+from aenav.evaluation.policies import load_policy
+from aenav.evaluation.rollout import rollout
+from aenav.forecast import ForecastConfig, ForecastNet, save_forecaster
+from aenav.planners import TrackedPlanner
+from aenav.planners.forecast import ForecastPlanner
+from aenav.shield import SafetyShield
+from aenav.task import NavConfig, NavTask
+
+SMALL = ForecastConfig(channels=4, dilations=[1, 2])
+
+
+def _episodes(policy, seed=11, batch=12):
+    return rollout(NavTask(NavConfig(moving=True, v_max=1.0), seed=seed), policy, batch, record_obstacles=False)
+
+
+def test_weight_zero_is_the_tracked_planner():
+    torch.manual_seed(0)
+    plain, ranked = _episodes(TrackedPlanner()), _episodes(ForecastPlanner(ForecastNet(SMALL), weight=0.0))
+    assert torch.equal(plain.path, ranked.path) and torch.equal(plain.outcome, ranked.outcome)
+
+
+def test_the_forecast_changes_the_ranking():
+    torch.manual_seed(0)
+    net = ForecastNet(SMALL)
+    with torch.no_grad():
+        net.net[-1].bias.fill_(5.0)  # every cell is forecast occupied: ranking by it moves no branch
+        net.net[-1].weight.zero_()
+    even = _episodes(ForecastPlanner(net, weight=4.0))
+    assert torch.equal(even.path, _episodes(TrackedPlanner()).path)
+    with torch.no_grad():
+        net.net[-1].weight.normal_()  # a forecast that differs between cells does
+    assert not torch.equal(_episodes(ForecastPlanner(net, weight=4.0)).path, even.path)
+
+
+def test_loads_by_spec_bare_and_shielded(tmp_path):
+    save_forecaster(ForecastNet(SMALL), tmp_path / "forecast.pt")
+    name, planner = load_policy(f"forecast:{tmp_path}")
+    assert name == "forecast" and isinstance(planner, ForecastPlanner) and planner.history.depth == 8
+    name, shielded = load_policy(f"shield:forecast:{tmp_path / 'forecast.pt'}")
+    assert name == "forecast+shield" and isinstance(shielded, SafetyShield)
+    assert _episodes(shielded, batch=4).rates()["success"] >= 0.0
+
+
+def test_bad_arguments_are_named():
+    with pytest.raises(ValueError, match="weight"):
+        ForecastPlanner(ForecastNet(SMALL), weight=-1.0)
+    with pytest.raises(ValueError, match="depth"):
+        ForecastPlanner(ForecastNet(ForecastConfig(depth=10, channels=4, dilations=[1])), depth=8)
+    with pytest.raises(ValueError, match="looks 2 steps ahead"):
+        ForecastPlanner(ForecastNet(ForecastConfig(horizon=2, channels=4, dilations=[1])))
