@@ -21,9 +21,9 @@ from aenav.shield.history import GridHistory
 from aenav.task.config import check_real
 from aenav.task.window import window_around
 
-WEIGHT = 4.0
-"""Metres of cost-to-go per unit of forecast probability: chosen on training-like episodes
-(``sota_runs/navigation/levers/forecast/``), never the evaluation suites."""
+WEIGHT = 2.0
+"""Metres of cost-to-go per unit of forecast probability: of 2 and 4, the one ahead at both speeds
+on training-like episodes (``sota_runs/navigation/levers/forecast/``), never the evaluation suites."""
 
 
 class ForecastPlanner(TrackedPlanner):
