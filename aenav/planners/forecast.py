@@ -16,7 +16,8 @@ from pathlib import Path
 import torch
 
 from aenav.forecast import ForecastNet, load_forecaster
-from aenav.planners.predictive import TrackedPlanner
+from aenav.planners.predictive import TrackedPlanner, subset_cost
+from aenav.planners.search import search_headings
 from aenav.shield.history import GridHistory
 from aenav.task.config import check_real
 from aenav.task.window import window_around
@@ -32,8 +33,11 @@ class ForecastPlanner(TrackedPlanner):
 
     name = "forecast"
 
-    def __init__(self, forecaster: ForecastNet, weight: float = WEIGHT, **kwargs) -> None:
+    def __init__(self, forecaster: ForecastNet, weight: float = WEIGHT, fallback: float | None = None,
+                 **kwargs) -> None:  # fmt: skip
         check_real("weight", weight, positive=False)
+        if fallback is not None and not (isinstance(fallback, (int, float)) and 0 < fallback < 1):
+            raise ValueError(f"fallback must be a probability in (0, 1) or None, got {fallback!r}")
         config = forecaster.config
         kwargs.setdefault("depth", max(8, config.depth))
         if kwargs["depth"] < config.depth:
@@ -42,6 +46,12 @@ class ForecastPlanner(TrackedPlanner):
         if config.horizon < self.horizon:
             raise ValueError(f"the forecaster looks {config.horizon} steps ahead, the search {self.horizon}")
         self.forecaster, self.weight = forecaster.eval(), float(weight)
+        self.fallback = fallback
+        """Where the bound boxes a robot in (no branch survives the horizon, some first step does),
+        search again against the *likely* occupancy, the bound's cells forecast above this
+        probability, and take that heading where its branch survives deeper (None: never; unsound
+        by design: it trusts the forecast exactly where the bound cannot help)."""
+        self._ahead: torch.Tensor | None = None
 
     @classmethod
     def load(cls, path: str | Path, device: str | torch.device = "cpu", **kwargs) -> ForecastPlanner:
@@ -55,11 +65,17 @@ class ForecastPlanner(TrackedPlanner):
         frames = [torch.zeros_like(frames[-1])] * (depth - len(frames)) + frames
         return self.forecaster.probabilities(torch.stack(frames, 1), history.seen)
 
+    def _plan(self, history: GridHistory, moving: torch.Tensor, grid: torch.Tensor, position: torch.Tensor,
+              target: torch.Tensor, fields: torch.Tensor | None) -> torch.Tensor:  # fmt: skip
+        needed = moving.any() and (self.weight > 0 or self.fallback is not None)
+        self._ahead = self.probabilities(history) if needed else None
+        return super()._plan(history, moving, grid, position, target, fields)
+
     def _risk(self, history: GridHistory, blocked: list[torch.Tensor], moving: torch.Tensor, cell: float):
         bound = super()._risk(history, blocked, moving, cell)
         if self.weight == 0:
             return bound
-        ahead = self.probabilities(history)
+        ahead = self._ahead
         last = ahead.shape[1] - 1
 
         def penalty(depth: int, points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
@@ -69,3 +85,16 @@ class ForecastPlanner(TrackedPlanner):
             return out if bound is None else out + bound(depth, points, rows)
 
         return penalty
+
+    def _boxed_in(self, task, position, target, blocked, cost, penalty, heading, survived, moving) -> None:
+        if self.fallback is None:
+            return
+        rows = (moving & (survived > 0) & (survived < len(blocked))).nonzero().squeeze(1)
+        if rows.numel() == 0:
+            return
+        likely = [b[rows] * (self._ahead[rows, k] > self.fallback) for k, b in enumerate(blocked)]
+        sub_penalty = None if penalty is None else (lambda depth, points, index: penalty(depth, points, rows[index]))
+        again, deeper = search_headings(task, position[rows], target[rows], likely, subset_cost(cost, rows),
+                                        branching=self.branching, beam=self.beam, penalty=sub_penalty)  # fmt: skip
+        better = deeper > survived[rows]
+        heading[rows[better]] = again[better]

@@ -105,12 +105,20 @@ class PredictivePlanner:
         penalty = self._risk(history, blocked, moving, cell) if moving.any() else None
         heading, survived = search_headings(task, position, target, blocked, cost, branching=self.branching,
                                             beam=self.beam, penalty=penalty)  # fmt: skip
+        if moving.any():
+            self._boxed_in(task, position, target, blocked, cost, penalty, heading, survived, moving)
         stuck = (survived == 0).nonzero().squeeze(1)
         if stuck.numel():  # no first step avoids the bound: plan on the grid as it is (the shield's last resort)
             retry, _ = search_headings(task, position[stuck], target[stuck], [grid[stuck]] * self.horizon,
-                                       _rows(cost, stuck), branching=self.branching, beam=self.beam)  # fmt: skip
+                                       subset_cost(cost, stuck), branching=self.branching, beam=self.beam)  # fmt: skip
             heading[stuck] = retry
         return heading
+
+    def _boxed_in(self, task: NavTask, position: torch.Tensor, target: torch.Tensor, blocked: list[torch.Tensor],
+                  cost, penalty, heading: torch.Tensor, survived: torch.Tensor,
+                  moving: torch.Tensor) -> None:  # fmt: skip
+        """A subclass's second opinion, in place in ``heading``, where no branch survives the whole
+        horizon against the bound (``survived``); this planner has none."""
 
     def _risk(self, history: GridHistory, blocked: list[torch.Tensor], moving: torch.Tensor, cell: float):
         """The search's :data:`~aenav.planners.search.Penalty` (None without one): ``risk`` times the
@@ -194,7 +202,7 @@ class TrackedPlanner(RiskAwarePlanner):
         super().__init__(depth=depth, **kwargs)
 
 
-def _rows(cost, rows: torch.Tensor):
+def subset_cost(cost, rows: torch.Tensor):
     """A cost-to-go (and its guide) over a subset ``rows`` of the batch, indexed by position in the subset."""
 
     def sub(points: torch.Tensor, index: torch.Tensor) -> torch.Tensor:

@@ -39,6 +39,29 @@ def test_the_forecast_changes_the_ranking():
     assert not torch.equal(_episodes(ForecastPlanner(net, weight=4.0)).path, even.path)
 
 
+def _constant(logit: float) -> ForecastNet:
+    net = ForecastNet(SMALL)
+    with torch.no_grad():
+        net.net[-1].weight.zero_()
+        net.net[-1].bias.fill_(logit)
+    return net
+
+
+def test_fallback_to_a_forecast_of_the_bound_itself_changes_nothing():
+    """Every cell forecast occupied: the likely occupancy is the bound, and the second search finds no deeper branch."""
+    torch.manual_seed(0)
+    plain = _episodes(ForecastPlanner(_constant(5.0), weight=0.0))
+    assert torch.equal(_episodes(ForecastPlanner(_constant(5.0), weight=0.0, fallback=0.5)).path, plain.path)
+
+
+def test_fallback_to_an_empty_forecast_acts_where_the_robot_is_boxed_in():
+    """Nothing forecast: where the bound boxes a robot in, the second search goes where the bound would not."""
+    torch.manual_seed(0)
+    plain = _episodes(ForecastPlanner(_constant(-5.0), weight=0.0), batch=24)
+    trusting = _episodes(ForecastPlanner(_constant(-5.0), weight=0.0, fallback=0.5), batch=24)
+    assert not torch.equal(trusting.path, plain.path)
+
+
 def test_loads_by_spec_bare_and_shielded(tmp_path):
     save_forecaster(ForecastNet(SMALL), tmp_path / "forecast.pt")
     name, planner = load_policy(f"forecast:{tmp_path}")
@@ -51,6 +74,9 @@ def test_loads_by_spec_bare_and_shielded(tmp_path):
 def test_bad_arguments_are_named():
     with pytest.raises(ValueError, match="weight"):
         ForecastPlanner(ForecastNet(SMALL), weight=-1.0)
+    for fallback in (0.0, 1.0, "high"):
+        with pytest.raises(ValueError, match="fallback"):
+            ForecastPlanner(ForecastNet(SMALL), fallback=fallback)
     with pytest.raises(ValueError, match="depth"):
         ForecastPlanner(ForecastNet(ForecastConfig(depth=10, channels=4, dilations=[1])), depth=8)
     with pytest.raises(ValueError, match="looks 2 steps ahead"):

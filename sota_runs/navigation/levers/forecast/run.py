@@ -4,7 +4,12 @@ forecast probability that a node's cell is occupied when the next step leaves it
 still decides which branches survive, so the question is whether a better guess among the steps it
 cannot prove safe avoids the collisions that remain at 1 m/s.
 
-    python sota_runs/navigation/levers/forecast/run.py [FORECAST_PT]   # -> forecast/eval.{md,json}
+    python sota_runs/navigation/levers/forecast/run.py [FORECAST_PT]              # -> forecast/eval.{md,json}
+    python sota_runs/navigation/levers/forecast/run.py --fallback [FORECAST_PT]   # -> forecast/fallback.{md,json}
+
+``--fallback``: where no branch survives the search's horizon against the bound, search again
+against the likely occupancy (the bound's cells forecast above τ) and take that branch where it
+survives deeper (``ForecastPlanner(fallback=τ)``); the truth row's likely occupancy is the true one.
 
 FORECAST_PT defaults to ``sota_runs/navigation/forecast/seed0/forecast.pt`` (``aenav train-forecast
 forecast.seed=0 hydra.run.dir=sota_runs/navigation/forecast/seed0``). Tuned on training-like episodes:
@@ -25,15 +30,18 @@ import torch
 
 from aenav.forecast import load_forecaster
 from aenav.planners.forecast import ForecastPlanner
-from aenav.shield import SafetyShield
 from aenav.task import NavConfig, NavState, NavTask
 from aenav.task.obstacles import move_obstacles
 
-ROWS = ((0.0, False), (2.0, False), (4.0, False), ("truth", False), (0.0, True), (4.0, True))
-"""(weight, or ``truth``; shielded). Weight 0 is the ``predictive_tracked`` planner."""
+ROWS = ((0.0, False, None), (2.0, False, None), (4.0, False, None), ("truth", False, None), (0.0, True, None),
+        (4.0, True, None))  # fmt: skip
+"""(weight, or ``truth``; shielded; fallback). Weight 0 is the ``predictive_tracked`` planner."""
+FALLBACK_ROWS = ((0.0, False, None), ("truth", False, 0.5), (2.0, False, 0.1), (2.0, False, 0.3))
+"""``--fallback``: where the bound boxes the robot in, search again against the likely occupancy
+(``ForecastPlanner(fallback=τ)``); with the truth, the likely occupancy is the true one."""
 SPEEDS = (0.5, 1.0)
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import EPISODES, SEEDS, rates, timed_table  # noqa: E402
+from predictive_risk.run import EPISODES, timed_row, timed_table  # noqa: E402
 
 
 class TruthRanked(ForecastPlanner):
@@ -54,44 +62,49 @@ class TruthRanked(ForecastPlanner):
         return self._truth
 
 
-def speed_rows(path: Path, speed: float) -> list[dict]:
+def speed_rows(path: Path, speed: float, specs: tuple) -> list[dict]:
     """Every row at one speed (one process per speed, one thread each)."""
     torch.set_num_threads(1)
     forecaster = load_forecaster(path)
     rows = []
-    for weight, shielded in ROWS:
+    for weight, shielded, fallback in specs:
         if weight == "truth":
-            planner, name = TruthRanked(forecaster, weight=4.0), "truth-ranked(w=4) *(privileged)*"
+            planner = TruthRanked(forecaster, weight=4.0, fallback=fallback)
+            name = "truth-ranked(w=4" + (", fallback)" if fallback else ")") + " *(privileged)*"
         else:
-            planner = ForecastPlanner(forecaster, weight=weight)
-            name = "predictive_tracked" if weight == 0 else f"forecast(w={weight:g})"
-        name += "+shield" if shielded else ""
-        clock = time.time()
-        policy = SafetyShield(planner) if shielded else planner
-        per_seed = {seed: rates(policy, speed, seed) for seed in SEEDS}
-        rows.append({"planner": name, "speed": speed, "seeds": per_seed, "seconds": round(time.time() - clock)})
-        print(name, speed, {s: r["success"] for s, r in per_seed.items()}, flush=True)
+            planner = ForecastPlanner(forecaster, weight=weight, fallback=fallback)
+            name = "predictive_tracked" if weight == 0 else f"forecast(w={weight:g}"
+            name += "" if weight == 0 else (f", fallback={fallback:g})" if fallback else ")")
+        rows.append(timed_row(name, planner, shielded, speed))
     return rows
 
 
 def main() -> None:
     out = Path(__file__).parent
-    path = Path(sys.argv[1] if len(sys.argv) > 1 else "sota_runs/navigation/forecast/seed0/forecast.pt")
+    args = sys.argv[1:]
+    fallback = "--fallback" in args
+    args = [a for a in args if a != "--fallback"]
+    path = Path(args[0] if args else "sota_runs/navigation/forecast/seed0/forecast.pt")
     forecaster = load_forecaster(path)
     started = time.time()
+    specs = FALLBACK_ROWS if fallback else ROWS
     with ProcessPoolExecutor(len(SPEEDS)) as pool:
-        rows = [row for part in pool.map(speed_rows, [path] * len(SPEEDS), SPEEDS) for row in part]
-    command = "python sota_runs/navigation/levers/forecast/run.py" + (f" {sys.argv[1]}" if len(sys.argv) > 1 else "")
+        parts = pool.map(speed_rows, [path] * len(SPEEDS), SPEEDS, [specs] * len(SPEEDS))
+        rows = [row for part in parts for row in part]
+    command = "python sota_runs/navigation/levers/forecast/run.py" + "".join(f" {a}" for a in sys.argv[1:])
+    stem = "fallback" if fallback else "eval"
     result = {"command": command, "forecaster": str(path), "forecaster_metrics": forecaster.metrics,
               "episodes": EPISODES, "rows": rows}  # fmt: skip
-    (out / "eval.json").write_text(json.dumps(result, indent=1))
+    (out / f"{stem}.json").write_text(json.dumps(result, indent=1))
     lines = [
-        "# The tracked planner ranking by a learned forecast",
+        "# The tracked planner searching against the forecast where the bound boxes it in"
+        if fallback
+        else "# The tracked planner ranking by a learned forecast",
         "",
         *timed_table(command, time.time() - started, rows, note=f"Forecaster `{path}`. "),
     ]
-    (out / "eval.md").write_text("\n".join(lines) + "\n")
-    print(f"wrote {out / 'eval.md'}", file=sys.stderr)
+    (out / f"{stem}.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {out / f'{stem}.md'}", file=sys.stderr)
 
 
 if __name__ == "__main__":

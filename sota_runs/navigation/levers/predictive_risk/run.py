@@ -45,6 +45,17 @@ def table_row(row: dict) -> str:
     return f"| {row['planner']} | {row['speed']:g} | " + " | ".join(cells) + f" | {mean:.1f}"
 
 
+def timed_row(name: str, planner, shielded: bool, speed: float) -> dict:
+    """One row of a lever that times its rows: ``planner`` (behind the committed shield when
+    ``shielded``) on every seed's episodes at ``speed``."""
+    name += "+shield" if shielded else ""
+    clock = time.time()
+    policy = SafetyShield(planner) if shielded else planner
+    per_seed = {seed: rates(policy, speed, seed) for seed in SEEDS}
+    print(name, speed, {s: r["success"] for s, r in per_seed.items()}, flush=True)
+    return {"planner": name, "speed": speed, "seeds": per_seed, "seconds": round(time.time() - clock)}
+
+
 def timed_table(command: str, seconds: float, rows: list[dict], note: str = "") -> list[str]:
     """What a lever that times its rows writes under its title: the command, the episodes (``note``
     after them), and a line per row with the seconds it took."""

@@ -21,7 +21,6 @@ from pathlib import Path
 import torch
 
 from aenav.planners import RiskAwarePlanner
-from aenav.shield import SafetyShield
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import tracked
 from aenav.task import NavConfig, NavTask
@@ -30,7 +29,7 @@ ROWS = ((3, None, False), (8, 8, False), (12, 8, False), (8, 12, False), (3, Non
 """(grids remembered, refinements of the hypothesis boxes, shielded); depth 3 is ``predictive_risk``."""
 SPEEDS = (0.5, 1.0)
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import EPISODES, SEEDS, rates, timed_table  # noqa: E402
+from predictive_risk.run import EPISODES, SEEDS, timed_row, timed_table  # noqa: E402
 
 
 def tightness(depth: int, batch: int = 64, steps: int = 30) -> dict[int, dict[str, float]]:
@@ -64,12 +63,7 @@ def main() -> None:
             if levels is not None:
                 planner.history.levels = levels
             name = f"predictive_risk(depth={depth}" + (f", levels={levels})" if levels else ")")
-            name += "+shield" if shielded else ""
-            clock = time.time()
-            policy = SafetyShield(planner) if shielded else planner
-            per_seed = {seed: rates(policy, speed, seed) for seed in SEEDS}
-            rows.append({"planner": name, "speed": speed, "seeds": per_seed, "seconds": round(time.time() - clock)})
-            print(name, speed, {s: r["success"] for s, r in per_seed.items()}, flush=True)
+            rows.append(timed_row(name, planner, shielded, speed))
     size = tightness(8)
     command = "python sota_runs/navigation/levers/tracked_history/run.py"
     result = {"command": command, "episodes": EPISODES, "rows": rows, "bound_cells_per_obstacle": size}
