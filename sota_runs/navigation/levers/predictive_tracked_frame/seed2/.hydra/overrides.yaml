@@ -1,0 +1,3 @@
+- experiment=predictive_tracked_td3
+- seed=2
+- progress=false
