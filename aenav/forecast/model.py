@@ -34,6 +34,8 @@ class ForecastNet(nn.Module):
     def __init__(self, config: ForecastConfig) -> None:
         super().__init__()
         self.config = config
+        self.metrics: dict[str, Any] = {}
+        """What its training measured (held-out losses, wall time), as saved with it."""
         layers: list[nn.Module] = []
         width = 2 * config.depth + 1
         for d in config.dilations:

@@ -67,8 +67,12 @@ class ForecastPlanner(TrackedPlanner):
 
     def _plan(self, history: GridHistory, moving: torch.Tensor, grid: torch.Tensor, position: torch.Tensor,
               target: torch.Tensor, fields: torch.Tensor | None) -> torch.Tensor:  # fmt: skip
-        needed = moving.any() and (self.weight > 0 or self.fallback is not None)
-        self._ahead = self.probabilities(history) if needed else None
+        self._ahead = None
+        if moving.any() and (self.weight > 0 or self.fallback is not None):
+            # Only robots whose obstacles move read the forecast: the network runs on their grids alone.
+            rows = moving.nonzero().squeeze(1)
+            ahead = self.probabilities(history.subset(rows))
+            self._ahead = ahead.new_zeros((len(moving), *ahead.shape[1:])).index_copy_(0, rows, ahead)
         return super()._plan(history, moving, grid, position, target, fields)
 
     def _risk(self, history: GridHistory, blocked: list[torch.Tensor], moving: torch.Tensor, cell: float):
