@@ -56,7 +56,7 @@ class Policy:
         self.predictive = next((t for t in self.transforms if isinstance(t, PredictiveDirection)), None)
         self._previous: torch.Tensor | None = None
         self._visits: torch.Tensor | None = None
-        self._field: tuple[torch.Tensor, torch.Tensor] | None = None  # static grid, field
+        self._field: tuple[torch.Tensor, ...] | None = None  # GoalField.STATE
         self._target: torch.Tensor | None = None  # each robot's target at the last call
         # The action parameterisation is the env's; older files keep it under agent, the oldest nowhere.
         action = env.get("action", agent.get("action", "heading"))
@@ -112,8 +112,13 @@ class Policy:
 
         Runs in inference mode (no autograd bookkeeping): the headings are plain values."""
         grid, position, target = self._checked(grid, position, target)
-        td = self.actor(self._observe(grid, position, target))
-        action = td["action"]
+        td = self._observe(grid, position, target)
+        # The actor's two modules by hand (make_actor's MLP, then its TanhModule): TensorDictModule's
+        # write of a plain tensor looks pandas up on every call (tensordict 0.14.3), a tenth of a
+        # millisecond of a one-robot call; the same values.
+        body, squash = self.actor[0], self.actor[1]
+        td.set(body.out_keys[0], body.module(td.get(body.in_keys[0])))
+        action = squash(td).get("action")
         return (action if self.to_heading is None else self.to_heading.heading(action, td))[:, 0]
 
     def _observe(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> TensorDict:
@@ -134,20 +139,19 @@ class Policy:
             td.set("visits", self._visits)
         if self.goal_field is not None:
             if fresh:
-                static, field = self.goal_field.start(grid, target)
+                state = self.goal_field.start(grid, target)
             elif new.numel() == 0:
-                static, field = self.goal_field.advance(*self._field, grid, target)
+                state = self.goal_field.advance(*self._field, grid, target)
             else:  # the others go on from their fields, the new episodes start theirs
                 going = (~changed).nonzero().squeeze(1)
-                static, field = self._field
+                state = self._field
                 if going.numel():
-                    advanced = self.goal_field.advance(static[going], field[going], grid[going], target[going])
-                    static, field = (x.index_copy(0, going, y) for x, y in zip((static, field), advanced, strict=True))
+                    advanced = self.goal_field.advance(*(x[going] for x in state), grid[going], target[going])
+                    state = tuple(x.index_copy(0, going, y) for x, y in zip(state, advanced, strict=True))
                 restarted = self.goal_field.start(grid[new], target[new])
-                static, field = (x.index_copy(0, new, y) for x, y in zip((static, field), restarted, strict=True))
-            self._field = (static, field)
-            td.set("static_grid", static)
-            td.set("goal_field", field)
+                state = tuple(x.index_copy(0, new, y) for x, y in zip(state, restarted, strict=True))
+            self._field = state
+            td.update(dict(zip(GoalField.STATE, state, strict=True)))
         if self.predictive is not None:  # its grids are held by the transform itself, which advances all
             self.predictive.restart(None if fresh else new)
         return self.transforms(td)

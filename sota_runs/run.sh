@@ -7,7 +7,7 @@
 #                shielded, and the oracle (sota_runs/baselines/run.sh: the speeds suite and the navigation suites)
 #   planners     the same, for the navigating planners alone (after a change to them or to aenav.shield)
 #   performance  inference latency and the side-by-side benchmark; run alone (they time things)
-#   performance-route  the inference latency of the route planners alone (sota_runs/benchmarks/route/)
+#   performance-route  the inference latency of the route planners alone (sota_runs/benchmarks/route/, route_1thread/)
 #   figures      Figures 3-4 per grid, Figure 7, success against speed
 #   report       sota_runs/README.md from all of the above
 # The navigating configurations' own runs are made by sota_runs/navigation/run.sh.
@@ -54,13 +54,19 @@ performance() {
   $PY -m aenav.bench.side_by_side
 }
 
-performance_route() {  # the route and predictive-frame planners alone (quicker than performance): sota_runs/benchmarks/route/
-  $PY -m aenav.bench.inference --no-baselines --repeats 3 --out sota_runs/benchmarks/route \
-    --policy "route_td3=$PLANNERS/route/seed0/agent.pt" --policy "route_td3+shield=shield:$PLANNERS/route/seed0/agent.pt" \
-    --moving "route_td3_moving=$PLANNERS/route_moving/seed0/agent.pt" \
-    --moving "route_td3_moving+shield=shield:$PLANNERS/route_moving/seed0/agent.pt" \
-    --moving "predictive_td3=$PLANNERS/predictive_frame/seed0/agent.pt" \
-    --moving "predictive_td3+shield=shield:$PLANNERS/predictive_frame/seed0/agent.pt"
+performance_route() {  # the route and predictive-frame planners alone (quicker than performance), at two torch
+  # threads (sota_runs/benchmarks/route/) and at one (route_1thread/: one robot's small ops gain nothing from a second)
+  local threads out
+  for threads in 2 1; do
+    out=sota_runs/benchmarks/route
+    [ "$threads" = 1 ] && out=sota_runs/benchmarks/route_1thread
+    $PY -m aenav.bench.inference --no-baselines --repeats 3 --threads "$threads" --out "$out" \
+      --policy "route_td3=$PLANNERS/route/seed0/agent.pt" --policy "route_td3+shield=shield:$PLANNERS/route/seed0/agent.pt" \
+      --moving "route_td3_moving=$PLANNERS/route_moving/seed0/agent.pt" \
+      --moving "route_td3_moving+shield=shield:$PLANNERS/route_moving/seed0/agent.pt" \
+      --moving "predictive_td3=$PLANNERS/predictive_frame/seed0/agent.pt" \
+      --moving "predictive_td3+shield=shield:$PLANNERS/predictive_frame/seed0/agent.pt"
+  done
 }
 
 case "${1:-all}" in

@@ -19,11 +19,11 @@ from dataclasses import dataclass
 import torch
 from tensordict import TensorDictBase
 from torch import nn
-from torchrl.data import Bounded, Composite, Unbounded
+from torchrl.data import Bounded, Categorical, Composite, Unbounded
 from torchrl.envs import CatTensors, Compose, ObservationNorm, Transform
 
 from aenav.encoders.config import AE_KINDS
-from aenav.task.octile import cell_of, distance_field
+from aenav.task.octile import SUCCESSOR_CELLS, cell_of, distance_field, successors
 from aenav.task.route import ROUTE_CLEARANCE, flat_rows, route_heading
 from aenav.task.window import egocentric_patch, window_around
 
@@ -251,28 +251,49 @@ class GoalField(Transform):
     (``static_grid``): on a static map the grid itself; on a moving one the walls and the obstacles
     that have not moved off their cell yet. So the field is computed once at reset and changes only
     when a cell frees up, when it is relaxed from its last values (distances only shrink), batched
-    over the robots that need it. Both are carried in the tensordict, like the visit counts;
-    outside an env (``aenav.Policy``) the caller keeps them, or the field is the current grid's."""
+    over the robots that need it. With it are kept the route's moves down it (``goal_moves``,
+    :func:`~aenav.task.octile.successors`, and ``goal_moves_current``, where they are), so that the
+    route's waypoint (:class:`RouteDirection`) walks them instead of weighing each step's moves again.
+    All four are carried in the tensordict, like the visit counts (:data:`STATE`); outside an env
+    (``aenav.Policy``) the caller keeps them, or the field is the current grid's."""
+
+    STATE = ("static_grid", "goal_field", "goal_moves", "goal_moves_current")
+    """What an episode carries from step to step (what :meth:`start` and :meth:`advance` return)."""
 
     def __init__(self, patch_size: int, cell_size: float) -> None:
         super().__init__(in_keys=["grid", "position", "target"], out_keys=["field_code"])
         self.patch_size, self.cell_size = patch_size, cell_size
 
-    def start(self, grid: torch.Tensor, target: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """``static_grid`` and ``goal_field`` for episodes that begin on ``grid``."""
-        return grid.clone(), distance_field(grid, cell_of(target, self.cell_size, grid.shape[-1]))
+    def start(self, grid: torch.Tensor, target: torch.Tensor) -> tuple[torch.Tensor, ...]:
+        """The :data:`STATE` of episodes that begin on ``grid``."""
+        field = distance_field(grid, cell_of(target, self.cell_size, grid.shape[-1]))
+        current = torch.ones(grid.shape[0], dtype=torch.bool, device=grid.device)
+        return grid.clone(), field, successors(field, grid), current
 
-    def advance(
-        self, static: torch.Tensor, field: torch.Tensor, grid: torch.Tensor, target: torch.Tensor
-    ) -> tuple[torch.Tensor, torch.Tensor]:
-        """The two after a step onto ``grid``: cells free now leave ``static_grid``; the field is
-        relaxed where that happened (the old field bounds the new one)."""
+    def advance(self, static: torch.Tensor, field: torch.Tensor, moves: torch.Tensor | None,
+                current: torch.Tensor | None, grid: torch.Tensor,
+                target: torch.Tensor) -> tuple[torch.Tensor, ...]:  # fmt: skip
+        """The :data:`STATE` after a step onto ``grid``: cells free now leave ``static_grid``; the field
+        is relaxed where that happened (the old field bounds the new one); the moves of rows whose
+        field changed are stale, and the stale ones are redone when that is at most
+        :data:`~aenav.task.octile.SUCCESSOR_CELLS` cells' work (a large batch on moving maps, whose
+        fields change at nearly every step, weighs its route's moves step by step instead)."""
+        n = grid.shape[-1]
+        if moves is None or current is None:  # a caller without them: every row's are to be made
+            moves = torch.zeros(grid.shape[0], (n + 2) ** 2, dtype=torch.long, device=grid.device)
+            current = torch.zeros(grid.shape[0], dtype=torch.bool, device=grid.device)
         now = torch.minimum(static, grid)
-        changed = (now != static).flatten(1).any(1).nonzero().squeeze(1)
-        if changed.numel() == 0:
-            return static, field
-        goal = cell_of(target[changed], self.cell_size, grid.shape[-1])
-        return now, field.index_copy(0, changed, distance_field(now[changed], goal, bound=field[changed]))
+        changed = (now != static).flatten(1).any(1)
+        if changed.any():
+            rows = changed.nonzero().squeeze(1)
+            goal = cell_of(target[rows], self.cell_size, n)
+            field = field.index_copy(0, rows, distance_field(now[rows], goal, bound=field[rows]))
+            current = current & ~changed
+        redo = (~current).nonzero().squeeze(1)
+        if redo.numel() > 0 and redo.numel() * n * n <= SUCCESSOR_CELLS:
+            moves = moves.index_copy(0, redo, successors(field[redo], now[redo]))
+            current = torch.ones_like(current)
+        return now, field, moves, current
 
     def code(self, field: torch.Tensor, position: torch.Tensor) -> torch.Tensor:
         half = self.patch_size // 2
@@ -285,8 +306,9 @@ class GoalField(Transform):
         static, field = tensordict.get("static_grid", None), tensordict.get("goal_field", None)
         if static is None or field is None:
             raise KeyError("GoalField needs 'static_grid' and 'goal_field' in the step's input (do not exclude them)")
-        static, field = self.advance(static, field, next_tensordict.get("grid"), next_tensordict.get("target"))
-        return self._write(next_tensordict, static, field)
+        moves, current = tensordict.get("goal_moves", None), tensordict.get("goal_moves_current", None)
+        grid, target = next_tensordict.get("grid"), next_tensordict.get("target")
+        return self._write(next_tensordict, *self.advance(static, field, moves, current, grid, target))
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
         grid, target = tensordict_reset.get("grid"), tensordict_reset.get("target")
@@ -296,28 +318,36 @@ class GoalField(Transform):
         # A partial reset: TorchRL keeps the rows that go on from before, so only the episodes
         # that restart get a field (it is not cheap); the other rows are placeholders.
         rows = mask.reshape(-1).nonzero().squeeze(1)
+        n = grid.shape[-1]
         field = torch.full_like(grid, math.inf)
-        field[rows] = self.start(grid[rows], target[rows])[1]
-        return self._write(tensordict_reset, grid.clone(), field)
+        moves = torch.zeros(*grid.shape[:-2], (n + 2) ** 2, dtype=torch.long, device=grid.device)
+        current = torch.zeros(grid.shape[:-2], dtype=torch.bool, device=grid.device)
+        _, field[rows], moves[rows], current[rows] = self.start(grid[rows], target[rows])
+        return self._write(tensordict_reset, grid.clone(), field, moves, current)
 
     def forward(self, tensordict: TensorDictBase) -> TensorDictBase:
-        static, field = tensordict.get("static_grid", None), tensordict.get("goal_field", None)
-        if static is None or field is None:
-            static, field = self.start(tensordict.get("grid"), tensordict.get("target"))
-        return self._write(tensordict, static, field)
+        state = [tensordict.get(key, None) for key in self.STATE]
+        if state[0] is None or state[1] is None:
+            state = self.start(tensordict.get("grid"), tensordict.get("target"))
+        return self._write(tensordict, *state)
 
-    def _write(self, tensordict: TensorDictBase, static: torch.Tensor, field: torch.Tensor) -> TensorDictBase:
-        tensordict.set("static_grid", static)
-        tensordict.set("goal_field", field)
-        tensordict.set(self.out_keys[0], self.code(field, tensordict.get("position")))
+    def _write(self, tensordict: TensorDictBase, *state: torch.Tensor | None) -> TensorDictBase:
+        for key, value in zip(self.STATE, state, strict=True):
+            if value is not None:
+                tensordict.set(key, value)
+        tensordict.set(self.out_keys[0], self.code(state[1], tensordict.get("position")))
         return tensordict
 
     def transform_observation_spec(self, observation_spec: Composite) -> Composite:
         grid = observation_spec["grid"]
+        batch = observation_spec.shape
         observation_spec["static_grid"] = grid.clone()
         observation_spec["goal_field"] = Unbounded(shape=grid.shape, dtype=grid.dtype, device=grid.device)
+        cells = (grid.shape[-1] + 2) ** 2
+        observation_spec["goal_moves"] = Unbounded(shape=(*batch, cells), dtype=torch.long, device=grid.device)
+        observation_spec["goal_moves_current"] = Categorical(2, shape=batch, dtype=torch.bool, device=grid.device)
         observation_spec[self.out_keys[0]] = Bounded(
-            -1.0, 1.0, shape=(*observation_spec.shape, self.patch_size**2), dtype=grid.dtype, device=grid.device
+            -1.0, 1.0, shape=(*batch, self.patch_size**2), dtype=grid.dtype, device=grid.device
         )
         return observation_spec
 
@@ -336,7 +366,10 @@ class RouteDirection(Transform):
         position = tensordict.get("position")
         batch = position.shape[:-1]
         flat = flat_rows([tensordict.get(key) for key in self.in_keys], len(batch))
-        heading = route_heading(*flat, self.cell_size, self.clearance).reshape(*batch)
+        moves, current = (tensordict.get(key, None) for key in ("goal_moves", "goal_moves_current"))
+        if moves is not None and current is not None:
+            moves, current = flat_rows([moves, current], len(batch))
+        heading = route_heading(*flat, self.cell_size, self.clearance, moves=moves, current=current).reshape(*batch)
         tensordict.set("route_code", torch.stack((heading.cos(), heading.sin()), -1).to(position.dtype))
         return tensordict
 

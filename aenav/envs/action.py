@@ -88,7 +88,11 @@ class HeadingFromVector(Transform):
             batch = position.shape[:-1]
             keys = ("goal_field", "static_grid", "position", "target")
             flat = flat_rows([tensordict.get(key) for key in keys], len(batch))
-            route = route_heading(*flat, self.cell_size, self.clearance).reshape(*batch, 1)
+            moves, current = (tensordict.get(key, None) for key in ("goal_moves", "goal_moves_current"))
+            if moves is not None and current is not None:
+                moves, current = flat_rows([moves, current], len(batch))
+            route = route_heading(*flat, self.cell_size, self.clearance, moves=moves, current=current)
+            route = route.reshape(*batch, 1)
         return wrap_angle(vector_to_heading(vector) + route)
 
     def _inv_call(self, tensordict: TensorDictBase) -> TensorDictBase:

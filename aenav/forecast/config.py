@@ -19,12 +19,19 @@ class ForecastConfig:
     dilations: List[int] = field(default_factory=lambda: [1, 2, 4, 8])  # noqa: UP006
     """One 3×3 convolution each: the receptive field's radius is their sum (15 cells: an obstacle
     at 1 m/s crosses 7 cells in 8 grids and 3 more ahead)."""
+    velocity_bank: int = 0
+    """Candidate velocities per axis (evenly over [-1, 1] cells per step) whose motion evidence the
+    network also sees (:meth:`~aenav.forecast.model.ForecastNet.motion_evidence`); 0: none, the
+    frames alone."""
     grid_size: int = 40
     map_kind: str = "scatter"
     """The maps its obstacles move on (walls stay where they are)."""
     v_max_low: float = 0.25
     v_max_high: float = 1.0
     """Each batch of sequences draws v_max uniformly from [low, high]; obstacle speeds are uniform in [0, v_max]."""
+    speed_mix: int = 1
+    """v_max draws per batch of sequences, each moving an equal share of them (1: the whole batch at one
+    speed, so the network's last updates see one speed only, which it then favours)."""
     sequences: int = 64
     sequence_steps: int = 60
     refresh_every: int = 100
@@ -42,9 +49,12 @@ class ForecastConfig:
 
     def __post_init__(self) -> None:
         for name in ("depth", "horizon", "channels", "grid_size", "sequences", "refresh_every", "updates",
-                     "batch_size", "eval_sequences", "threads"):  # fmt: skip
+                     "batch_size", "eval_sequences", "threads", "speed_mix"):  # fmt: skip
             check_int(f"forecast.{name}", getattr(self, name), minimum=1)
         check_int("forecast.sequence_steps", self.sequence_steps, minimum=self.horizon + 1)
+        check_int("forecast.velocity_bank", self.velocity_bank, minimum=0)
+        if self.velocity_bank == 1:
+            raise ValueError("forecast.velocity_bank must be 0 (none) or at least 2 velocities per axis, got 1")
         if not self.dilations:
             raise ValueError("forecast.dilations must list at least one dilation")
         for d in self.dilations:
@@ -56,6 +66,10 @@ class ForecastConfig:
         if self.v_max_low > self.v_max_high:
             raise ValueError(
                 f"forecast.v_max_low ({self.v_max_low}) must not exceed forecast.v_max_high ({self.v_max_high})"
+            )
+        if self.speed_mix > self.sequences:
+            raise ValueError(
+                f"forecast.speed_mix ({self.speed_mix}) must not exceed forecast.sequences ({self.sequences})"
             )
         if self.map_kind not in MAP_KINDS:
             raise ValueError(f"forecast.map_kind must be one of {', '.join(MAP_KINDS)}, got {self.map_kind!r}")

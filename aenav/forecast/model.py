@@ -37,7 +37,9 @@ class ForecastNet(nn.Module):
         self.metrics: dict[str, Any] = {}
         """What its training measured (held-out losses, wall time), as saved with it."""
         layers: list[nn.Module] = []
-        width = 2 * config.depth + 1
+        width = 2 * config.depth + 1 + config.velocity_bank**2
+        if config.velocity_bank:
+            self.register_buffer("bank_index", velocity_bank_index(config), persistent=False)
         for d in config.dilations:
             layers += [nn.Conv2d(width, config.channels, 3, padding=d, dilation=d), nn.ReLU()]
             width = config.channels
@@ -45,12 +47,44 @@ class ForecastNet(nn.Module):
         self.net = nn.Sequential(*layers)
 
     def forward(self, inputs: torch.Tensor) -> torch.Tensor:
+        if self.config.velocity_bank:
+            inputs = torch.cat((inputs, self.motion_evidence(inputs)), 1)
         return self.net(inputs)
+
+    def motion_evidence(self, inputs: torch.Tensor) -> torch.Tensor:
+        """``[B, V², N, N]``: per cell and candidate velocity v, the share of the older seen grids
+        that are occupied where an obstacle now in that cell would have been, ``round(j·v)`` cells
+        back, j grids ago. A real obstacle's own velocity scores 1 (outside reflections); a cell's
+        chance clutter scores the obstacles' density. It puts the motion hypotheses that the CNN's
+        small kernels would have to assemble from 8 grids next to each cell, at the cost of gathers."""
+        depth, n = self.config.depth, inputs.shape[-1]
+        reach = depth - 1
+        older = torch.nn.functional.pad(inputs[:, : depth - 1].flip(1), (reach, reach, reach, reach))  # j = 1..D-1
+        flat = older.flatten(2)  # [B, D-1, (N + 2R)²]
+        index = self.bank_index  # [D-1, V², N²]: where each cell's obstacle was j grids ago, per velocity
+        hits = flat.gather(2, index.flatten(1).expand(flat.shape[0], -1, -1)).view(flat.shape[0], *index.shape)
+        seen = inputs[:, depth : 2 * depth - 1, 0, 0].flip(1)  # [B, D-1]: which older grids belong to the episode
+        share = (hits * seen[:, :, None, None]).sum(1) / seen.sum(1).clamp(min=1)[:, None, None]
+        return share.view(inputs.shape[0], -1, n, n)
 
     @torch.no_grad()
     def probabilities(self, frames: torch.Tensor, seen: torch.Tensor) -> torch.Tensor:
         """``[B, horizon, N, N]`` occupancy probabilities from frames ``[B, D, N, N]`` and ``seen`` ``[B]``."""
         return torch.sigmoid(self(forecast_inputs(frames, seen)))
+
+
+def velocity_bank_index(config: ForecastConfig) -> torch.Tensor:
+    """``[D-1, V², N²]``: for grid j + 1 back, velocity v (V per axis, evenly over [-1, 1] cells per
+    step) and cell c, the flat index of cell ``c - round(j·v)`` in the grid padded by D - 1 cells."""
+    n, reach, v = config.grid_size, config.depth - 1, config.velocity_bank
+    speeds = torch.linspace(-1.0, 1.0, v)
+    vy, vx = (a.flatten() for a in torch.meshgrid(speeds, speeds, indexing="ij"))  # [V²]
+    back = torch.arange(1, config.depth, dtype=torch.float32)[:, None]  # [D-1, 1]
+    dy, dx = torch.round(back * vy).long(), torch.round(back * vx).long()  # [D-1, V²]
+    rows, cols = torch.meshgrid(torch.arange(n), torch.arange(n), indexing="ij")
+    r = rows.flatten()[None, None] - dy[..., None] + reach
+    c = cols.flatten()[None, None] - dx[..., None] + reach
+    return r * (n + 2 * reach) + c
 
 
 def save_forecaster(net: ForecastNet, path: str | Path, metrics: dict[str, Any] | None = None) -> Path:

@@ -14,6 +14,8 @@ from aenav.forecast.model import ForecastNet
 
 EVAL_SPEEDS = (0.5, 1.0)
 """The held-out sequences' v_max: the moving suites' two speeds."""
+RECALL_AT = (0.1, 0.3)
+"""Thresholds at which the held-out recall is reported (those of the fallback lever)."""
 
 
 @torch.no_grad()
@@ -31,8 +33,32 @@ def evaluate(net: ForecastNet, config: ForecastConfig, every: int = 4) -> dict[s
         logits = torch.cat([net(part) for part in x.split(256)])
         for k in range(config.horizon):
             out[f"bce_v{v_max:g}_k{k + 1}"] = round(loss(logits[:, k], y[:, k]).item(), 5)
+        # What the fallback's threshold keeps one step ahead: the share of the cells obstacles do reach
+        # that it flags (recall), and how many cells it flags per such cell.
+        occupied = y[:, 0] > 0.5
+        for tau in RECALL_AT:
+            flagged = torch.sigmoid(logits[:, 0]) > tau
+            out[f"recall{round(100 * tau):02d}_v{v_max:g}_k1"] = round(
+                (flagged & occupied).sum().item() / occupied.sum().item(), 4
+            )
+            out[f"flagged{round(100 * tau):02d}_v{v_max:g}_k1"] = round(flagged.sum().item() / occupied.sum().item(), 3)
     net.train(was_training)
     return out
+
+
+def fresh_sequences(config: ForecastConfig, refresh: int, generator: torch.Generator) -> torch.Tensor:
+    """The ``refresh``-th batch of training sequences: ``config.speed_mix`` v_max draws in
+    [v_max_low, v_max_high], each moving an equal share of ``config.sequences`` maps (the last
+    share takes the remainder), each share from an env seed of its own."""
+    draws = torch.rand(config.speed_mix, generator=generator).tolist()
+    shares = [config.sequences // config.speed_mix] * config.speed_mix
+    shares[-1] += config.sequences - sum(shares)
+    parts = []
+    for k, (draw, share) in enumerate(zip(draws, shares, strict=True)):
+        v_max = config.v_max_low + draw * (config.v_max_high - config.v_max_low)
+        seed = config.seed * 1_000_000 + refresh if k == 0 else (config.seed * 1_000_000 + refresh) * 16 + k
+        parts.append(obstacle_sequences(config, v_max, seed, batch=share))
+    return torch.cat(parts)
 
 
 def train_forecaster(config: ForecastConfig, logger=None, progress: bool = False) -> tuple[ForecastNet, dict[str, Any]]:
@@ -45,11 +71,8 @@ def train_forecaster(config: ForecastConfig, logger=None, progress: bool = False
     started = time.time()
     sequences = None
     for update in range(config.updates):
-        if update % config.refresh_every == 0:  # fresh maps, at a fresh v_max, from a seed of their own
-            draw = torch.rand((), generator=generator).item()
-            v_max = config.v_max_low + draw * (config.v_max_high - config.v_max_low)
-            batch_seed = config.seed * 1_000_000 + update // config.refresh_every
-            sequences = obstacle_sequences(config, v_max, batch_seed)
+        if update % config.refresh_every == 0:  # fresh maps, at fresh v_max draws, from seeds of their own
+            sequences = fresh_sequences(config, update // config.refresh_every, generator)
         for group in optimiser.param_groups:
             group["lr"] = config.lr if update < 0.7 * config.updates else config.lr_final
         x, y = random_windows(sequences, config, config.batch_size, generator)

@@ -256,24 +256,37 @@ LATENCY_TARGETS = {False: (2.0, 20.0), True: (10.0, 100.0)}
 on static maps and on moving ones."""
 
 
-def latency_lines(bench: dict | None) -> list[str]:
-    """Issue 15's latency targets against ``sota_runs/benchmarks/route/inference.json`` (``sota_runs/run.sh
-    performance-route``): every timed row, the shielded ones being the targets' case."""
-    if not bench:
+def latency_lines(benches: list[dict]) -> list[str]:
+    """Issue 15's latency targets against the route benchmark's runs (``sota_runs/run.sh performance-route``:
+    ``sota_runs/benchmarks/route/inference.json`` at two torch threads, ``route_1thread/`` at one), every timed
+    row with each run's figures; a target is met where the row meets it at either thread count (a user picks
+    the threads for the batch: one robot's small ops gain nothing from a second thread)."""
+    if not benches:
         return ["(not measured yet: `bash sota_runs/run.sh performance-route`)"]
-    lines = [f"`{bench['command']}` ({bench['machine']['cpu']}, {bench['machine']['cores']} cores, "
-             f"{bench['machine']['torch_threads']} torch threads, {bench['machine']['date']}).", "",
-             "| planner | maps | one robot p99 (ms) | asked | per robot at B = 1024 (µs) | asked | verdict |",
+    threads = " / ".join(str(b["machine"]["torch_threads"]) for b in benches)
+    lines = [
+        f"`{b['command']}` ({b['machine']['cpu']}, {b['machine']['cores']} cores, "
+        f"{b['machine']['torch_threads']} torch threads, {b['machine']['date']})."
+        for b in benches
+    ]
+    lines = [" · ".join(lines), "",
+             f"| planner | maps | one robot p99 (ms), {threads} threads | asked | per robot at B = 1024 (µs), "
+             f"{threads} threads | asked | verdict |",
              "| --- | --- | ---: | ---: | ---: | ---: | --- |"]  # fmt: skip
-    for name, row in bench["rows"].items():
+    for name in benches[0]["rows"]:
+        runs = [b["rows"][name] for b in benches if name in b["rows"]]
         moving = "moving maps" in name
         p99, per_robot = LATENCY_TARGETS[moving]
-        missed = [f"p99 by {row['one_robot_p99_ms'] - p99:.1f} ms"] if row["one_robot_p99_ms"] > p99 else []
-        if row["per_robot_at_1024_us"] > per_robot:
-            missed.append(f"B = 1024 by {row['per_robot_at_1024_us'] - per_robot:.0f} µs")
+        best_p99 = min(r["one_robot_p99_ms"] for r in runs)
+        best_batch = min(r["per_robot_at_1024_us"] for r in runs)
+        missed = [f"p99 by {best_p99 - p99:.1f} ms"] if best_p99 > p99 else []
+        if best_batch > per_robot:
+            missed.append(f"B = 1024 by {best_batch - per_robot:.0f} µs")
         verdict = "met" if not missed else "**missed** (" + ", ".join(missed) + ")"
-        lines.append(f"| {name} | {'moving' if moving else 'static'} | {row['one_robot_p99_ms']:.2f} | ≤ {p99:g} | "
-                     f"{row['per_robot_at_1024_us']:.1f} | ≤ {per_robot:g} | {verdict} |")  # fmt: skip
+        one = " / ".join(f"{r['one_robot_p99_ms']:.2f}" for r in runs)
+        batch = " / ".join(f"{r['per_robot_at_1024_us']:.1f}" for r in runs)
+        lines.append(f"| {name} | {'moving' if moving else 'static'} | {one} | ≤ {p99:g} | {batch} | ≤ {per_robot:g} "
+                     f"| {verdict} |")  # fmt: skip
     return lines
 
 
@@ -360,12 +373,12 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 ""]  # fmt: skip
         for name, runs in rows.items():
             out += [f"#### `{name}`", "", *goal_table(runs, baselines), ""]
-        bench = root.parent / "benchmarks" / "route" / "inference.json"
+        benches = [root.parent / "benchmarks" / run / "inference.json" for run in ("route", "route_1thread")]
         out += ["#### Inference latency", "",
                 "Issue 15's targets, shield and distance field included: one robot p99 ≤ 2 ms on static maps and "
                 "≤ 10 ms on moving maps; per robot at B = 1024, ≤ 20 µs static and ≤ 100 µs moving (`aenav.Policy` "
                 "computes the field and the route from what `act(grid, position, target)` receives).", "",
-                *latency_lines(json.loads(bench.read_text()) if bench.is_file() else None), ""]  # fmt: skip
+                *latency_lines([json.loads(b.read_text()) for b in benches if b.is_file()]), ""]  # fmt: skip
         out += ["### What the shield and learning contribute", "",
                 "Success (mean over seeds) on the same episodes. The shield's share is the straight line's gain "
                 "behind it; learning's share is a learned planner's gain over the straight line with the same help. "

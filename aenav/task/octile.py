@@ -189,18 +189,17 @@ def reference_length(grid: torch.Tensor, start: torch.Tensor, target: torch.Tens
 
 SUCCESSOR_CELLS = 6400
 """Up to this many cells in the batch (``B·N²``), :func:`descend` first picks every cell's move at
-once and then walks those moves (two tensor ops a step: one robot's call is some 40 ops, not
-300); above it, it weighs the eight moves of the path's own cells step by step (less work)."""
+once (:func:`successors`) and then walks those moves (two tensor ops a step: one robot's call is
+some 40 ops, not 300); above it, it weighs the eight moves of the path's own cells step by step
+(less work). A caller that keeps the moves of a field that does not change (the route's
+``goal_moves``) walks them at any batch size."""
 
 
-def descend(field: torch.Tensor, grid: torch.Tensor, start_cell: torch.Tensor, steps: int) -> torch.Tensor:
-    """The next ``steps`` cells ``[B, steps]`` (flat indices) of a shortest path from
-    ``start_cell`` down ``field`` (moves as in :func:`distance_field`); the path stays
-    at the goal once there, and at the start where no path exists. Each step weighs the eight
-    moves at once: of the moves that realise the distance, the one to the lowest cell (ties:
-    the first of ``STRAIGHT + DIAGONAL``). The walk runs on the grid padded with a blocked
-    border, so that a move needs no bounds check: a few tensor ops per step, whatever the batch."""
-    batch, n = field.shape[0], field.shape[-1]
+def _mover(field: torch.Tensor, grid: torch.Tensor):
+    """The move rule of :func:`descend` on ``field`` and ``grid`` ``[B, N, N]``, on the grid padded with
+    a blocked border (a move needs no bounds check): a function from cells ``[B, C]`` (padded flat
+    indices) to the cell each moves to."""
+    n = field.shape[-1]
     m, device = n + 2, field.device
     padded_field = torch.nn.functional.pad(field, (1, 1, 1, 1), value=math.inf).flatten(1)
     free = torch.nn.functional.pad(grid < 0.5, (1, 1, 1, 1), value=False).flatten(1)
@@ -212,7 +211,6 @@ def descend(field: torch.Tensor, grid: torch.Tensor, start_cell: torch.Tensor, s
     cost = torch.tensor([1.0] * len(STRAIGHT) + [math.sqrt(2.0)] * len(DIAGONAL), device=device)
 
     def move(cell: torch.Tensor) -> torch.Tensor:
-        """The cell each of ``cell`` ``[B, C]`` moves to (padded flat indices)."""
         here = padded_field.gather(1, cell).unsqueeze(-1)
         to = cell.unsqueeze(-1) + step  # [B, C, 8]
         flat = to.flatten(1)
@@ -223,21 +221,61 @@ def descend(field: torch.Tensor, grid: torch.Tensor, start_cell: torch.Tensor, s
         candidates = torch.cat((here, below.masked_fill(~ok | (below + cost > here + 1e-4), math.inf)), -1)
         return torch.cat((cell.unsqueeze(-1), to), -1).gather(-1, candidates.argmin(-1, keepdim=True))[..., 0]
 
+    return move
+
+
+def successors(field: torch.Tensor, grid: torch.Tensor) -> torch.Tensor:
+    """``[B, (N + 2)²]``: every cell's next cell down ``field`` on ``grid`` (``[B, N, N]``) by the move
+    rule of :func:`descend`, as flat indices in the grid padded by one cell (the border stays put).
+    Walking it is what :func:`descend` does; a field that does not change can keep it."""
+    batch, n = field.shape[0], field.shape[-1]
+    m, device = n + 2, field.device
+    inner = ((torch.arange(n, device=device) + 1)[:, None] * m + torch.arange(n, device=device) + 1).flatten()
+    table = torch.arange(m * m, device=device).repeat(batch, 1)
+    table[:, inner] = _mover(field, grid)(inner.expand(batch, -1))
+    return table
+
+
+def descend(field: torch.Tensor, grid: torch.Tensor, start_cell: torch.Tensor, steps: int,
+            moves: torch.Tensor | None = None, current: torch.Tensor | None = None) -> torch.Tensor:  # fmt: skip
+    """The next ``steps`` cells ``[B, steps]`` (flat indices) of a shortest path from
+    ``start_cell`` down ``field`` (moves as in :func:`distance_field`); the path stays
+    at the goal once there, and at the start where no path exists. Each step weighs the eight
+    moves at once: of the moves that realise the distance, the one to the lowest cell (ties:
+    the first of ``STRAIGHT + DIAGONAL``). ``moves``: :func:`successors` of this field and grid,
+    kept by the caller, where ``current`` ``[B]`` (None: everywhere) says they are (the other rows
+    are weighed afresh); the path is the same."""
+    batch, n = field.shape[0], field.shape[-1]
+    m = n + 2
     cell = ((torch.div(start_cell, n, rounding_mode="floor") + 1) * m + start_cell % n + 1)[:, None]
-    path = []
-    if batch * n * n <= SUCCESSOR_CELLS:  # every cell's move, then the walk along them
-        inner = ((torch.arange(n, device=device) + 1)[:, None] * m + torch.arange(n, device=device) + 1).flatten()
-        successor = torch.arange(m * m, device=device).repeat(batch, 1)
-        successor[:, inner] = move(inner.expand(batch, -1))
-        for _ in range(steps):
-            cell = successor.gather(1, cell)
-            path.append(cell)
+    if moves is not None and current is not None and not current.any():
+        moves = None  # none of them current (a large batch on moving maps)
+    if moves is None and batch * n * n <= SUCCESSOR_CELLS:
+        moves, current = successors(field, grid), None
+    if moves is None:
+        padded = _stepwise(_mover(field, grid), cell, steps)
     else:
-        for _ in range(steps):
-            cell = move(cell)
-            path.append(cell)
-    padded = torch.cat(path, 1)
+        padded = _walk(moves, cell, steps)  # a stale row's moves are still indices into its own row
+        stale = None if current is None else (~current).nonzero().squeeze(1)
+        if stale is not None and stale.numel():
+            padded[stale] = _stepwise(_mover(field[stale], grid[stale]), cell[stale], steps)
     return (torch.div(padded, m, rounding_mode="floor") - 1) * n + padded % m - 1
+
+
+def _walk(moves: torch.Tensor, cell: torch.Tensor, steps: int) -> torch.Tensor:
+    path = []
+    for _ in range(steps):
+        cell = moves.gather(1, cell)
+        path.append(cell)
+    return torch.cat(path, 1)
+
+
+def _stepwise(move, cell: torch.Tensor, steps: int) -> torch.Tensor:
+    path = []
+    for _ in range(steps):
+        cell = move(cell)
+        path.append(cell)
+    return torch.cat(path, 1)
 
 
 def reference_path(grid: torch.Tensor, start: torch.Tensor, goal: torch.Tensor, cell: float) -> torch.Tensor:

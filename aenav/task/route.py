@@ -30,15 +30,18 @@ def waypoint(
     cell_size: float,
     lookahead: int = LOOKAHEAD,
     clearance: float = 0.0,
+    moves: torch.Tensor | None = None,
+    current: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """``[B, 2]``: the farthest of the next ``lookahead`` cells of a shortest octile path down
     ``field`` (``[B, N, N]``, towards ``target``'s cell) that ``position`` sees on ``grid`` by the
     env's exact segment test, every occupied cell inflated by ``clearance`` cells; the next path
     cell where none is seen, the target itself once the path reaches its cell, and the target
-    where no path exists (nothing better to aim at)."""
+    where no path exists (nothing better to aim at). ``moves``, ``current``: the field's kept
+    :func:`~aenav.task.octile.successors` and where they are current (the same waypoint, fewer ops)."""
     batch, n = grid.shape[0], grid.shape[-1]
     goal, here = cell_of(target, cell_size, n), cell_of(position, cell_size, n)
-    path = descend(field, grid, here, lookahead)  # [B, K]
+    path = descend(field, grid, here, lookahead, moves, current)  # [B, K]
     points = cell_centre(path.flatten(), cell_size, n).view(batch, lookahead, 2)
     points = torch.where((path == goal[:, None])[..., None], target[:, None], points)
     # The exact test of the env, on every candidate at once. Path cell k (from 0) lies at most k + 1
@@ -67,10 +70,14 @@ def route_heading(
     target: torch.Tensor,
     cell_size: float,
     clearance: float = ROUTE_CLEARANCE,
+    moves: torch.Tensor | None = None,
+    current: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """``[B]`` heading (radians) from ``position`` to its :func:`waypoint` with ``clearance``: the
     x-axis of the route frame (``env.action=route_frame``, ``obs.route``)."""
-    offset = waypoint(field, grid, position, target, cell_size, clearance=clearance) - position
+    offset = (
+        waypoint(field, grid, position, target, cell_size, clearance=clearance, moves=moves, current=current) - position
+    )
     return torch.atan2(offset[:, 1], offset[:, 0])
 
 

@@ -4,10 +4,12 @@ depth: 8
 horizon: 3
 channels: 32
 dilations: [1, 2, 4, 8]
+velocity_bank: 0
 grid_size: 40
 map_kind: scatter
 v_max_low: 0.25
 v_max_high: 1.0
+speed_mix: 1
 sequences: 64
 sequence_steps: 60
 refresh_every: 100

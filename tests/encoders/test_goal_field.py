@@ -12,7 +12,7 @@ from aenav.encoders.config import ObsConfig
 from aenav.encoders.transforms import GoalField
 from aenav.envs.factory import make_env
 from aenav.task import NavConfig
-from aenav.task.octile import cell_of, distance_field
+from aenav.task.octile import cell_of, distance_field, successors
 
 FIELD = ObsConfig(kind="local", patch_size=11, pose="relative", field=True)
 
@@ -32,13 +32,13 @@ def test_the_code_points_down_the_field():
     grid = torch.zeros(1, 40, 40)
     position, target = torch.tensor([[0.55, 2.05]]), torch.tensor([[3.55, 2.05]])
     field_t = GoalField(11, 0.1)
-    _, field = field_t.start(grid, target)
+    field = field_t.start(grid, target)[1]
     code = field_t.code(field, position).view(11, 11)
     assert code[5, 5] == 0 and code[5, 6] == pytest.approx(-0.2) and code[5, 4] == pytest.approx(0.2)
     assert (code[:, 0] == 1).all()  # beyond the west border
     walled = grid.clone()
     walled[0, :, 10:30] = 1.0  # the goal cut off: no routing to give
-    _, field = field_t.start(walled, target)
+    field = field_t.start(walled, target)[1]
     assert (field_t.code(field, position) == 0).all()
 
 
@@ -56,6 +56,8 @@ def test_the_carried_field_is_the_cold_one_through_steps_and_partial_resets(movi
         assert (static <= td["grid"]).all()  # a static cell is occupied now (and was at every step)
         cold = distance_field(static, cell_of(td["target"], nav.cell_size, nav.grid_size))
         assert torch.equal(field, cold)
+        current = td["goal_moves_current"]  # the route's kept moves, where current, are the cold field's
+        assert torch.equal(td["goal_moves"][current], successors(cold, static)[current])
     assert resets > 0  # partial resets happened
 
 

@@ -12,7 +12,7 @@ import torch
 
 from aenav.forecast import ForecastConfig, ForecastNet, forecast_inputs, load_forecaster, save_forecaster
 from aenav.forecast.data import obstacle_sequences, windows
-from aenav.forecast.training import evaluate, train_forecaster
+from aenav.forecast.training import evaluate, fresh_sequences, train_forecaster
 
 TINY = ForecastConfig(channels=4, dilations=[1, 2], sequences=4, sequence_steps=12, refresh_every=5, updates=40,
                       batch_size=4, eval_sequences=2)  # fmt: skip
@@ -23,7 +23,9 @@ TINY = ForecastConfig(channels=4, dilations=[1, 2], sequences=4, sequence_steps=
     [({"channels": 0}, "forecast.channels"), ({"dilations": []}, "forecast.dilations"),
      ({"dilations": [1, 0]}, "forecast.dilations"), ({"lr": -1.0}, "forecast.lr"),
      ({"v_max_low": 2.0}, "forecast.v_max_low"), ({"map_kind": "caves"}, "forecast.map_kind"),
-     ({"sequence_steps": 3}, "forecast.sequence_steps")],
+     ({"sequence_steps": 3}, "forecast.sequence_steps"), ({"velocity_bank": 1}, "forecast.velocity_bank"),
+     ({"velocity_bank": -2}, "forecast.velocity_bank"), ({"speed_mix": 0}, "forecast.speed_mix"),
+     ({"speed_mix": 65}, "forecast.speed_mix")],
 )  # fmt: skip
 def test_bad_values_are_named(override, key):
     with pytest.raises(ValueError, match=key.replace(".", r"\.")):
@@ -40,6 +42,24 @@ def test_inputs_hide_the_grids_before_the_episode():
     assert (x[:, 8] == 1).all()
 
 
+def test_motion_evidence_scores_an_obstacles_own_velocity():
+    """One obstacle moving a column per step: at its cell now, the velocity (0, +1) has every older grid
+    occupied where it would have been; a velocity that points elsewhere has none; grids from before the
+    episode count for nothing."""
+    config = replace(TINY, velocity_bank=9, grid_size=20)
+    net = ForecastNet(config)
+    frames = torch.zeros(1, config.depth, 20, 20)
+    for t in range(config.depth):
+        frames[0, t, 5, 3 + t] = 1.0
+    evidence = net.motion_evidence(forecast_inputs(frames, torch.tensor([config.depth]))).view(9, 9, 20, 20)
+    here = evidence[:, :, 5, 3 + config.depth - 1]  # [vy, vx] over linspace(-1, 1, 9)
+    assert here[4, 8] == 1.0 and here[4, 0] == 0.0 and here[0, 4] == 0.0
+    assert here.argmax() == 4 * 9 + 8
+    alone = net.motion_evidence(forecast_inputs(frames, torch.tensor([1]))).view(9, 9, 20, 20)
+    assert (alone == 0).all()  # the newest grid only: no older grid to test against
+    assert net(forecast_inputs(frames, torch.tensor([3]))).shape == (1, config.horizon, 20, 20)
+
+
 def test_windows_pair_the_past_with_the_grids_that_followed():
     config = replace(TINY, depth=3, horizon=2)
     seq = obstacle_sequences(config, 1.0, seed=5)
@@ -47,6 +67,20 @@ def test_windows_pair_the_past_with_the_grids_that_followed():
     assert torch.equal(y[0], seq[1, 1:3]) and torch.equal(y[1], seq[2, 7:9])
     assert torch.equal(x[1, :3], seq[2, 4:7])
     assert x[0, :2].sum() == 0 and torch.equal(x[0, 2], seq[1, 0])  # only the first grid is seen
+
+
+def test_a_batch_mixes_speeds_and_one_speed_is_the_committed_batch():
+    """speed_mix=1 draws the one v_max and env seed the committed forecaster was trained on; more draws
+    share the batch between speeds (the slow share moves less)."""
+    one = fresh_sequences(TINY, 3, torch.Generator().manual_seed(0))
+    v_max = TINY.v_max_low + torch.rand((), generator=torch.Generator().manual_seed(0)).item() * (
+        TINY.v_max_high - TINY.v_max_low
+    )
+    assert torch.equal(one, obstacle_sequences(TINY, v_max, TINY.seed * 1_000_000 + 3))
+    mixed = fresh_sequences(replace(TINY, speed_mix=3, v_max_low=0.0), 0, torch.Generator().manual_seed(1))
+    assert mixed.shape == one.shape  # 1 + 1 + 2 sequences: the last share takes the remainder
+    assert not torch.equal(mixed, fresh_sequences(replace(TINY, speed_mix=3, v_max_low=0.0), 1,
+                                                   torch.Generator().manual_seed(1)))  # fmt: skip
 
 
 def test_sequences_follow_the_task_and_reproduce_by_seed():
@@ -60,10 +94,11 @@ def test_sequences_follow_the_task_and_reproduce_by_seed():
 def test_training_lowers_the_held_out_loss_and_the_checkpoint_round_trips(tmp_path):
     config = replace(TINY, updates=150, lr=1e-2, lr_final=1e-2)  # enough updates to call it training
     torch.manual_seed(config.seed)  # the initial weights train_forecaster starts from
-    before = evaluate(ForecastNet(config), config)
+    before = {k: v for k, v in evaluate(ForecastNet(config), config).items() if k.startswith("bce")}
     net, metrics = train_forecaster(config)
     after = {k: v for k, v in metrics.items() if k.startswith("bce")}
     assert after.keys() == before.keys() and all(after[k] < before[k] for k in before)
+    assert 0 <= metrics["recall10_v1_k1"] <= 1 and metrics["flagged10_v1_k1"] >= 0
     path = save_forecaster(net, tmp_path / "forecast.pt", metrics)
     assert not list(tmp_path.glob("*.partial"))
     loaded = load_forecaster(tmp_path)

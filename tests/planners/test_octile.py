@@ -130,6 +130,21 @@ def test_descend_follows_the_distance_move_by_move(monkeypatch, successor_cells)
     assert (paths[reached, -1] == goals[reached]).any()  # some paths arrive, and then stay
 
 
+def test_kept_moves_give_the_same_path_and_stale_rows_are_weighed_afresh():
+    """A caller's kept successors (the route's ``goal_moves``) give descend's own path; rows it marks
+    not current are walked step by step, whatever their table holds."""
+    grids, goals = random_grids(24, 12, 0.3, 9)
+    fields = distance_field(grids, goals)
+    starts = torch.randint(0, 144, (24,), generator=torch.Generator().manual_seed(10))
+    expected = descend(fields, grids, starts, 20)
+    moves = octile.successors(fields, grids)
+    assert moves.shape == (24, 14 * 14)
+    assert torch.equal(descend(fields, grids, starts, 20, moves), expected)
+    current = torch.arange(24) % 3 != 0
+    moves[~current] = 0  # stale rows: anything that indexes the row
+    assert torch.equal(descend(fields, grids, starts, 20, moves, current), expected)
+
+
 def test_waypoint_is_the_same_with_fans_and_with_windows(monkeypatch):
     """Large batches test each robot's candidates as one fan: the same waypoints as a window each."""
     from aenav.task import route

@@ -6,6 +6,8 @@ cannot prove safe avoids the collisions that remain at 1 m/s.
 
     python sota_runs/navigation/levers/forecast/run.py [FORECAST_PT]              # -> forecast/eval.{md,json}
     python sota_runs/navigation/levers/forecast/run.py --fallback [FORECAST_PT]   # -> forecast/fallback.{md,json}
+    python sota_runs/navigation/levers/forecast/run.py --fallback PT --name NAME [--taus 0.1,0.03]
+                                                                      # -> forecast/fallback_NAME.{md,json}
 
 ``--fallback``: where no branch survives the search's horizon against the bound, search again
 against the likely occupancy (the bound's cells forecast above τ) and take that branch where it
@@ -84,15 +86,32 @@ def main() -> None:
     args = sys.argv[1:]
     fallback = "--fallback" in args
     args = [a for a in args if a != "--fallback"]
+    name = None
+    if "--name" in args:  # another forecaster's tables beside the committed one's: <stem>_<name>.{md,json}
+        at = args.index("--name")
+        if at + 1 >= len(args) or not args[at + 1].replace("_", "").isalnum():
+            raise SystemExit("--name needs a word (letters, digits, _) for the tables' file names")
+        name = args[at + 1]
+        del args[at : at + 2]
+    specs = FALLBACK_ROWS if fallback else ROWS
+    if "--taus" in args:  # the fallback's thresholds (default those of FALLBACK_ROWS: 0.1 and 0.3)
+        at = args.index("--taus")
+        try:
+            taus = [float(t) for t in args[at + 1].split(",")]
+        except (IndexError, ValueError):
+            raise SystemExit("--taus needs comma-separated probabilities, such as 0.1,0.03") from None
+        if not fallback or not all(0 < t < 1 for t in taus):
+            raise SystemExit(f"--taus goes with --fallback and takes probabilities in (0, 1), got {args[at + 1]!r}")
+        specs = FALLBACK_ROWS[:2] + tuple((2.0, False, t) for t in taus)
+        del args[at : at + 2]
     path = Path(args[0] if args else "sota_runs/navigation/forecast/seed0/forecast.pt")
     forecaster = load_forecaster(path)
     started = time.time()
-    specs = FALLBACK_ROWS if fallback else ROWS
     with ProcessPoolExecutor(len(SPEEDS)) as pool:
         parts = pool.map(speed_rows, [path] * len(SPEEDS), SPEEDS, [specs] * len(SPEEDS))
         rows = [row for part in parts for row in part]
     command = "python sota_runs/navigation/levers/forecast/run.py" + "".join(f" {a}" for a in sys.argv[1:])
-    stem = "fallback" if fallback else "eval"
+    stem = ("fallback" if fallback else "eval") + (f"_{name}" if name else "")
     result = {"command": command, "forecaster": str(path), "forecaster_metrics": forecaster.metrics,
               "episodes": EPISODES, "rows": rows}  # fmt: skip
     (out / f"{stem}.json").write_text(json.dumps(result, indent=1))

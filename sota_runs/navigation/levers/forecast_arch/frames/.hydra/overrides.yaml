@@ -1,0 +1,3 @@
+- forecast.updates=1500
+- forecast.seed=0
+- logger=none

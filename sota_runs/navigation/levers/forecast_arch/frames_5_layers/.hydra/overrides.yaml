@@ -1,0 +1,4 @@
+- forecast.updates=1500
+- forecast.seed=0
+- forecast.dilations=[1,2,4,2,1]
+- logger=none

@@ -1,0 +1,4 @@
+- forecast.updates=1500
+- forecast.seed=0
+- forecast.speed_mix=4
+- logger=none

@@ -1,0 +1,4 @@
+- forecast.updates=1500
+- forecast.seed=0
+- forecast.velocity_bank=9
+- logger=none

@@ -1,0 +1,5 @@
+- forecast.updates=1500
+- forecast.seed=0
+- forecast.velocity_bank=9
+- forecast.dilations=[1,2,1]
+- logger=none
