@@ -55,7 +55,7 @@ performance() {
 }
 
 performance_route() {  # the route and predictive-frame planners alone (quicker than performance), at two torch
-  # threads (sota_runs/benchmarks/route/) and at one (route_1thread/: one robot's small ops gain nothing from a second)
+  # threads (sota_runs/benchmarks/route/) and at one (route_1thread/: one robot's small ops may do as well on one)
   local threads out
   for threads in 2 1; do
     out=sota_runs/benchmarks/route

@@ -65,13 +65,18 @@ class ForecastPlanner(TrackedPlanner):
         frames = [torch.zeros_like(frames[-1])] * (depth - len(frames)) + frames
         return self.forecaster.probabilities(torch.stack(frames, 1), history.seen)
 
+    def ahead(self, history: GridHistory, rows: torch.Tensor) -> torch.Tensor:
+        """``[R, horizon, N, N]``: what the search reads for the robots ``rows`` (indices into the
+        batch of ``history``): the forecast from their grids alone."""
+        return self.probabilities(history.subset(rows))
+
     def _plan(self, history: GridHistory, moving: torch.Tensor, grid: torch.Tensor, position: torch.Tensor,
               target: torch.Tensor, fields: torch.Tensor | None) -> torch.Tensor:  # fmt: skip
         self._ahead = None
         if moving.any() and (self.weight > 0 or self.fallback is not None):
             # Only robots whose obstacles move read the forecast: the network runs on their grids alone.
             rows = moving.nonzero().squeeze(1)
-            ahead = self.probabilities(history.subset(rows))
+            ahead = self.ahead(history, rows)
             self._ahead = ahead.new_zeros((len(moving), *ahead.shape[1:])).index_copy_(0, rows, ahead)
         return super()._plan(history, moving, grid, position, target, fields)
 

@@ -260,7 +260,7 @@ def latency_lines(benches: list[dict]) -> list[str]:
     """Issue 15's latency targets against the route benchmark's runs (``sota_runs/run.sh performance-route``:
     ``sota_runs/benchmarks/route/inference.json`` at two torch threads, ``route_1thread/`` at one), every timed
     row with each run's figures; a target is met where the row meets it at either thread count (a user picks
-    the threads for the batch: one robot's small ops gain nothing from a second thread)."""
+    the threads for the batch: one robot's small ops may run as well on one thread as on two)."""
     if not benches:
         return ["(not measured yet: `bash sota_runs/run.sh performance-route`)"]
     threads = " / ".join(str(b["machine"]["torch_threads"]) for b in benches)

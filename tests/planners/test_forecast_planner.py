@@ -81,3 +81,26 @@ def test_bad_arguments_are_named():
         ForecastPlanner(ForecastNet(ForecastConfig(depth=10, channels=4, dilations=[1])), depth=8)
     with pytest.raises(ValueError, match="looks 2 steps ahead"):
         ForecastPlanner(ForecastNet(ForecastConfig(horizon=2, channels=4, dilations=[1])))
+
+
+def test_the_search_reads_the_forecast_of_the_robots_whose_obstacles_move_only():
+    """A robot whose grid stays is not forecast (its obstacles do not move); ``ahead`` is asked for the
+    others alone, by their rows in the batch, and the planner goes on with a full batch of headings."""
+    asked = []
+
+    class Recording(ForecastPlanner):
+        def ahead(self, history, rows):
+            asked.append(rows.clone())
+            return super().ahead(history, rows)
+
+    planner = Recording(ForecastNet(SMALL), weight=4.0)
+    task = NavTask(NavConfig(moving=True, v_max=1.0), seed=3)
+    state = task.reset(3)
+    still = state.grid[1].clone()
+    for _ in range(planner.history.settle + 2):  # robot 1's grid stays the same: it settles as static
+        grid = state.grid.clone()
+        grid[1] = still
+        heading = planner.act(grid, state.position, state.target)
+        assert heading.shape == (3,)
+        state, _ = task.step(state, heading)
+    assert asked[-1].tolist() == [0, 2]

@@ -60,8 +60,8 @@ class TruthRanked(ForecastPlanner):
         self._truth = torch.stack(ahead, 1)
         return self.act(state.grid, state.position, state.target)
 
-    def probabilities(self, history):
-        return self._truth
+    def ahead(self, history, rows):
+        return self._truth[rows]
 
 
 def speed_rows(path: Path, speed: float, specs: tuple) -> list[dict]:
