@@ -58,6 +58,9 @@ class ForecastNet(nn.Module):
         chance clutter scores the obstacles' density. It puts the motion hypotheses that the CNN's
         small kernels would have to assemble from 8 grids next to each cell, at the cost of gathers."""
         depth, n = self.config.depth, inputs.shape[-1]
+        if n != self.config.grid_size:
+            raise ValueError(f"this forecaster's velocity bank is for {self.config.grid_size}×{self.config.grid_size} "
+                             f"grids (forecast.grid_size), got {n}×{n}")  # fmt: skip
         reach = depth - 1
         older = torch.nn.functional.pad(inputs[:, : depth - 1].flip(1), (reach, reach, reach, reach))  # j = 1..D-1
         flat = older.flatten(2)  # [B, D-1, (N + 2R)²]

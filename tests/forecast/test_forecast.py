@@ -58,6 +58,8 @@ def test_motion_evidence_scores_an_obstacles_own_velocity():
     alone = net.motion_evidence(forecast_inputs(frames, torch.tensor([1]))).view(9, 9, 20, 20)
     assert (alone == 0).all()  # the newest grid only: no older grid to test against
     assert net(forecast_inputs(frames, torch.tensor([3]))).shape == (1, config.horizon, 20, 20)
+    with pytest.raises(ValueError, match=r"20×20 grids \(forecast\.grid_size\), got 40×40"):
+        net(forecast_inputs(torch.zeros(1, config.depth, 40, 40), torch.tensor([3])))
 
 
 def test_windows_pair_the_past_with_the_grids_that_followed():
