@@ -352,6 +352,15 @@ class GoalField(Transform):
         return observation_spec
 
 
+def kept_moves(tensordict: TensorDictBase, batch_dims: int) -> tuple[torch.Tensor | None, torch.Tensor | None]:
+    """:class:`GoalField`'s ``goal_moves`` and ``goal_moves_current`` as rows (what
+    :func:`~aenav.task.route.route_heading` takes), or ``(None, None)`` where it did not write them."""
+    moves, current = (tensordict.get(key, None) for key in ("goal_moves", "goal_moves_current"))
+    if moves is None or current is None:
+        return None, None
+    return tuple(flat_rows([moves, current], batch_dims))
+
+
 class RouteDirection(Transform):
     """``route_code`` ``[*B, 2]``: cos and sin of the heading from the robot to the next waypoint
     of the shortest route (:func:`aenav.task.route.route_heading`, over ``static_grid`` and
@@ -366,9 +375,7 @@ class RouteDirection(Transform):
         position = tensordict.get("position")
         batch = position.shape[:-1]
         flat = flat_rows([tensordict.get(key) for key in self.in_keys], len(batch))
-        moves, current = (tensordict.get(key, None) for key in ("goal_moves", "goal_moves_current"))
-        if moves is not None and current is not None:
-            moves, current = flat_rows([moves, current], len(batch))
+        moves, current = kept_moves(tensordict, len(batch))
         heading = route_heading(*flat, self.cell_size, self.clearance, moves=moves, current=current).reshape(*batch)
         tensordict.set("route_code", torch.stack((heading.cos(), heading.sin()), -1).to(position.dtype))
         return tensordict

@@ -27,6 +27,7 @@ from tensordict import TensorDictBase
 from torchrl.data import Bounded, Composite, TensorSpec
 from torchrl.envs import Transform
 
+from aenav.encoders.transforms import kept_moves
 from aenav.task.core import wrap_angle
 from aenav.task.route import ROUTE_CLEARANCE, flat_rows, route_heading
 
@@ -88,9 +89,7 @@ class HeadingFromVector(Transform):
             batch = position.shape[:-1]
             keys = ("goal_field", "static_grid", "position", "target")
             flat = flat_rows([tensordict.get(key) for key in keys], len(batch))
-            moves, current = (tensordict.get(key, None) for key in ("goal_moves", "goal_moves_current"))
-            if moves is not None and current is not None:
-                moves, current = flat_rows([moves, current], len(batch))
+            moves, current = kept_moves(tensordict, len(batch))
             route = route_heading(*flat, self.cell_size, self.clearance, moves=moves, current=current)
             route = route.reshape(*batch, 1)
         return wrap_angle(vector_to_heading(vector) + route)

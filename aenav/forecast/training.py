@@ -49,7 +49,9 @@ def evaluate(net: ForecastNet, config: ForecastConfig, every: int = 4) -> dict[s
 def fresh_sequences(config: ForecastConfig, refresh: int, generator: torch.Generator) -> torch.Tensor:
     """The ``refresh``-th batch of training sequences: ``config.speed_mix`` v_max draws in
     [v_max_low, v_max_high], each moving an equal share of ``config.sequences`` maps (the last
-    share takes the remainder), each share from an env seed of its own."""
+    share takes the remainder), each share from an env seed of its own within the batch (with
+    ``speed_mix`` > 1 a later share's seed can repeat an earlier batch's first share's: maps then recur
+    across batches, at another speed)."""
     draws = torch.rand(config.speed_mix, generator=generator).tolist()
     shares = [config.sequences // config.speed_mix] * config.speed_mix
     shares[-1] += config.sequences - sum(shares)
