@@ -44,7 +44,7 @@ class ForecastConfig:
     seed: int = 0
     eval_sequences: int = 64
     eval_seed: int = 1_000_003
-    """Held-out sequences for the reported loss: an env seed no training batch uses."""
+    """Held-out sequences for the reported loss: an env seed no training batch uses (checked)."""
     threads: int = 1
 
     def __post_init__(self) -> None:
@@ -71,5 +71,25 @@ class ForecastConfig:
             raise ValueError(
                 f"forecast.speed_mix ({self.speed_mix}) must not exceed forecast.sequences ({self.sequences})"
             )
+        self._check_seeds()
         if self.map_kind not in MAP_KINDS:
             raise ValueError(f"forecast.map_kind must be one of {', '.join(MAP_KINDS)}, got {self.map_kind!r}")
+
+    def _check_seeds(self) -> None:
+        """Keep every training batch's env seed its own and apart from the held-out one
+        (:func:`~aenav.forecast.training.training_seed` packs seed, refresh and share into one int)."""
+        check_int("forecast.seed", self.seed, minimum=0)
+        check_int("forecast.eval_seed", self.eval_seed, minimum=0)
+        if self.seed >= 2**20:
+            raise ValueError(f"forecast.seed must be below 2**20 (1048576), got {self.seed}")
+        if self.speed_mix > 1024:
+            raise ValueError(f"forecast.speed_mix must be at most 1024, got {self.speed_mix}")
+        refreshes = -(-self.updates // self.refresh_every)
+        if refreshes > 2**32:
+            raise ValueError(f"forecast.updates / forecast.refresh_every must be at most 2**32, got {refreshes}")
+        first = self.seed << 32
+        if first <= self.eval_seed < first + refreshes or self.eval_seed >= 2**62:
+            raise ValueError(
+                f"forecast.eval_seed ({self.eval_seed}) is a training batch's env seed for forecast.seed={self.seed}: "
+                "choose one below 2**62 outside [seed·2**32, seed·2**32 + batches)"
+            )

@@ -46,20 +46,27 @@ def evaluate(net: ForecastNet, config: ForecastConfig, every: int = 4) -> dict[s
     return out
 
 
+def training_seed(config: ForecastConfig, refresh: int, share: int) -> int:
+    """The env seed of share ``share`` of the ``refresh``-th training batch: one of its own for every
+    (seed, refresh, share), never the held-out ``eval_seed``. A batch's first share keeps the seed
+    ``seed·2³² + refresh`` (for seed 0 the one the committed forecaster was trained on); the later shares
+    of a speed-mixed batch draw from a range above 2⁶², which no first share reaches
+    (:class:`~aenav.forecast.config.ForecastConfig` bounds seed, refreshes and shares)."""
+    first = (config.seed << 32) + refresh
+    return first if share == 0 else (1 << 62) + (first << 10) + share
+
+
 def fresh_sequences(config: ForecastConfig, refresh: int, generator: torch.Generator) -> torch.Tensor:
     """The ``refresh``-th batch of training sequences: ``config.speed_mix`` v_max draws in
     [v_max_low, v_max_high], each moving an equal share of ``config.sequences`` maps (the last
-    share takes the remainder), each share from an env seed of its own within the batch (with
-    ``speed_mix`` > 1 a later share's seed can repeat an earlier batch's first share's: maps then recur
-    across batches, at another speed)."""
+    share takes the remainder), each share from an env seed of its own (:func:`training_seed`)."""
     draws = torch.rand(config.speed_mix, generator=generator).tolist()
     shares = [config.sequences // config.speed_mix] * config.speed_mix
     shares[-1] += config.sequences - sum(shares)
     parts = []
     for k, (draw, share) in enumerate(zip(draws, shares, strict=True)):
         v_max = config.v_max_low + draw * (config.v_max_high - config.v_max_low)
-        seed = config.seed * 1_000_000 + refresh if k == 0 else (config.seed * 1_000_000 + refresh) * 16 + k
-        parts.append(obstacle_sequences(config, v_max, seed, batch=share))
+        parts.append(obstacle_sequences(config, v_max, training_seed(config, refresh, k), batch=share))
     return torch.cat(parts)
 
 

@@ -12,7 +12,7 @@ import torch
 
 from aenav.forecast import ForecastConfig, ForecastNet, forecast_inputs, load_forecaster, save_forecaster
 from aenav.forecast.data import obstacle_sequences, windows
-from aenav.forecast.training import evaluate, fresh_sequences, train_forecaster
+from aenav.forecast.training import evaluate, fresh_sequences, train_forecaster, training_seed
 
 TINY = ForecastConfig(channels=4, dilations=[1, 2], sequences=4, sequence_steps=12, refresh_every=5, updates=40,
                       batch_size=4, eval_sequences=2)  # fmt: skip
@@ -25,7 +25,9 @@ TINY = ForecastConfig(channels=4, dilations=[1, 2], sequences=4, sequence_steps=
      ({"v_max_low": 2.0}, "forecast.v_max_low"), ({"map_kind": "caves"}, "forecast.map_kind"),
      ({"sequence_steps": 3}, "forecast.sequence_steps"), ({"velocity_bank": 1}, "forecast.velocity_bank"),
      ({"velocity_bank": -2}, "forecast.velocity_bank"), ({"speed_mix": 0}, "forecast.speed_mix"),
-     ({"speed_mix": 65}, "forecast.speed_mix")],
+     ({"speed_mix": 65}, "forecast.speed_mix"), ({"seed": -1}, "forecast.seed"), ({"seed": 2**20}, "forecast.seed"),
+     ({"eval_seed": 3}, "forecast.eval_seed"), ({"seed": 1, "eval_seed": 2**32 + 7}, "forecast.eval_seed"),
+     ({"sequences": 2048, "speed_mix": 1025}, "forecast.speed_mix")],
 )  # fmt: skip
 def test_bad_values_are_named(override, key):
     with pytest.raises(ValueError, match=key.replace(".", r"\.")):
@@ -78,11 +80,19 @@ def test_a_batch_mixes_speeds_and_one_speed_is_the_committed_batch():
     v_max = TINY.v_max_low + torch.rand((), generator=torch.Generator().manual_seed(0)).item() * (
         TINY.v_max_high - TINY.v_max_low
     )
-    assert torch.equal(one, obstacle_sequences(TINY, v_max, TINY.seed * 1_000_000 + 3))
+    assert training_seed(TINY, 3, 0) == 3  # seed 0's batch 3: the committed forecaster's seed
+    assert torch.equal(one, obstacle_sequences(TINY, v_max, 3))
     mixed = fresh_sequences(replace(TINY, speed_mix=3, v_max_low=0.0), 0, torch.Generator().manual_seed(1))
     assert mixed.shape == one.shape  # 1 + 1 + 2 sequences: the last share takes the remainder
     assert not torch.equal(mixed, fresh_sequences(replace(TINY, speed_mix=3, v_max_low=0.0), 1,
                                                    torch.Generator().manual_seed(1)))  # fmt: skip
+
+
+def test_every_share_of_every_batch_has_an_env_seed_of_its_own():
+    """No training maps recur across batches or seeds, and none is the held-out sequences' seed."""
+    seeds = [training_seed(replace(TINY, seed=s, speed_mix=4), r, k)
+             for s in (0, 1, 2) for r in range(300) for k in range(4)]  # fmt: skip
+    assert len(set(seeds)) == len(seeds) and TINY.eval_seed not in seeds
 
 
 def test_sequences_follow_the_task_and_reproduce_by_seed():
