@@ -34,7 +34,7 @@ class ForecastPlanner(TrackedPlanner):
     name = "forecast"
 
     def __init__(self, forecaster: ForecastNet, weight: float = WEIGHT, fallback: float | None = None,
-                 **kwargs) -> None:  # fmt: skip
+                 sound_steps: int = 0, **kwargs) -> None:  # fmt: skip
         check_real("weight", weight, positive=False)
         if fallback is not None and not (isinstance(fallback, (int, float)) and 0 < fallback < 1):
             raise ValueError(f"fallback must be a probability in (0, 1) or None, got {fallback!r}")
@@ -46,11 +46,17 @@ class ForecastPlanner(TrackedPlanner):
         if config.horizon < self.horizon:
             raise ValueError(f"the forecaster looks {config.horizon} steps ahead, the search {self.horizon}")
         self.forecaster, self.weight = forecaster.eval(), float(weight)
-        self.fallback = fallback
+        if not (isinstance(sound_steps, int) and 0 <= sound_steps < self.horizon):
+            raise ValueError(
+                f"sound_steps must be an int in [0, {self.horizon}) (the search's horizon), got {sound_steps!r}"
+            )
+        self.fallback, self.sound_steps = fallback, sound_steps
         """Where the bound boxes a robot in (no branch survives the horizon, some first step does),
         search again against the *likely* occupancy, the bound's cells forecast above this
         probability, and take that heading where its branch survives deeper (None: never; unsound
-        by design: it trusts the forecast exactly where the bound cannot help)."""
+        by design: it trusts the forecast exactly where the bound cannot help). Its first
+        ``sound_steps`` steps still avoid the whole bound: the box is always a few steps deep
+        (some first step survives it), so the robot's next step can stay provably safe."""
         self._ahead: torch.Tensor | None = None
 
     @classmethod
@@ -101,7 +107,8 @@ class ForecastPlanner(TrackedPlanner):
         rows = (moving & (survived > 0) & (survived < len(blocked))).nonzero().squeeze(1)
         if rows.numel() == 0:
             return
-        likely = [b[rows] * (self._ahead[rows, k] > self.fallback) for k, b in enumerate(blocked)]
+        likely = [b[rows] if k < self.sound_steps else b[rows] * (self._ahead[rows, k] > self.fallback)
+                  for k, b in enumerate(blocked)]  # fmt: skip
         sub_penalty = None if penalty is None else (lambda depth, points, index: penalty(depth, points, rows[index]))
         again, deeper = search_headings(task, position[rows], target[rows], likely, subset_cost(cost, rows),
                                         branching=self.branching, beam=self.beam, penalty=sub_penalty)  # fmt: skip

@@ -62,6 +62,32 @@ def test_fallback_to_an_empty_forecast_acts_where_the_robot_is_boxed_in():
     assert not torch.equal(trusting.path, plain.path)
 
 
+def _first_steps_in_the_bound(sound_steps: int) -> tuple[int, int]:
+    """Over episodes with nothing forecast, (boxed-in robots, those whose next step enters the bound)."""
+    counts = [0, 0]
+
+    class Checking(ForecastPlanner):
+        def _boxed_in(self, task, position, target, blocked, cost, penalty, heading, survived, moving):
+            super()._boxed_in(task, position, target, blocked, cost, penalty, heading, survived, moving)
+            rows = (moving & (survived > 0) & (survived < len(blocked))).nonzero().squeeze(1)
+            _, out, hit = task.move_robot(position[rows], heading[rows], blocked[0], grid_index=rows)
+            counts[0] += rows.numel()
+            counts[1] += int((out | hit).sum())
+
+    torch.manual_seed(0)
+    _episodes(Checking(_constant(-5.0), weight=0.0, fallback=0.5, sound_steps=sound_steps), batch=24)
+    return counts[0], counts[1]
+
+
+def test_sound_steps_keep_the_fallbacks_next_step_out_of_the_bound():
+    """Trusting an empty forecast from the first step, some boxed-in robots step into the bound; keeping
+    the first step sound, none does (a sound first step always exists where the robot is boxed in)."""
+    boxed, entering = _first_steps_in_the_bound(0)
+    assert boxed > 0 and entering > 0
+    boxed, entering = _first_steps_in_the_bound(1)
+    assert boxed > 0 and entering == 0
+
+
 def test_loads_by_spec_bare_and_shielded(tmp_path):
     save_forecaster(ForecastNet(SMALL), tmp_path / "forecast.pt")
     name, planner = load_policy(f"forecast:{tmp_path}")
@@ -77,6 +103,9 @@ def test_bad_arguments_are_named():
     for fallback in (0.0, 1.0, "high"):
         with pytest.raises(ValueError, match="fallback"):
             ForecastPlanner(ForecastNet(SMALL), fallback=fallback)
+    for steps in (-1, 3, 1.0):
+        with pytest.raises(ValueError, match="sound_steps"):
+            ForecastPlanner(ForecastNet(SMALL), fallback=0.5, sound_steps=steps)
     with pytest.raises(ValueError, match="depth"):
         ForecastPlanner(ForecastNet(ForecastConfig(depth=10, channels=4, dilations=[1])), depth=8)
     with pytest.raises(ValueError, match="looks 2 steps ahead"):

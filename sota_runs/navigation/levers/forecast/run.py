@@ -6,12 +6,14 @@ cannot prove safe avoids the collisions that remain at 1 m/s.
 
     python sota_runs/navigation/levers/forecast/run.py [FORECAST_PT]              # -> forecast/eval.{md,json}
     python sota_runs/navigation/levers/forecast/run.py --fallback [FORECAST_PT]   # -> forecast/fallback.{md,json}
-    python sota_runs/navigation/levers/forecast/run.py --fallback PT --name NAME [--taus 0.1,0.03]
+    python sota_runs/navigation/levers/forecast/run.py --fallback PT --name NAME [--taus 0.1,0.03] [--sound-steps 0,1]
                                                                       # -> forecast/fallback_NAME.{md,json}
 
 ``--fallback``: where no branch survives the search's horizon against the bound, search again
 against the likely occupancy (the bound's cells forecast above τ) and take that branch where it
 survives deeper (``ForecastPlanner(fallback=τ)``); the truth row's likely occupancy is the true one.
+``--sound-steps``: rows for each τ and each count of the fallback's first steps kept out of the whole
+bound (``ForecastPlanner(sound_steps=s)``; default 0, the forecast trusted from the next step on).
 
 FORECAST_PT defaults to ``sota_runs/navigation/forecast/seed0/forecast.pt`` (``aenav train-forecast
 forecast.seed=0 hydra.run.dir=sota_runs/navigation/forecast/seed0``). Tuned on training-like episodes:
@@ -39,6 +41,8 @@ ROWS = ((0.0, False, None), (2.0, False, None), (4.0, False, None), ("truth", Fa
         (4.0, True, None))  # fmt: skip
 """(weight, or ``truth``; shielded; fallback). Weight 0 is the ``predictive_tracked`` planner."""
 FALLBACK_ROWS = ((0.0, False, None), ("truth", False, 0.5), (2.0, False, 0.1), (2.0, False, 0.3))
+SOUND_STEPS: tuple[int, ...] = (0,)
+"""``--sound-steps``: the fallback rows' ``sound_steps`` (each τ row once per value)."""
 """``--fallback``: where the bound boxes the robot in, search again against the likely occupancy
 (``ForecastPlanner(fallback=τ)``); with the truth, the likely occupancy is the true one."""
 SPEEDS = (0.5, 1.0)
@@ -64,7 +68,7 @@ class TruthRanked(ForecastPlanner):
         return self._truth[rows]
 
 
-def speed_rows(path: Path, speed: float, specs: tuple) -> list[dict]:
+def speed_rows(path: Path, speed: float, specs: tuple, sound_steps: tuple[int, ...] = SOUND_STEPS) -> list[dict]:
     """Every row at one speed (one process per speed, one thread each)."""
     torch.set_num_threads(1)
     forecaster = load_forecaster(path)
@@ -73,11 +77,14 @@ def speed_rows(path: Path, speed: float, specs: tuple) -> list[dict]:
         if weight == "truth":
             planner = TruthRanked(forecaster, weight=4.0, fallback=fallback)
             name = "truth-ranked(w=4" + (", fallback)" if fallback else ")") + " *(privileged)*"
-        else:
-            planner = ForecastPlanner(forecaster, weight=weight, fallback=fallback)
+            rows.append(timed_row(name, planner, shielded, speed))
+            continue
+        for steps in sound_steps if fallback else (0,):
+            planner = ForecastPlanner(forecaster, weight=weight, fallback=fallback, sound_steps=steps)
             name = "predictive_tracked" if weight == 0 else f"forecast(w={weight:g}"
-            name += "" if weight == 0 else (f", fallback={fallback:g})" if fallback else ")")
-        rows.append(timed_row(name, planner, shielded, speed))
+            name += "" if weight == 0 else (f", fallback={fallback:g}" if fallback else "")
+            name += "" if weight == 0 else (f", {steps} sound step{'s' * (steps > 1)})" if steps else ")")
+            rows.append(timed_row(name, planner, shielded, speed))
     return rows
 
 
@@ -104,11 +111,21 @@ def main() -> None:
             raise SystemExit(f"--taus goes with --fallback and takes probabilities in (0, 1), got {args[at + 1]!r}")
         specs = FALLBACK_ROWS[:2] + tuple((2.0, False, t) for t in taus)
         del args[at : at + 2]
+    sound_steps = SOUND_STEPS
+    if "--sound-steps" in args:
+        at = args.index("--sound-steps")
+        try:
+            sound_steps = tuple(int(n) for n in args[at + 1].split(","))
+        except (IndexError, ValueError):
+            raise SystemExit("--sound-steps needs comma-separated step counts, such as 0,1") from None
+        if not fallback or not all(0 <= n < 3 for n in sound_steps):
+            raise SystemExit(f"--sound-steps goes with --fallback and takes counts in [0, 3), got {args[at + 1]!r}")
+        del args[at : at + 2]
     path = Path(args[0] if args else "sota_runs/navigation/forecast/seed0/forecast.pt")
     forecaster = load_forecaster(path)
     started = time.time()
     with ProcessPoolExecutor(len(SPEEDS)) as pool:
-        parts = pool.map(speed_rows, [path] * len(SPEEDS), SPEEDS, [specs] * len(SPEEDS))
+        parts = pool.map(speed_rows, [path] * len(SPEEDS), SPEEDS, [specs] * len(SPEEDS), [sound_steps] * len(SPEEDS))
         rows = [row for part in parts for row in part]
     command = "python sota_runs/navigation/levers/forecast/run.py" + "".join(f" {a}" for a in sys.argv[1:])
     stem = ("fallback" if fallback else "eval") + (f"_{name}" if name else "")
