@@ -54,6 +54,21 @@ def test_report_tables_come_from_the_run_dirs(tmp_path):
     assert "| static | – | 98.5% |" in text  # what the shield contributes: the line bare (not run here) and shielded
 
 
+def test_a_forecasters_row_reads_its_supervised_budget_and_is_a_planner_alone(tmp_path):
+    """A final row of forecasters (``run.sh forecast``) has no RL frames: its budget is its updates, and
+    bare it is the tracked planner searching with it, not a network alone."""
+    for seed, success in ((0, 0.99), (1, 0.98)):
+        run = tmp_path / "final" / "forecast" / f"seed{seed}"
+        run.mkdir(parents=True)
+        (run / "metrics.json").write_text(json.dumps({"updates": 1500, "wall_s": 90.0 * (seed + 1)}))
+        m = {"success": success, "collision": 1 - success, "out_of_map": 0.0, "truncated": 0.0,
+             "path_ratio_median": 1.01, "unreachable": 0, "episodes": 10}  # fmt: skip
+        (run / "eval.json").write_text(json.dumps({"suites": {"static": {"forecast": m}}}))
+    text = navigation.render(tmp_path, tmp_path / "baselines")
+    assert "- forecast: seed 0: 1,500 supervised updates in 1.5 min; seed 1: 1,500 supervised updates in 3.0 min" in text
+    assert "| static | none (planner alone) | 2 | ≥ 98.0% | 98.0% | met |" in text
+
+
 def test_a_margin_over_the_best_classical_planner_is_capped_below_the_oracle():
     def baselines(oracle):
         return {"suites": {"moving_0.5": {"predictive+shield": {"success": 0.972}, "apf+shield": {"success": 0.965},

@@ -228,6 +228,7 @@ def goal_table(runs: list[dict], baselines: dict) -> list[str]:
             "predictive, risk-aware", "predictive, tracked", "replanning A*", "straight line"]  # fmt: skip
     lines = ["| " + " | ".join(head) + " |", "| --- | --- | ---: | --- | ---: | --- |" + " ---: |" * 6]
     suites = baselines.get("suites", {})
+    alone = "none (network alone)" if all("frames" in r["metrics"] for r in runs) else "none (planner alone)"
     for target in TARGETS:
         for variant in ("+shield", ""):
             metrics = suite_metrics(evals, target.suite, variant)
@@ -244,7 +245,7 @@ def goal_table(runs: list[dict], baselines: dict) -> list[str]:
             bases = ("predictive", "predictive_risk", "predictive_tracked", "astar", "straight")
             others = [by_policy.get(name, {}).get("success") for name in
                       ("oracle", *(base + variant for base in bases))]  # fmt: skip
-            cells = [target.suite, "shield" if variant else "none (network alone)", str(len(metrics)), rule,
+            cells = [target.suite, "shield" if variant else alone, str(len(metrics)), rule,
                      f"{worst:.1%}", verdict,
                      *("–" if v is None else f"{v:.1%}" for v in others)]  # fmt: skip
             lines.append("| " + " | ".join(cells) + " |")
@@ -323,12 +324,17 @@ def contribution_lines(rows: dict[str, list[dict]], baselines: dict) -> list[str
 
 
 def budget_line(name: str, runs: list[dict]) -> str:
-    seeds = [
-        f"seed {r['dir'].name[4:]}: {r['metrics']['frames']:,} frames in {r['metrics']['seconds'] / 60:.1f} min, "
-        f"time to 90 % {minutes([time_to(r['metrics'], 0.9)])}"
-        for r in runs
-    ]
-    return f"- {name}: " + "; ".join(seeds)
+    """A row's training per seed: frames of RL, or a forecaster's supervised updates (the planner
+    searching with it is not trained)."""
+
+    def seed(r: dict) -> str:
+        m = r["metrics"]
+        if "frames" not in m:
+            return f"seed {r['dir'].name[4:]}: {m['updates']:,} supervised updates in {m['wall_s'] / 60:.1f} min"
+        return (f"seed {r['dir'].name[4:]}: {m['frames']:,} frames in {m['seconds'] / 60:.1f} min, "
+                f"time to 90 % {minutes([time_to(m, 0.9)])}")  # fmt: skip
+
+    return f"- {name}: " + "; ".join(seed(r) for r in runs)
 
 
 def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:

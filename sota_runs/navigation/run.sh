@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every run behind sota_runs/navigation/README.md, from the repository root:
-#   bash sota_runs/navigation/run.sh [final|route|predictive|ablation|route-ablation|evaluate|figures|report|all]
+#   bash sota_runs/navigation/run.sh [final|route|predictive|forecast|ablation|route-ablation|evaluate|figures|report|all]
 # Runs go LANES at a time (default 2, one thread each) on a 2-core CPU; each writes metrics.json (and, for the final
 # runs, agent.pt) to sota_runs/navigation/<group>/<row>/seed<k>/. Training checkpoints are deleted (large).
 set -euo pipefail
@@ -69,6 +69,19 @@ final predictive_frame 2 experiment=predictive_td3
 LIST
 }
 
+forecast() {  # issue 15's learned forecast of the obstacles for the tracked planner (levers/forecast_arch's frames_mixed_speeds)
+  for seed in 0 1 2; do
+    local dir="$OUT/final/forecast/seed$seed"
+    [ -f "$dir/metrics.json" ] && { echo "done already: $dir"; continue; }
+    mkdir -p "$OUT/final/forecast"
+    { $PY -m aenav.forecast.train forecast.seed="$seed" forecast.speed_mix=4 forecast.updates=1500 logger=none \
+        progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1 && rm -f "$dir.log" "$dir/train.log"; } \
+      || echo "failed: $dir (see $dir.log)" &
+    [ "$(jobs -r | wc -l)" -lt "${LANES:-2}" ] || wait -n
+  done
+  wait
+}
+
 route_ablation() {  # experiment=route_td3 less one piece per row, one seed, then each evaluated bare and shielded
   local f="train.total_frames=$ROUTE_ABLATION_FRAMES" e=experiment=route_td3
   COMPILE=true pairs <<LIST
@@ -106,6 +119,8 @@ evaluate() {  # every suite, 1000 episodes (the episodes of sota_runs/baselines/
     [ -f "$dir/eval.json" ] && continue  # evaluated already (delete eval.json to redo)
     [ -f "$dir/metrics.json" ] || continue  # not trained (yet)
     local policies="$dir/agent.pt,shield:$dir/agent.pt"
+    # A forecaster is no policy: the tracked planner searches with it (aenav.planners.forecast).
+    [ -f "$dir/forecast.pt" ] && policies="forecast:$dir,shield:forecast:$dir"
     # The static planner also without the shield's lookahead: the ablation of aenav.shield.
     [[ $dir == */static/* ]] && policies="$policies,shield1:$dir/agent.pt"
     $PY -m aenav.evaluate --policy "$policies" --suites static,moving,movingai \
@@ -135,10 +150,11 @@ case "${1:-all}" in
   final) final ;;
   route) route ;;
   predictive) predictive ;;
+  forecast) forecast ;;
   route-ablation) route_ablation ;;
   evaluate) evaluate ;;
   figures) figures ;;
   report) report ;;
-  all) final; route; predictive; ablation; route_ablation; evaluate; figures; report ;;
-  *) echo "usage: $0 [final|route|predictive|ablation|route-ablation|evaluate|figures|report|all]"; exit 2 ;;
+  all) final; route; predictive; forecast; ablation; route_ablation; evaluate; figures; report ;;
+  *) echo "usage: $0 [final|route|predictive|forecast|ablation|route-ablation|evaluate|figures|report|all]"; exit 2 ;;
 esac

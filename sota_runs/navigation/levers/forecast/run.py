@@ -75,7 +75,7 @@ def speed_rows(path: Path, speed: float, specs: tuple, sound_steps: tuple[int, .
     rows = []
     for weight, shielded, fallback in specs:
         if weight == "truth":
-            planner = TruthRanked(forecaster, weight=4.0, fallback=fallback)
+            planner = TruthRanked(forecaster, weight=4.0, fallback=fallback, sound_steps=0)
             name = "truth-ranked(w=4" + (", fallback)" if fallback else ")") + " *(privileged)*"
             rows.append(timed_row(name, planner, shielded, speed))
             continue
