@@ -134,8 +134,11 @@ class Policy:
             td.set("grid_prev", previous)
             self._previous = grid.clone()
         if self.visit_counter is not None:
-            here = self.visit_counter.one_hot(position)
-            self._visits = here if fresh else (self._visits + here).index_copy(0, new, here[new])
+            if fresh:
+                self._visits = self.visit_counter.one_hot(position)
+            else:  # the Policy's own counts, so in place: the new episodes' start from none
+                visits = self._visits.index_fill_(0, new, 0.0) if new.numel() else self._visits
+                self._visits = self.visit_counter.visit(visits, position, inplace=True)
             td.set("visits", self._visits)
         if self.goal_field is not None:
             if fresh:

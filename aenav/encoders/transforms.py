@@ -188,16 +188,28 @@ class VisitCounts(Transform):
 
     def one_hot(self, position: torch.Tensor) -> torch.Tensor:
         n = self.grid_size
-        cell = torch.floor(position / self.cell_size).long().clamp(0, n - 1)  # off-map positions end episodes
         flat = torch.zeros((*position.shape[:-1], n * n), dtype=position.dtype, device=position.device)
-        flat.scatter_(-1, (cell[..., 1] * n + cell[..., 0])[..., None], 1.0)
+        flat.scatter_(-1, self._cell(position), 1.0)
         return flat.view(*position.shape[:-1], n, n)
+
+    def visit(self, visits: torch.Tensor, position: torch.Tensor, *, inplace: bool = False) -> torch.Tensor:
+        """``visits`` with one more visit to ``position``'s cell: one pass over the counts (none
+        ``inplace``), where adding a :meth:`one_hot` makes a grid of zeros and adds it (the same values)."""
+        flat, index = visits.flatten(-2), self._cell(position)
+        ones = torch.ones((), dtype=visits.dtype, device=visits.device).expand(index.shape)
+        flat = flat.scatter_add_(-1, index, ones) if inplace else flat.scatter_add(-1, index, ones)
+        return flat.view_as(visits)
+
+    def _cell(self, position: torch.Tensor) -> torch.Tensor:
+        n = self.grid_size
+        cell = torch.floor(position / self.cell_size).long().clamp(0, n - 1)  # off-map positions end episodes
+        return (cell[..., 1] * n + cell[..., 0])[..., None]
 
     def _step(self, tensordict: TensorDictBase, next_tensordict: TensorDictBase) -> TensorDictBase:
         visits = tensordict.get(self.out_keys[0], None)
         if visits is None:
             raise KeyError(f"VisitCounts needs {self.out_keys[0]!r} in the step's input (do not exclude it)")
-        next_tensordict.set(self.out_keys[0], visits + self.one_hot(next_tensordict.get("position")))
+        next_tensordict.set(self.out_keys[0], self.visit(visits, next_tensordict.get("position")))
         return next_tensordict
 
     def _reset(self, tensordict: TensorDictBase, tensordict_reset: TensorDictBase) -> TensorDictBase:
@@ -282,9 +294,10 @@ class GoalField(Transform):
         if moves is None or current is None:  # a caller without them: every row's are to be made
             moves = torch.zeros(grid.shape[0], (n + 2) ** 2, dtype=torch.long, device=grid.device)
             current = torch.zeros(grid.shape[0], dtype=torch.bool, device=grid.device)
-        now = torch.minimum(static, grid)
-        changed = (now != static).flatten(1).any(1)
+        changed = (grid < static).flatten(1).any(1)  # a cell of the static grid has freed up
+        now = static
         if changed.any():
+            now = torch.minimum(static, grid)
             rows = changed.nonzero().squeeze(1)
             goal = cell_of(target[rows], self.cell_size, n)
             field = field.index_copy(0, rows, distance_field(now[rows], goal, bound=field[rows]))
