@@ -98,19 +98,21 @@ def _jacobi(dist: torch.Tensor, free: torch.Tensor, diagonal_ok: dict) -> torch.
     """Whole-grid Bellman–Ford sweeps: every cell from its 8 neighbours at once, one cell of
     progress per sweep (best for small batches). The 8 neighbours are views into one inf-padded
     copy, relaxed in one stacked operation: a handful of tensor ops per sweep, since at small
-    batches each op's fixed cost, not its arithmetic, is what a sweep costs."""
+    batches each op's fixed cost, not its arithmetic, is what a sweep costs. A barred move, and
+    every move into a blocked cell, costs inf (the same sums, and the same minimum, as masking
+    them after the addition: blocked cells start at inf and stay there)."""
     batch, n = dist.shape[0], dist.shape[-1]
     moves = STRAIGHT + DIAGONAL
     cost = torch.tensor([1.0] * len(STRAIGHT) + [math.sqrt(2.0)] * len(DIAGONAL), device=dist.device)
     cost = cost.to(dist.dtype).view(-1, 1, 1, 1)
-    barred = torch.stack([torch.zeros_like(free)] * len(STRAIGHT) + [~diagonal_ok[move] for move in DIAGONAL])
+    barred = torch.stack([~free] * len(STRAIGHT) + [~(diagonal_ok[move] & free) for move in DIAGONAL])
+    cost = cost.masked_fill(barred, math.inf)  # [8, B, N, N]
     padded = torch.full((batch, n + 2, n + 2), math.inf, dtype=dist.dtype, device=dist.device)
     inner = padded[:, 1:-1, 1:-1]
     for sweep in range(n * n):
         inner.copy_(dist)
         neighbours = torch.stack([padded[:, 1 + di : n + 1 + di, 1 + dj : n + 1 + dj] for di, dj in moves])
-        best = torch.minimum(dist, (neighbours + cost).masked_fill_(barred, math.inf).amin(0))
-        best = torch.where(free, best, math.inf)
+        best = torch.minimum(dist, neighbours.add_(cost).amin(0))
         if sweep % CHECK_EVERY == 0 and torch.equal(best, dist):
             return best
         dist = best
@@ -123,44 +125,59 @@ def _sweeping(dist: torch.Tensor, free: torch.Tensor, diagonal_ok: dict) -> torc
     one pass, so a few rounds replace the ~path-length whole-grid sweeps of :func:`_jacobi`."""
     batch, n = dist.shape[0], dist.shape[-1]
 
-    def lines(x: torch.Tensor, dims: tuple[int, int, int]) -> torch.Tensor:
-        return x.permute(*dims).contiguous()
+    def lines(x: torch.Tensor, kind: str) -> torch.Tensor:
+        return x.permute(*((2, 0, 1) if kind == "col" else (1, 0, 2))).contiguous()
 
-    blocked = {"col": lines(~free, (2, 0, 1)), "row": lines(~free, (1, 0, 2))}
-    no = {(kind, move): lines(~ok, (2, 0, 1) if kind == "col" else (1, 0, 2))
-          for move, ok in diagonal_ok.items() for kind in ("col", "row")}  # fmt: skip
+    blocked = {kind: lines(~free, kind) for kind in ("col", "row")}
+    straight = {kind: torch.where(blocked[kind], math.inf, 1.0) for kind in ("col", "row")}
+
+    def costs(kind: str, up: tuple[int, int], down: tuple[int, int]) -> tuple[torch.Tensor, ...]:
+        """A pass's three move costs per cell, [line, B, cells]: inf where the move is barred or
+        the cell blocked (the same sums and minima as masking after the addition)."""
+        diagonal = (torch.where(blocked[kind] | lines(~diagonal_ok[move], kind), math.inf, math.sqrt(2.0))
+                    for move in (up, down))  # fmt: skip
+        return straight[kind], *diagonal
+
+    passes = {
+        # Column j from column j - 1 (moves with dj = -1), then from j + 1 (dj = +1).
+        "col": (costs("col", (1, -1), (-1, -1)), costs("col", (1, 1), (-1, 1))),
+        # Row i from row i - 1 (di = -1), then from i + 1 (di = +1).
+        "row": (costs("row", (-1, 1), (-1, -1)), costs("row", (1, 1), (1, -1))),
+    }
     # [line, B, cells + 2]: the sweep runs over lines; one inf cell pads each end of a line.
     cols = torch.full((n, batch, n + 2), math.inf, device=dist.device)
     rows = torch.full_like(cols, math.inf)
     cols[:, :, 1:-1] = dist.permute(2, 0, 1)
+    scratch = torch.empty(batch, n, device=dist.device)
     for _ in range(n * n):
         before = cols[:, :, 1:-1].clone()
-        # Column j from column j - 1 (moves with dj = -1), then from j + 1 (dj = +1).
-        _raster_pass(cols, blocked["col"], no["col", (1, -1)], no["col", (-1, -1)], reverse=False)
-        _raster_pass(cols, blocked["col"], no["col", (1, 1)], no["col", (-1, 1)], reverse=True)
+        forward, backward = passes["col"]
+        _raster_pass(cols, *forward, scratch, reverse=False)
+        _raster_pass(cols, *backward, scratch, reverse=True)
         rows[:, :, 1:-1] = cols[:, :, 1:-1].permute(2, 1, 0)
-        # Row i from row i - 1 (di = -1), then from i + 1 (di = +1).
-        _raster_pass(rows, blocked["row"], no["row", (-1, 1)], no["row", (-1, -1)], reverse=False)
-        _raster_pass(rows, blocked["row"], no["row", (1, 1)], no["row", (1, -1)], reverse=True)
+        forward, backward = passes["row"]
+        _raster_pass(rows, *forward, scratch, reverse=False)
+        _raster_pass(rows, *backward, scratch, reverse=True)
         cols[:, :, 1:-1] = rows[:, :, 1:-1].permute(2, 1, 0)
         if torch.equal(cols[:, :, 1:-1], before):
             break
     return cols[:, :, 1:-1].permute(1, 2, 0).contiguous()
 
 
-def _raster_pass(x: torch.Tensor, blocked: torch.Tensor, no_up: torch.Tensor, no_down: torch.Tensor,
-                 *, reverse: bool) -> None:  # fmt: skip
+def _raster_pass(x: torch.Tensor, straight: torch.Tensor, up: torch.Tensor, down: torch.Tensor,
+                 scratch: torch.Tensor, *, reverse: bool) -> None:  # fmt: skip
     """Relax each line of ``x`` ``[L, B, M + 2]`` in place from the line before it in the sweep's
-    direction: the straight move, and the diagonals to its cell + 1 (unless ``no_up``) and - 1
-    (unless ``no_down``)."""
+    direction: the straight move, and the diagonals to its cell + 1 and - 1, at the costs
+    ``straight``, ``up`` and ``down`` ``[L, B, M]`` (inf where barred). Six ops a line, into
+    ``scratch`` ``[B, M]`` and the line itself: at a large batch, each op's memory traffic is its cost."""
     length = x.shape[0]
     order, back = (range(length - 2, -1, -1), 1) if reverse else (range(1, length), -1)
     for t in order:
         prev, cur = x[t + back], x[t, :, 1:-1]
-        best = torch.minimum(cur, prev[:, 1:-1] + 1.0)
-        best = torch.minimum(best, (prev[:, 2:] + math.sqrt(2.0)).masked_fill_(no_up[t], math.inf))
-        best = torch.minimum(best, (prev[:, :-2] + math.sqrt(2.0)).masked_fill_(no_down[t], math.inf))
-        cur.copy_(best.masked_fill_(blocked[t], math.inf))
+        best = torch.add(prev[:, 1:-1], straight[t], out=scratch)
+        torch.minimum(best, cur, out=cur)
+        torch.minimum(cur, torch.add(prev[:, 2:], up[t], out=scratch), out=cur)
+        torch.minimum(cur, torch.add(prev[:, :-2], down[t], out=scratch), out=cur)
 
 
 def cell_of(point: torch.Tensor, cell_size: float, grid_size: int) -> torch.Tensor:
