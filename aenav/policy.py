@@ -146,13 +146,12 @@ class Policy:
             elif new.numel() == 0:
                 state = self.goal_field.advance(*self._field, grid, target)
             else:  # the others go on from their fields, the new episodes start theirs
-                going = (~changed).nonzero().squeeze(1)
-                state = self._field
-                if going.numel():
-                    advanced = self.goal_field.advance(*(x[going] for x in state), grid[going], target[going])
-                    state = tuple(x.index_copy(0, going, y) for x, y in zip(state, advanced, strict=True))
+                # Every row advances (the few new ones' work is thrown away), which spares gathering
+                # the others' state and writing it back; the new rows are then overwritten in place
+                # (the state is the Policy's own).
+                state = self.goal_field.advance(*self._field, grid, target)
                 restarted = self.goal_field.start(grid[new], target[new])
-                state = tuple(x.index_copy(0, new, y) for x, y in zip(state, restarted, strict=True))
+                state = tuple(x.index_copy_(0, new, y) for x, y in zip(state, restarted, strict=True))
             self._field = state
             td.update(dict(zip(GoalField.STATE, state, strict=True)))
         if self.predictive is not None:  # its grids are held by the transform itself, which advances all

@@ -65,7 +65,8 @@ def test_a_forecasters_row_reads_its_supervised_budget_and_is_a_planner_alone(tm
              "path_ratio_median": 1.01, "unreachable": 0, "episodes": 10}  # fmt: skip
         (run / "eval.json").write_text(json.dumps({"suites": {"static": {"forecast": m}}}))
     text = navigation.render(tmp_path, tmp_path / "baselines")
-    assert "- forecast: seed 0: 1,500 supervised updates in 1.5 min; seed 1: 1,500 supervised updates in 3.0 min" in text
+    budget = "- forecast: seed 0: 1,500 supervised updates in 1.5 min; seed 1: 1,500 supervised updates in 3.0 min"
+    assert budget in text
     assert "| static | none (planner alone) | 2 | ≥ 98.0% | 98.0% | met |" in text
 
 
