@@ -141,7 +141,7 @@ class Policy:
                 self._visits = self.visit_counter.visit(visits, position, inplace=True)
             td.set("visits", self._visits)
         if self.goal_field is not None:
-            if fresh:
+            if fresh or new.numel() == grid.shape[0]:  # every episode (re)starts
                 state = self.goal_field.start(grid, target)
             elif new.numel() == 0:
                 state = self.goal_field.advance(*self._field, grid, target)
