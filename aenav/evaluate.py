@@ -13,13 +13,17 @@ same shield.
 Suites: ``static`` (the paper's maps), ``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``speeds`` (v_max 0, 0.25, 0.5, 0.75, 1.0
 m/s: the dynamic-environment sweep of ``sota_runs/``), ``movingai`` (the four MovingAI maps of
 ``aenav/evaluation/maps``, copied from the project's shared maps, padded). Every
-policy meets the same episodes. Writes ``eval.json`` and ``eval.md`` to ``--out``.
+policy meets the same episodes. Writes ``eval.json`` and ``eval.md`` to ``--out``. An evaluation
+saves its results so far to ``--out``'s ``eval.partial.json`` after each policy's suite; the same
+command run again resumes from it (another command is refused until the file is deleted), and the
+file is removed once ``eval.json`` is written.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -46,17 +50,23 @@ def main(argv: list[str] | None = None) -> None:
             raise SystemExit(f"{flag} must be ≥ 1, got {value}")
     torch.set_num_threads(args.threads)
     command = " ".join(["python -m aenav.evaluate", *(sys.argv[1:] if argv is None else argv)])
+    out = Path(args.out)
+    partial = out / "eval.partial.json"
+    out.mkdir(parents=True, exist_ok=True)
+    if partial.exists():
+        print(f"resuming from {partial} (the results it holds are not run again)", file=sys.stderr)
     try:
         results = evaluate(args.policy.split(","), args.suites.split(","), args.episodes, maps_dir=args.maps_dir,
-                           device=args.device, latency_calls=args.latency_calls)  # fmt: skip
+                           device=args.device, latency_calls=args.latency_calls, partial=partial)  # fmt: skip
     except (FileNotFoundError, ValueError) as err:  # a bad --policy, --suites or --maps-dir: say which, no traceback
         raise SystemExit(f"aenav evaluate: {err}") from err
     results["command"] = command
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "eval.json").write_text(json.dumps(results, indent=2) + "\n")
     text = markdown(results, command)
-    (out / "eval.md").write_text(text)
+    for name, content in (("eval.json", json.dumps(results, indent=2) + "\n"), ("eval.md", text)):
+        tmp = out / f"{name}.tmp"
+        tmp.write_text(content)
+        os.replace(tmp, out / name)
+    partial.unlink(missing_ok=True)
     print(text)
     print(f"wrote {out / 'eval.json'} and {out / 'eval.md'}")
 

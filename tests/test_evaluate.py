@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from aenav.evaluate import main
-from aenav.evaluation import rollout
+from aenav.evaluation import compare, rollout
 from aenav.evaluation.metrics import episode_metrics
 from aenav.evaluation.suites import make_suites
 from aenav.planners import StraightLine
@@ -58,3 +58,47 @@ def test_policies_can_be_named_and_bad_names_are_refused(tmp_path):
     assert set(json.loads((tmp_path / "eval.json").read_text())["suites"]["static"]) == {"line"}
     with pytest.raises(SystemExit, match="LABEL=SPEC"):  # a message, not a traceback
         main(["--policy", "=straight", "--episodes", "4", "--out", str(tmp_path)])
+
+
+def test_a_stopped_evaluation_resumes_to_the_same_results(tmp_path, monkeypatch):
+    args = ["--policy", "straight,astar", "--suites", "static,movingai", "--episodes", "6", "--latency-calls", "5"]
+    main([*args, "--out", str(tmp_path / "whole")])
+    whole = json.loads((tmp_path / "whole" / "eval.json").read_text())
+    assert not (tmp_path / "whole" / "eval.partial.json").exists()  # removed once eval.json is written
+
+    calls = {"n": 0}
+
+    def stopping(*a, **k):  # the third (policy, suite) is interrupted
+        calls["n"] += 1
+        if calls["n"] == 3:
+            raise KeyboardInterrupt
+        return rollout(*a, **k)
+
+    out = tmp_path / "stopped"
+    monkeypatch.setattr(compare, "rollout", stopping)
+    with pytest.raises(KeyboardInterrupt):
+        main([*args, "--out", str(out)])
+    saved = json.loads((out / "eval.partial.json").read_text())["results"]
+    assert sum(len(by_policy) for by_policy in saved["suites"].values()) == 2 and not (out / "eval.json").exists()
+
+    ran = []
+    monkeypatch.setattr(
+        compare, "rollout", lambda task, policy, *a, **k: ran.append(policy) or rollout(task, policy, *a, **k)
+    )
+    main([*args, "--out", str(out)])
+    resumed = json.loads((out / "eval.json").read_text())
+    assert len(ran) == 2 * 5 - 2  # two policies on five suites, less the two saved
+    assert resumed["suites"] == whole["suites"]  # the same rates, in the same order
+    assert set(resumed["latency"]) == {"straight", "astar"}
+
+
+def test_a_partial_evaluation_of_other_settings_is_refused(tmp_path):
+    args = ["--policy", "straight", "--suites", "static", "--episodes", "4", "--out", str(tmp_path)]
+    partial = tmp_path / "eval.partial.json"
+    partial.write_text(json.dumps({"settings": {"episodes": 4}, "results": {}}))
+    with pytest.raises(SystemExit, match=r"holds another evaluation's results \(policies None, not \['straight'\]\)"):
+        main(args)
+    partial.write_text("{not json")
+    with pytest.raises(SystemExit, match="is not a partial evaluation"):
+        main(args)
+    assert partial.read_text() == "{not json" and not (tmp_path / "eval.json").exists()  # nothing overwritten

@@ -3,6 +3,10 @@ behind ``aenav evaluate``'s ``eval.json`` and ``eval.md``."""
 
 from __future__ import annotations
 
+import json
+import os
+from pathlib import Path
+
 from tqdm.auto import tqdm
 
 from aenav.evaluation.metrics import episode_metrics, latency
@@ -16,8 +20,17 @@ COLUMNS = (*OUTCOMES, "unreachable", "path_ratio_median", "steps_mean")
 
 
 def evaluate(policies: list[str], suites: list[str], episodes: int, *, maps_dir=None, device="cpu",
-             progress: bool = True, latency_calls: int = 200) -> dict:  # fmt: skip
+             progress: bool = True, latency_calls: int = 200, partial: Path | None = None) -> dict:  # fmt: skip
+    """Each policy on each suite, then its latency. With ``partial``, the results so far are saved
+    there after each (policy, suite) and each latency, and what that file already holds is not run
+    again: an evaluation of hours resumes where it was stopped. Every (policy, suite) is a function of
+    the policy and the suite's seeds alone, so a resumed evaluation gives the same rates as one run."""
+    settings = {"policies": list(policies), "suites": list(suites), "episodes": episodes,
+                "maps_dir": None if maps_dir is None else str(maps_dir), "device": str(device),
+                "latency_calls": latency_calls}  # fmt: skip
     results: dict = {"episodes": episodes, "suites": {}, "latency": {}, "privileged": []}
+    if partial is not None and Path(partial).exists():
+        results = resumed(Path(partial), settings)
     loaded = [load_policy(spec) for spec in policies]
     results["privileged"] = [name for name, policy in loaded if is_privileged(policy)]
     grid_size = next((p.grid_size for _, p in loaded if hasattr(p, "grid_size")), 40)
@@ -26,12 +39,42 @@ def evaluate(policies: list[str], suites: list[str], episodes: int, *, maps_dir=
     for name, policy in loaded:
         # The suites are rebuilt for every policy, so that each meets exactly the same episodes.
         for suite in make_suites(suites, grid_size=grid_size, maps_dir=maps_dir, device=device):
-            done = rollout(suite.task, policy, episodes, record_obstacles=False)
-            results["suites"].setdefault(suite.name, {})[name] = episode_metrics(done, suite.task.config)
+            if name not in results["suites"].get(suite.name, {}):
+                done = rollout(suite.task, policy, episodes, record_obstacles=False)
+                results["suites"].setdefault(suite.name, {})[name] = episode_metrics(done, suite.task.config)
+                save_partial(partial, settings, results)
             bar.update()
-        results["latency"][name] = latency(policy, NavConfig(grid_size=grid_size), calls=latency_calls, device=device)
+        if name not in results["latency"]:
+            config = NavConfig(grid_size=grid_size)
+            results["latency"][name] = latency(policy, config, calls=latency_calls, device=device)
+            save_partial(partial, settings, results)
     bar.close()
     return results
+
+
+def resumed(partial: Path, settings: dict) -> dict:
+    """The results saved in ``partial``, refused (naming what differs) when another evaluation wrote them."""
+    try:
+        saved = json.loads(partial.read_text())
+        old, results = saved["settings"], saved["results"]
+    except (json.JSONDecodeError, KeyError, TypeError) as err:
+        raise ValueError(f"{partial} is not a partial evaluation ({err}): delete it to start afresh") from err
+    for key, value in settings.items():
+        if old.get(key) != value:
+            raise ValueError(f"{partial} holds another evaluation's results ({key} {old.get(key)!r}, not {value!r}): "
+                             "delete it to start afresh, or run that evaluation again to resume it")  # fmt: skip
+    return results
+
+
+def save_partial(partial: Path | None, settings: dict, results: dict) -> None:
+    """Written whole or not at all (a temporary file renamed over it), so a stop leaves the last save."""
+    if partial is None:
+        return
+    partial = Path(partial)
+    partial.parent.mkdir(parents=True, exist_ok=True)
+    tmp = partial.with_name(partial.name + ".tmp")
+    tmp.write_text(json.dumps({"settings": settings, "results": results}, indent=1) + "\n")
+    os.replace(tmp, partial)
 
 
 def markdown(results: dict, command: str) -> str:

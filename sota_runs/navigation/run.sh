@@ -116,7 +116,7 @@ LIST
 
 evaluate() {  # every suite, 1000 episodes (the episodes of sota_runs/baselines/), as trained and shielded
   for dir in "$OUT"/final/*/seed*; do
-    [ -f "$dir/eval.json" ] && continue  # evaluated already (delete eval.json to redo)
+    [ -f "$dir/eval.json" ] && continue  # evaluated already (delete eval.json to redo; a stopped one resumes)
     [ -f "$dir/metrics.json" ] || continue  # not trained (yet)
     local policies="$dir/agent.pt,shield:$dir/agent.pt"
     # A forecaster is no policy: the tracked planner searches with it (aenav.planners.forecast).
