@@ -1,0 +1,11 @@
+- experiment=table1
+- obs=raw
+- env=grid10
+- seed=2
+- train.total_frames=480000
+- train.eval_every=10000
+- train.checkpoint_every=25000
+- train.compile=true
+- logger=csv
+- progress=false
+- resume=sota_runs/table1/paper_budget/ddpg_raw_grid10/seed2/checkpoint.pt
