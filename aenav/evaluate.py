@@ -23,7 +23,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import sys
 from pathlib import Path
 
@@ -31,6 +30,7 @@ import torch
 
 from aenav.evaluation.compare import evaluate, markdown
 from aenav.evaluation.policies import DEFAULT_POLICIES
+from aenav.io import atomic_write_text
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -62,10 +62,8 @@ def main(argv: list[str] | None = None) -> None:
         raise SystemExit(f"aenav evaluate: {err}") from err
     results["command"] = command
     text = markdown(results, command)
-    for name, content in (("eval.json", json.dumps(results, indent=2) + "\n"), ("eval.md", text)):
-        tmp = out / f"{name}.tmp"
-        tmp.write_text(content)
-        os.replace(tmp, out / name)
+    atomic_write_text(json.dumps(results, indent=2) + "\n", out / "eval.json")
+    atomic_write_text(text, out / "eval.md")
     partial.unlink(missing_ok=True)
     print(text)
     print(f"wrote {out / 'eval.json'} and {out / 'eval.md'}")

@@ -12,15 +12,23 @@ import torch
 
 
 def atomic_torch_save(payload: Any, path: str | Path) -> Path:
+    return _atomic_write(path, "wb", lambda handle: torch.save(payload, handle))
+
+
+def atomic_write_text(text: str, path: str | Path) -> Path:
+    return _atomic_write(path, "w", lambda handle: handle.write(text))
+
+
+def _atomic_write(path: str | Path, mode: str, write: Any) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     try:
-        with os.fdopen(fd, "wb") as handle:
-            torch.save(payload, handle)
+        with os.fdopen(fd, mode) as handle:
+            write(handle)
             handle.flush()
             os.fsync(handle.fileno())
-        os.chmod(tmp, 0o644)  # mkstemp makes 0600; checkpoints are meant to be shared
+        os.chmod(tmp, 0o644)  # mkstemp makes 0600; results and checkpoints are meant to be shared
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

@@ -4,7 +4,6 @@ behind ``aenav evaluate``'s ``eval.json`` and ``eval.md``."""
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
 
 from tqdm.auto import tqdm
@@ -13,6 +12,7 @@ from aenav.evaluation.metrics import episode_metrics, latency
 from aenav.evaluation.policies import load_policy
 from aenav.evaluation.rollout import is_privileged, rollout
 from aenav.evaluation.suites import make_suites
+from aenav.io import atomic_write_text
 from aenav.task import NavConfig
 from aenav.task.outcomes import OUTCOMES
 
@@ -67,14 +67,9 @@ def resumed(partial: Path, settings: dict) -> dict:
 
 
 def save_partial(partial: Path | None, settings: dict, results: dict) -> None:
-    """Written whole or not at all (a temporary file renamed over it), so a stop leaves the last save."""
-    if partial is None:
-        return
-    partial = Path(partial)
-    partial.parent.mkdir(parents=True, exist_ok=True)
-    tmp = partial.with_name(partial.name + ".tmp")
-    tmp.write_text(json.dumps({"settings": settings, "results": results}, indent=1) + "\n")
-    os.replace(tmp, partial)
+    """Written whole or not at all, so a stop leaves the last save."""
+    if partial is not None:
+        atomic_write_text(json.dumps({"settings": settings, "results": results}, indent=1) + "\n", partial)
 
 
 def markdown(results: dict, command: str) -> str:
