@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import os
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -11,6 +10,7 @@ import torch
 from torch import nn
 
 from aenav.forecast.config import ForecastConfig
+from aenav.io import atomic_torch_save, load_versioned
 
 FORMAT = "aenav.forecast"
 VERSION = 1
@@ -91,28 +91,15 @@ def velocity_bank_index(config: ForecastConfig) -> torch.Tensor:
 
 
 def save_forecaster(net: ForecastNet, path: str | Path, metrics: dict[str, Any] | None = None) -> Path:
-    """Write ``forecast.pt`` whole or not at all (a temporary file, then a rename)."""
-    path = Path(path)
+    """Write ``forecast.pt`` whole or not at all (:func:`aenav.io.atomic_torch_save`)."""
     payload = {"format": FORMAT, "version": VERSION, "config": asdict(net.config),
                "state_dict": net.state_dict(), "metrics": metrics or {}}  # fmt: skip
-    partial = path.with_name(path.name + ".partial")
-    torch.save(payload, partial)
-    os.replace(partial, path)
-    return path
+    return atomic_torch_save(payload, path)
 
 
 def load_forecaster(path: str | Path, device: str | torch.device = "cpu") -> ForecastNet:
     """The forecaster saved at ``path`` (a ``forecast.pt`` or the run dir holding one), in eval mode."""
-    path = Path(path)
-    if path.is_dir():
-        path = path / "forecast.pt"
-    if not path.is_file():
-        raise FileNotFoundError(f"no forecaster at {path}")
-    payload = torch.load(path, map_location=device, weights_only=False)
-    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
-        raise ValueError(f"{path} is not an aenav forecaster (train one with `aenav train-forecast`)")
-    if payload.get("version") != VERSION:
-        raise ValueError(f"{path} is forecaster format version {payload.get('version')}, this aenav reads {VERSION}")
+    payload, _ = load_versioned(path, file_name="forecast.pt", fmt=FORMAT, version=VERSION, what="forecaster")
     net = ForecastNet(ForecastConfig(**payload["config"]))
     net.load_state_dict(payload["state_dict"])
     net.metrics = payload.get("metrics", {})

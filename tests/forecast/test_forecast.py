@@ -112,7 +112,7 @@ def test_training_lowers_the_held_out_loss_and_the_checkpoint_round_trips(tmp_pa
     assert after.keys() == before.keys() and all(after[k] < before[k] for k in before)
     assert 0 <= metrics["recall10_v1_k1"] <= 1 and metrics["flagged10_v1_k1"] >= 0
     path = save_forecaster(net, tmp_path / "forecast.pt", metrics)
-    assert not list(tmp_path.glob("*.partial"))
+    assert [p.name for p in tmp_path.iterdir()] == ["forecast.pt"]  # written by rename: no temporary left
     loaded = load_forecaster(tmp_path)
     assert loaded.config == config and loaded.metrics == metrics
     x = forecast_inputs(torch.rand(2, config.depth, 40, 40).round(), torch.tensor([3, 8]))
@@ -121,11 +121,14 @@ def test_training_lowers_the_held_out_loss_and_the_checkpoint_round_trips(tmp_pa
 
 
 def test_loading_something_else_says_what_it_is(tmp_path):
-    with pytest.raises(FileNotFoundError, match="no forecaster"):
+    with pytest.raises(FileNotFoundError, match="forecaster not found"):
         load_forecaster(tmp_path)
     torch.save({"actor": 1}, tmp_path / "forecast.pt")
     with pytest.raises(ValueError, match="not an aenav forecaster"):
         load_forecaster(tmp_path / "forecast.pt")
+    (tmp_path / "forecast.pt").write_bytes(b"\x80half a file")
+    with pytest.raises(ValueError, match="truncated or corrupt"):
+        load_forecaster(tmp_path)
 
 
 def _train(tmp_path, *overrides):
