@@ -7,7 +7,7 @@
 #                shielded, and the oracle (sota_runs/baselines/run.sh: the speeds suite and the navigation suites)
 #   planners     the same, for the navigating planners alone (after a change to them or to aenav.shield)
 #   performance  inference latency and the side-by-side benchmark; run alone (they time things)
-#   performance-route  the inference latency of the route planners alone (sota_runs/benchmarks/route/, route_1thread/)
+#   performance-route  the inference latency of the route and forecast planners alone (sota_runs/benchmarks/route/, route_1thread/)
 #   figures      Figures 3-4 per grid, Figure 7, success against speed
 #   report       sota_runs/README.md from all of the above
 # The navigating configurations' own runs are made by sota_runs/navigation/run.sh.
@@ -54,8 +54,9 @@ performance() {
   $PY -m aenav.bench.side_by_side
 }
 
-performance_route() {  # the route and predictive-frame planners alone (quicker than performance), at two torch
-  # threads (sota_runs/benchmarks/route/) and at one (route_1thread/: one robot's small ops may do as well on one)
+performance_route() {  # the route, predictive-frame and forecast planners alone (quicker than performance), beside
+  # the tracked classical planner (the forecast planner's search without the forecast), at two torch threads
+  # (sota_runs/benchmarks/route/) and at one (route_1thread/: one robot's small ops may do as well on one)
   local threads out
   for threads in 2 1; do
     out=sota_runs/benchmarks/route
@@ -65,7 +66,9 @@ performance_route() {  # the route and predictive-frame planners alone (quicker 
       --moving "route_td3_moving=$PLANNERS/route_moving/seed0/agent.pt" \
       --moving "route_td3_moving+shield=shield:$PLANNERS/route_moving/seed0/agent.pt" \
       --moving "predictive_td3=$PLANNERS/predictive_frame/seed0/agent.pt" \
-      --moving "predictive_td3+shield=shield:$PLANNERS/predictive_frame/seed0/agent.pt"
+      --moving "predictive_td3+shield=shield:$PLANNERS/predictive_frame/seed0/agent.pt" \
+      --moving "forecast=forecast:$PLANNERS/forecast/seed0" --moving "forecast+shield=shield:forecast:$PLANNERS/forecast/seed0" \
+      --moving "predictive_tracked=predictive_tracked" --moving "predictive_tracked+shield=shield:predictive_tracked"
   done
 }
 

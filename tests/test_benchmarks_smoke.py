@@ -37,6 +37,11 @@ def test_inference_times_only_the_given_planners(tmp_path):
     inference.main(["--quick", "--no-baselines", "--out", str(tmp_path), "--policy", f"route=shield:{path}"])
     rows = json.loads((tmp_path / "inference.json").read_text())["rows"]
     assert list(rows) == ["aenav.Policy (route)"]
+    # a planner spec (here a classical one, shielded) is timed under its own label, not as an aenav.Policy
+    tracked = "tracked=shield:predictive_tracked"
+    inference.main(["--quick", "--no-baselines", "--out", str(tmp_path), "--moving", tracked])
+    rows = json.loads((tmp_path / "inference.json").read_text())["rows"]
+    assert list(rows) == ["tracked, moving maps"]
 
 
 def test_side_by_side_writes_every_part(tmp_path):

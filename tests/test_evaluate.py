@@ -9,7 +9,7 @@ import torch
 
 from aenav.evaluate import main
 from aenav.evaluation import compare, rollout
-from aenav.evaluation.metrics import episode_metrics
+from aenav.evaluation.metrics import episode_metrics, latency
 from aenav.evaluation.suites import make_suites
 from aenav.planners import StraightLine
 from aenav.task import NavConfig, NavTask
@@ -102,3 +102,20 @@ def test_a_partial_evaluation_of_other_settings_is_refused(tmp_path):
     with pytest.raises(SystemExit, match="is not a partial evaluation"):
         main(args)
     assert partial.read_text() == "{not json" and not (tmp_path / "eval.json").exists()  # nothing overwritten
+
+
+def test_latency_stops_timing_a_slow_batch_after_its_budget():
+    """A batch call that takes long is timed a few times (three at least), not ``calls // 10`` times."""
+    batches = []
+
+    class Counting(StraightLine):
+        def act(self, grid, position, target):
+            batches.append(grid.shape[0])
+            return super().act(grid, position, target)
+
+    result = latency(Counting(), NavConfig(), calls=200, batch=64, batch_budget_s=0.0)
+    assert batches.count(64) == 2 + 3  # two warm-up calls, then the three timed ones
+    assert batches.count(1) == 5 + 200 and result["per_robot_at_64_us"] > 0
+    batches.clear()
+    latency(Counting(), NavConfig(), calls=200, batch=64, batch_budget_s=float("inf"))
+    assert batches.count(64) == 2 + 20

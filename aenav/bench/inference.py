@@ -8,7 +8,8 @@ Policy API: one robot (p50, p99 over 500 calls) and a batch of 1024 robots (per-
 time and decisions/s), each the median over ``--repeats`` measurements. The Policy is
 built from the paper's configuration with freshly initialised weights: latency does not
 depend on the weights' values. ``--policy LABEL=PATH`` adds trained planners (``agent.pt``;
-``shield:agent.pt`` behind the safety shield); ``--moving LABEL=PATH`` times one on moving
+``shield:agent.pt`` behind the safety shield; any ``aenav evaluate --policy`` spec, such as
+``forecast:RUN_DIR`` or ``predictive_tracked``); ``--moving LABEL=PATH`` times one on moving
 maps (v_max 1 m/s, the episodes advancing between calls), where the shield bounds the
 obstacles' motion and looks ahead; ``--no-baselines`` times those alone. The space-time
 planners (``predictive``, and the privileged ``oracle``, handed the true obstacle state) are timed
@@ -28,10 +29,11 @@ from aenav.encoders.checkpoint import AECheckpoint
 from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.training import build_model
 from aenav.envs.factory import make_env
-from aenav.evaluation.metrics import latency
+from aenav.evaluation.metrics import BATCH_BUDGET_S, latency
 from aenav.evaluation.policies import load_policy
 from aenav.planners import AStarPlanner, OraclePlanner, PotentialField, PredictivePlanner, StraightLine
 from aenav.policy import Policy, save_policy
+from aenav.shield import SafetyShield
 from aenav.task import NavConfig
 
 
@@ -63,7 +65,10 @@ def main(argv: list[str] | None = None) -> None:
             label, sep, path = spec.partition("=")
             if not sep or not label or not path:
                 raise SystemExit(f"{flag} must be LABEL=PATH, got {spec!r}")
-            into[f"aenav.Policy ({label}{suffix})"] = load_policy(path)[1]
+            policy = load_policy(path)[1]
+            # "aenav.Policy (...)" only where it is one (maybe shielded); a planner spec keeps its label
+            inner = policy.policy if isinstance(policy, SafetyShield) else policy
+            into[f"aenav.Policy ({label}{suffix})" if isinstance(inner, Policy) else f"{label}{suffix}"] = policy
     calls = 50 if args.quick else 500
     if args.no_baselines and not (extra or moving):
         raise SystemExit("--no-baselines leaves nothing to time: add --policy or --moving")
@@ -101,7 +106,8 @@ def main(argv: list[str] | None = None) -> None:
         f"Command: `{command}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
         f"{facts['torch_threads']} torch threads · {facts['date']}",
         "",
-        f"One robot: {calls} calls (p50, p99). B = 1024: median of {max(calls // 10, 5)} calls. Each figure is the "
+        f"One robot: {calls} calls (p50, p99). B = 1024: median of {max(calls // 10, 3)} calls (fewer, at least 3, "
+        f"where they add up to {BATCH_BUDGET_S:g} s). Each figure is the "
         f"median over {1 if args.quick else args.repeats} such measurements. The paper claims under 0.07 s per "
         "inference.",
         "",

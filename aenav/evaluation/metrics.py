@@ -31,28 +31,39 @@ def episode_metrics(episodes: Episodes, config: NavConfig) -> dict:
     }
 
 
+BATCH_BUDGET_S = 10.0
+"""Seconds of timed batch calls after which :func:`latency` stops (three calls at least)."""
+
+
 @torch.no_grad()
-def latency(policy, config: NavConfig, *, calls: int = 200, batch: int = 1024, device="cpu") -> dict:
+def latency(policy, config: NavConfig, *, calls: int = 200, batch: int = 1024, device="cpu",
+            batch_budget_s: float = BATCH_BUDGET_S) -> dict:  # fmt: skip
     """Wall time from observation tensors to heading: one robot (p50, p99 in ms) and per
     robot in a batch of ``batch`` (µs, median). On a moving ``config`` the episodes advance
-    between calls, so that a policy that remembers grids sees them change."""
+    between calls, so that a policy that remembers grids sees them change. The batch's timed
+    calls (``calls // 10``, at least three) stop once they add up to ``batch_budget_s``: a
+    planner that needs seconds per batch is timed in a minute, not in an hour, and the median
+    of a few multi-second calls is as steady as that of many short ones."""
     task = NavTask(config, device=device, seed=0)
 
-    def timings(state, repeats):
+    def timings(state, repeats, warmup, budget_s=float("inf")):
         policy.reset(state.batch_size)
         out = []
-        for call in range(5 + repeats):  # five warm-up calls
+        for call in range(warmup + repeats):
             start = time.perf_counter()
             heading = decide(policy, state, config)
-            if call >= 5:
+            if call >= warmup:
                 out.append(time.perf_counter() - start)
+                if len(out) >= 3 and sum(out) >= budget_s:
+                    break
             if config.moving:  # untimed: obstacles move between calls, as a filter with memory meets them
                 state, result = task.step(state, heading)
                 state = task.reset_rows(state, result.terminated | result.truncated)  # robots stay on the map
         return torch.tensor(out)
 
-    one = timings(task.reset(1), calls)
-    many = timings(task.reset(batch), max(calls // 10, 5))
+    one = timings(task.reset(1), calls, warmup=5)
+    # two warm-up calls for the batch: its first builds the buffers, the second checks they are reused
+    many = timings(task.reset(batch), max(calls // 10, 3), warmup=2, budget_s=batch_budget_s)
     return {
         "one_robot_p50_ms": float(one.quantile(0.5) * 1e3),
         "one_robot_p99_ms": float(one.quantile(0.99) * 1e3),
