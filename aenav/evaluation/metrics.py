@@ -62,7 +62,8 @@ def latency(policy, config: NavConfig, *, calls: int = 200, batch: int = 1024, d
         return torch.tensor(out)
 
     one = timings(task.reset(1), calls, warmup=5)
-    # two warm-up calls for the batch: its first builds the buffers, the second checks they are reused
+    # two warm-up calls for the batch (a planner may allocate on its first): fewer than one robot's five,
+    # since a batch call may take seconds
     many = timings(task.reset(batch), max(calls // 10, 3), warmup=2, budget_s=batch_budget_s)
     return {
         "one_robot_p50_ms": float(one.quantile(0.5) * 1e3),
