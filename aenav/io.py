@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 import torch
 
@@ -19,7 +20,7 @@ def atomic_write_text(text: str, path: str | Path) -> Path:
     return _atomic_write(path, "w", lambda handle: handle.write(text))
 
 
-def _atomic_write(path: str | Path, mode: str, write: Any) -> Path:
+def _atomic_write(path: str | Path, mode: str, write: Callable[[IO], object]) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
