@@ -9,7 +9,7 @@ import math
 import torch
 
 from aenav.shield.reachable import reachable
-from aenav.shield.tracked import LEVELS, tracked
+from aenav.shield.tracked import LEVELS, PRIOR_LEVELS, Tracks, summed, track
 from aenav.task.config import check_int
 from aenav.task.window import window_around
 
@@ -21,20 +21,29 @@ class GridHistory:
     obstacle can stay in its cell for several steps, so ``settle = 1``, the shield's rule, can take
     a moving map for a still one.)"""
 
-    def __init__(self, settle: int = 1, depth: int = 3, levels: int = LEVELS) -> None:
+    def __init__(self, settle: int = 1, depth: int = 3, levels: int = LEVELS, carry: bool = False) -> None:
         check_int("settle", settle, minimum=1)
         check_int("depth", depth, minimum=3)
         check_int("levels", levels, minimum=0)
-        self.settle, self.depth, self.levels = settle, depth, levels
-        """``levels``: the refinements of the longer history's motion hypotheses (:func:`tracked`)."""
+        if not isinstance(carry, bool):
+            raise ValueError(f"carry must be a bool, got {carry!r}")
+        self.settle, self.depth, self.levels, self.carry = settle, depth, levels, carry
+        self.prior_levels = PRIOR_LEVELS  # the refinements of a carried hull (a lever may change it)
+        """``levels``: the refinements of the longer history's motion hypotheses (:func:`track`);
+        ``carry``: each grid's hypotheses start from the last grid's, moved a step on (``prior``), where
+        they can (False: from scratch at every grid, as the committed figures were made)."""
         self.frames: list[torch.Tensor] = []
         self.moving: torch.Tensor | None = None
         self._changed: torch.Tensor | None = None
         self._seen: torch.Tensor | None = None  # [B]: grids seen this episode
         self._fresh: torch.Tensor | None = None  # [B]: restarted since the last grid
+        self._tracks: Tracks | None = None  # the longer history's motion hypotheses, carried to the next grid
+        self._tracks_at: torch.Tensor | None = None  # [B]: grids seen when they were made
+        self._tables: dict[int, tuple[torch.Tensor, torch.Tensor]] = {}  # id(frame): (frame, its summed table)
 
     def reset(self) -> None:
         self.frames, self.moving, self._changed, self._seen, self._fresh = [], None, None, None, None
+        self._tracks, self._tracks_at, self._tables = None, None, {}
 
     def state_dict(self) -> dict:
         """What the history holds (a training checkpoint of a shielded env saves it)."""
@@ -42,6 +51,7 @@ class GridHistory:
                 "seen": self._seen, "fresh": self._fresh}  # fmt: skip
 
     def load_state_dict(self, state: dict, device: torch.device | str = "cpu") -> None:
+        self._tracks = self._tracks_at = None  # not saved: the next bound starts its hypotheses afresh
         self.frames = [f.to(device) for f in state["frames"]]
         self.moving, self._changed, self._seen, self._fresh = (
             None if state[k] is None else state[k].to(device) for k in ("moving", "changed", "seen", "fresh")
@@ -61,6 +71,8 @@ class GridHistory:
         if self.moving is not None:
             self.moving, self._changed = self.moving[mask], self._changed[mask]
             self._seen, self._fresh = self._seen[mask], self._fresh[mask]
+        if self._tracks is not None:
+            self._tracks, self._tracks_at = self._tracks.rows(mask), self._tracks_at[mask]
 
     def restart(self, rows: torch.Tensor) -> None:
         """New episodes for the robots ``rows`` (indices) while the others go on (an env's partial
@@ -82,6 +94,7 @@ class GridHistory:
             return self.update(grid)[rows]
         if not self.frames or self.frames[-1].shape != grid.shape:  # a new batch of episodes
             batch, device = grid.shape[0], grid.device
+            self._tracks, self._tracks_at, self._tables = None, None, {}
             self.frames, self.moving = [], torch.ones(batch, dtype=torch.bool, device=device)
             self._seen = torch.zeros(batch, dtype=torch.long, device=device)
             self._changed = torch.zeros(batch, dtype=torch.bool, device=device)
@@ -112,11 +125,16 @@ class GridHistory:
 
     def subset(self, rows: torch.Tensor) -> GridHistory:
         """The memory of the robots ``rows`` alone (a view for planning part of the batch)."""
-        part = GridHistory(self.settle, self.depth, self.levels)
+        part = GridHistory(self.settle, self.depth, self.levels, self.carry)
+        part.prior_levels = self.prior_levels
         part.frames = [f[rows] for f in self.frames]
         if self.moving is not None:
             part.moving, part._changed = self.moving[rows], self._changed[rows]
             part._seen, part._fresh = self._seen[rows], self._fresh[rows]
+        if self._tracks is not None:
+            mask = torch.zeros_like(self._tracks_at, dtype=torch.bool).index_fill(0, rows, True)
+            if mask.sum() == len(rows) and bool((rows[1:] > rows[:-1]).all()):  # ascending, once each
+                part._tracks, part._tracks_at = self._tracks.rows(mask), self._tracks_at[rows]
         return part
 
     def bounds_around(self, position: torch.Tensor, steps: tuple[int, ...], *, cell_size: float, reach: int,
@@ -142,9 +160,29 @@ class GridHistory:
         if len(self.frames) > 3:  # and where a longer history puts the obstacles near the robot
             cells = torch.arange(n, device=centre.device)
             near = (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :])
-            longer = tracked(self.frames, tuple(steps), sources=near <= reach + max(steps) + 1, levels=self.levels)
-            out = [a & b for a, b in zip(out, longer, strict=True)]
+            tracks = track(self.frames, sources=near <= reach + max(steps) + 1, levels=self.levels,
+                           prior=self._prior(n) if self.carry else None, prior_levels=self.prior_levels,
+                           tables=self._summed())  # fmt: skip
+            if self.carry:
+                self._tracks, self._tracks_at = tracks, self._seen.clone()
+            out = [a & b for a, b in zip(out, tracks.bound(tuple(steps)), strict=True)]
         return list(out)
+
+    def _summed(self) -> list[torch.Tensor]:
+        """The summed tables of the frames but the newest, each made once while it stays remembered (a
+        frame that keep or restart replaces is a new tensor, so it gets a table of its own)."""
+        old = self._tables
+        self._tables = {id(f): old.get(id(f)) or (f, summed(f)) for f in self.frames[:-1]}
+        return [self._tables[id(f)][1] for f in self.frames[:-1]]
+
+    def _prior(self, n: int) -> Tracks | None:
+        """The tracks made on the grid before the newest, for the robots that have seen just one grid
+        since (a restart, or a partial update that left them out, breaks the chain)."""
+        tracks = self._tracks
+        if tracks is None or tracks.batch != len(self._seen) or tracks.n != n:
+            return None
+        ok = self._tracks_at == self._seen - 1
+        return tracks if ok.all() else tracks.rows(ok, renumber=False)
 
 
 def reach_in_cells(steps: int, step_size: float, cell_size: float) -> int:

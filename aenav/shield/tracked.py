@@ -44,6 +44,12 @@ LEVELS = 8
 its first box ends up 4⁻⁴ of it wide)."""
 
 
+PRIOR_LEVELS = 2
+"""Refinements of a box that the last call's hull carried forward (:class:`Tracks`): one per axis. The
+carried box already holds what every frame seen so far says, older ones beyond the history included,
+so a quarter cut per axis against the history keeps it as narrow as the full refinement from scratch."""
+
+
 def tracked(
     frames: Sequence[torch.Tensor],
     steps: tuple[int, ...],
@@ -57,28 +63,135 @@ def tracked(
     ``[B, N, N]`` bool limits the bound to obstacles now in those cells (the rest are left out: a
     planner passes the cells near its robot); ``speed`` is the largest obstacle speed in cells per step
     (v_max·dt / cell size, 1 at the task's defaults)."""
-    for k in steps:
-        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
-            raise ValueError(f"steps must be positive integers, got {steps!r}")
+    _check_steps(steps)
+    return track(frames, sources=sources, speed=speed, levels=levels).bound(steps)
+
+
+class Tracks:
+    """What :func:`track` made of the obstacles in the newest grid: per source cell the boxes kept at
+    its last refinement (for the bound) and their hull (carried to the next grid: ``prior``)."""
+
+    def __init__(self, cells: torch.Tensor, hull: torch.Tensor, source: torch.Tensor, boxes: torch.Tensor,
+                 batch: int, n: int, carried: torch.Tensor | None = None) -> None:  # fmt: skip
+        self.cells, self.hull = cells, hull
+        """``[M, 3]`` (batch, row, column) and ``[M, 8]``: the sources and their hulls."""
+        self.carried = torch.zeros(len(cells), dtype=torch.bool, device=cells.device) if carried is None else carried
+        """``[M]`` bool: the sources that started from a carried hull (``prior``), not from scratch."""
+        self.source, self.boxes = source, boxes
+        """``[K]`` (index into :attr:`cells`) and ``[K, 8]``: the boxes that the bound is painted from."""
+        self.batch, self.n = batch, n
+
+    def bound(self, steps: tuple[int, ...]) -> tuple[torch.Tensor, ...]:
+        """Per ``k`` of ``steps``, ``[B, N, N]`` bool: where the sources' obstacles may be ``k`` steps on."""
+        _check_steps(steps)
+        return _paint(self.cells[self.source], self.boxes, steps, self.batch, self.n)
+
+    def rows(self, mask: torch.Tensor, *, renumber: bool = True) -> Tracks:
+        """The tracks of the robots of ``mask`` ``[B]`` alone: a batch of them, numbered as ``x[mask]``
+        would be, or (``renumber=False``) the same batch, the other robots untracked."""
+        keep, kept = mask[self.cells[:, 0]], mask[self.cells[self.source, 0]]
+        cells, batch = self.cells[keep], self.batch
+        if renumber:
+            cells, batch = cells.clone(), int(mask.sum())
+            cells[:, 0] = (mask.long().cumsum(0) - 1)[cells[:, 0]]
+        source = (keep.long().cumsum(0) - 1)[self.source[kept]]
+        return Tracks(cells, self.hull[keep], source, self.boxes[kept], batch, self.n, self.carried[keep])
+
+
+def track(
+    frames: Sequence[torch.Tensor],
+    *,
+    sources: torch.Tensor | None = None,
+    speed: float = 1.0,
+    levels: int = LEVELS,
+    prior: Tracks | None = None,
+    prior_levels: int = PRIOR_LEVELS,
+    tables: Sequence[torch.Tensor] | None = None,
+) -> Tracks:
+    """The motion hypotheses of :func:`tracked`, kept. With ``prior``, the tracks of the grid before
+    the newest (the same robots; a robot left out of it starts afresh), a source whose obstacles were
+    all tracked there starts from where their hulls put them now and is refined ``prior_levels``
+    times; the others, as without one, ``levels`` times. Sound either way: a carried hull holds every
+    obstacle that it held, moved one step on; a source that one of the cells around it may have fed
+    untracked (a cell outside the last sources) or through a reflection starts afresh. ``tables``:
+    :func:`summed` of each frame but the newest, where the caller keeps them from call to call."""
     if not frames:
         raise ValueError("tracked needs at least one grid")
     if not (isinstance(speed, int | float) and not isinstance(speed, bool) and 0 < speed <= 1):
         raise ValueError(f"speed must be a number in (0, 1] cells per step, got {speed!r}")
     check_int("levels", levels, minimum=0)
+    check_int("prior_levels", prior_levels, minimum=0)
     grids = torch.stack([f > 0.5 for f in frames])  # [H, B, N, N]
     now = grids[-1]
     batch, n = now.shape[0], now.shape[-1]
     cells = (now if sources is None else now & sources).nonzero()  # [M, 3]: batch, row, column
     hull = _first_boxes(cells.shape[0], speed, now.device)
-    source, boxes = torch.arange(cells.shape[0], device=now.device), hull
-    if grids.shape[0] > 1:
-        tables = _summed(grids[:-1])
-        for level in range(levels):
-            source, boxes = _split(hull, level % 2)
-            keep = _consistent(cells[source], boxes, tables, n, speed)
-            source, boxes = source[keep], boxes[keep]
-            hull = _hull(hull, source, boxes)
-    return _paint(cells[source], boxes, steps, batch, n)
+    if grids.shape[0] == 1:
+        everyone = torch.arange(cells.shape[0], device=now.device)
+        return Tracks(cells, hull, everyone, hull, batch, n)
+    need = torch.full((cells.shape[0],), levels, device=now.device)
+    warm = torch.zeros(cells.shape[0], dtype=torch.bool, device=now.device)
+    if prior is not None:
+        if prior.batch != batch or prior.n != n:
+            raise ValueError(f"prior tracks {prior.batch}×{prior.n}² for grids {batch}×{n}²")
+        box, warm = _carried(cells, grids[-2], prior, n)
+        hull, need = torch.where(warm[:, None], box, hull), torch.where(warm, prior_levels, need)
+    if tables is None:
+        tables = [summed(f) for f in grids[:-1]]
+    elif len(tables) != len(frames) - 1:
+        raise ValueError(f"tables must hold one table per frame but the newest, got {len(tables)} for {len(frames)}")
+    tables = torch.stack(list(tables))
+    done_source, done_boxes = [need.eq(0).nonzero().squeeze(1)], [hull[need.eq(0)]]
+    for level in range(int(need.max()) if need.numel() else 0):
+        active = (need > level).nonzero().squeeze(1)
+        source, boxes = _split(hull[active], level % 2)
+        source = active[source]
+        keep = _consistent(cells[source], boxes, tables, n, speed)
+        source, boxes = source[keep], boxes[keep]
+        hull = _hull(hull, source, boxes)
+        last = need[source] == level + 1  # sources refined for the last time: their boxes paint the bound
+        done_source.append(source[last])
+        done_boxes.append(boxes[last])
+    return Tracks(cells, hull, torch.cat(done_source), torch.cat(done_boxes), batch, n, warm)
+
+
+def _check_steps(steps: tuple[int, ...]) -> None:
+    for k in steps:
+        if isinstance(k, bool) or not isinstance(k, int) or k < 1:
+            raise ValueError(f"steps must be positive integers, got {steps!r}")
+
+
+_AROUND = torch.tensor([[dr, dc] for dr in (-1, 0, 1) for dc in (-1, 0, 1)])
+"""The cells that an obstacle of at most a cell per step and axis can have come from."""
+
+
+def _carried(cells: torch.Tensor, before: torch.Tensor, prior: Tracks, n: int) -> tuple[torch.Tensor, torch.Tensor]:
+    """``[M, 8]`` and ``[M]`` bool: each source's hull of the carried boxes that reach its cell, and
+    whether it may use it: every occupied cell around it in the grid ``before`` was a source of
+    ``prior``, none of whose obstacles may have reflected since, and some carried box reaches it."""
+    around = cells[:, None, 1:] + _AROUND.to(cells.device)  # [M, 9, 2]
+    inside = ((around >= 0) & (around < n)).all(-1)
+    around = around.clamp(0, n - 1)
+    flat = (cells[:, :1] * n + around[..., 0]) * n + around[..., 1]  # [M, 9]
+    index = torch.full((before.numel(),), -1, dtype=torch.long, device=cells.device)
+    prior_flat = (prior.cells[:, 0] * n + prior.cells[:, 1]) * n + prior.cells[:, 2]
+    index[prior_flat] = torch.arange(prior.cells.shape[0], device=cells.device)
+    index = index[flat]
+    known = inside & (index >= 0)
+    unknown = (inside & before.reshape(-1)[flat] & ~known).any(1)
+    hulls = torch.cat([prior.hull, prior.hull.new_zeros(1, 8)])  # a last row for the cells it never tracked
+    box = hulls[index]  # [M, 9, 8]
+    place_lo, place_hi, vel_lo, vel_hi = (box[..., [i, i + 4]] for i in range(4))  # [M, 9, 2] each
+    here = around.to(box.dtype)
+    lo, hi = here + place_lo + vel_lo - _EPS, here + place_hi + vel_hi + _EPS  # now, had it not reflected
+    reflected = (known & ((lo <= 0) | (hi >= n)).any(-1)).any(1)
+    lo, hi = lo - cells[:, None, 1:], hi - cells[:, None, 1:]  # in the source's cell
+    reaches = known & ((lo <= 1) & (hi >= 0)).all(-1)
+    far = torch.tensor(float("inf"), device=box.device)
+    lows = [torch.where(reaches[..., None], x, far).amin(1) for x in (lo.clamp(0, 1), vel_lo)]
+    highs = [torch.where(reaches[..., None], x, -far).amax(1) for x in (hi.clamp(0, 1), vel_hi)]
+    out = torch.stack([lows[0], highs[0], lows[1], highs[1]], -1)  # [M, 2 axes, 4]
+    return out.flatten(1), ~unknown & ~reflected & reaches.any(1)
 
 
 def _first_boxes(m: int, speed: float, device: torch.device) -> torch.Tensor:
@@ -117,9 +230,10 @@ def _hull(hull: torch.Tensor, source: torch.Tensor, boxes: torch.Tensor) -> torc
     return out
 
 
-def _summed(grids: torch.Tensor) -> torch.Tensor:
-    """Summed-area tables ``[H, B, N + 1, N + 1]`` of the older frames (a zero row and column first)."""
-    table = grids.int().cumsum(-1).cumsum(-2)
+def summed(grid: torch.Tensor) -> torch.Tensor:
+    """The summed-area table ``[B, N + 1, N + 1]`` (int32, a zero row and column first) of a grid's
+    occupied cells: how :func:`track` tests a box against an older frame in four reads."""
+    table = (grid > 0.5).int().cumsum(-1, dtype=torch.int32).cumsum(-2, dtype=torch.int32)
     return torch.nn.functional.pad(table, (1, 0, 1, 0))
 
 

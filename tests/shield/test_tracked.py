@@ -10,7 +10,7 @@ from aenav.planners import PredictivePlanner
 from aenav.shield import SafetyShield
 from aenav.shield.history import GridHistory
 from aenav.shield.reachable import reachable
-from aenav.shield.tracked import tracked
+from aenav.shield.tracked import summed, track, tracked
 from aenav.task import NavConfig, NavTask
 from aenav.task.obstacles import move_obstacles, rasterise
 from tests.helpers import moving_grids
@@ -81,6 +81,8 @@ def test_bad_arguments_name_themselves(kwargs, match):
 def test_a_deeper_history_remembers_more_grids_and_bounds_soundly():
     with pytest.raises(ValueError, match="depth"):
         GridHistory(depth=2)
+    with pytest.raises(ValueError, match="carry"):
+        GridHistory(depth=8, carry="yes")
     grids = _grids(1.0, batch=8, steps=12)
     history = GridHistory(depth=6)
     position = torch.full((8, 2), 2.0)
@@ -106,3 +108,62 @@ def test_the_planner_and_the_shield_take_a_depth():
             heading = policy.act(state.grid, state.position, state.target)
             assert heading.shape == (6,) and heading.isfinite().all()
             state, _ = task.step(state, heading)
+
+
+def _near(position: torch.Tensor, reach: int, n: int = 40) -> torch.Tensor:
+    centre = (position / 0.1).floor().long().clamp(0, n - 1).flip(-1)
+    cells = torch.arange(n)
+    return (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :]) <= reach
+
+
+@pytest.mark.parametrize("v_max", [0.5, 1.0])
+def test_hypotheses_carried_from_grid_to_grid_stay_sound(v_max):
+    """The history carries each source's hull to the next grid (reflections and robots' restarts
+    included: robots 1 and 4 start other episodes halfway), and refines most sources twice, not
+    eight times."""
+    first, other = _grids(v_max, batch=12, steps=30), moving_grids(v_max, batch=12, steps=30, seed=9)
+    restarted = torch.tensor([1, 4])
+    seen = [g.clone() for g in first]
+    for t in range(15, len(seen)):
+        seen[t][restarted] = other[t - 15][restarted]
+    history = GridHistory(depth=8, carry=True)
+    position = torch.rand(12, 2, generator=torch.Generator().manual_seed(0)) * 4
+    near, carried = _near(position, 4), []
+    for t, grid in enumerate(seen[:-3]):
+        if t == 15:
+            history.restart(restarted)
+        history.update(grid)
+        bounds = history.bounds_around(position, (1, 2, 3), cell_size=0.1, reach=4, exempt_own_cell=False)
+        for k, bound in enumerate(bounds, 1):
+            escaped = (seen[t + k] > 0.5) & near & ~bound
+            if t < 15 <= t + k:  # no bound foresees a restart
+                escaped[restarted] = False
+            assert not escaped.any(), f"an obstacle left the {k}-step bound at t={t}"
+        if t >= 3:  # four grids: the longer history's hypotheses begin
+            carried.append(history._tracks.carried.float().mean())
+    assert min(carried[6:]) > 0.5  # robots that stand still keep nearly every source's hull
+
+
+def test_a_carried_hull_holds_the_obstacle_through_a_reflection():
+    grids = _one_obstacle((0.9, 0.35), steps=30)  # reaches the border and comes back
+    tracks = None
+    for t in range(8, len(grids) - 1):
+        tracks = track(grids[t - 7 : t + 1], prior=tracks)
+        (bound,) = tracks.bound((1,))
+        assert (grids[t + 1] > 0.5)[~bound].sum() == 0, f"the obstacle left the carried bound at t={t}"
+
+
+def test_track_rejects_prior_and_tables_that_do_not_fit():
+    grids = _grids(1.0, batch=4, steps=6)
+    with pytest.raises(ValueError, match="prior"):
+        track(grids[:4], prior=track(grids[:3]).rows(torch.tensor([True, True, False, True])))
+    with pytest.raises(ValueError, match="tables"):
+        track(grids[:4], tables=[summed(grids[0])])
+
+
+def test_a_prior_that_tracked_nothing_starts_every_source_afresh():
+    grids = _grids(1.0, batch=2, steps=6)
+    nothing = track(grids[:4], sources=torch.zeros(2, 40, 40, dtype=torch.bool))
+    tracks = track(grids[1:5], prior=nothing)
+    assert tracks.cells.shape[0] > 0 and not tracks.carried.any()
+    assert all(a.equal(b) for a, b in zip(tracks.bound((1, 2)), tracked(grids[1:5], (1, 2)), strict=True))
