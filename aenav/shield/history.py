@@ -28,10 +28,10 @@ class GridHistory:
         if not isinstance(carry, bool):
             raise ValueError(f"carry must be a bool, got {carry!r}")
         self.settle, self.depth, self.levels, self.carry = settle, depth, levels, carry
-        self.prior_levels = PRIOR_LEVELS  # the refinements of a carried hull (a lever may change it)
         """``levels``: the refinements of the longer history's motion hypotheses (:func:`track`);
         ``carry``: each grid's hypotheses start from the last grid's, moved a step on (``prior``), where
-        they can (False: from scratch at every grid, as the committed figures were made)."""
+        they can (False: from scratch at every grid)."""
+        self.prior_levels = PRIOR_LEVELS  # the refinements of a carried hull (a lever may change it)
         self.frames: list[torch.Tensor] = []
         self.moving: torch.Tensor | None = None
         self._changed: torch.Tensor | None = None

@@ -13,6 +13,12 @@ velocity along one axis in quarters (rows and columns in turn), tests the 16 chi
 hull of those kept. So the work is 16 boxes per source and level, however ambiguous the frames. The
 union of where the last level's kept boxes put their obstacle k steps ahead is the bound.
 
+Carried hulls (:func:`track`'s ``prior``). An obstacle's state a step later is its state moved by its
+velocity, so the hulls of the last grid's sources, moved a step on, cover every obstacle that they
+covered; a source of the new grid starts from the hull of those that reach its cell, and a couple of
+refinements against the history narrow it again. It thus remembers what frames beyond the history
+said, at a quarter of the refinements.
+
 Reflections. An obstacle reflects when its centre would leave the map. Going back, the first
 reflection puts the unreflected position on or beyond the border (its mirror), so a box is tested
 only while its unreflected positions stay inside the map; after that, older frames say nothing
