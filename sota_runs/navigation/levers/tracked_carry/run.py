@@ -27,13 +27,14 @@ import torch
 from aenav.evaluation.metrics import latency
 from aenav.planners import TrackedPlanner
 from aenav.shield.history import GridHistory
-from aenav.task import NavConfig, NavTask
+from aenav.task import NavConfig
 
 ROWS = ((False, None, False), (True, 2, False), (True, 1, False), (False, None, True), (True, 2, True))
 """(carry, refinements of a carried hull, shielded); the first is the committed ``predictive_tracked``."""
 SPEEDS = (0.5, 1.0)
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
 from predictive_risk.run import EPISODES, SEEDS, timed_row, timed_table  # noqa: E402
+from tracked_history.run import standing_grids  # noqa: E402
 
 
 def planner(carry: bool, prior_levels: int | None) -> TrackedPlanner:
@@ -49,12 +50,7 @@ def name(carry: bool, prior_levels: int | None) -> str:
 
 def tightness(rows, batch: int = 64, steps: int = 30, reach: int = 4) -> dict[str, dict[int, float]]:
     """Bound cells per true obstacle cell within ``reach`` cells of robots standing at random places."""
-    task = NavTask(NavConfig(moving=True), seed=SEEDS[0])
-    state = task.reset(batch)
-    grids = [state.grid]
-    for _ in range(steps):
-        state, _ = task.step(state, torch.zeros(batch))
-        grids.append(state.grid)
+    grids = standing_grids(batch, steps)
     position = torch.rand(batch, 2, generator=torch.Generator().manual_seed(0)) * 4
     centre = (position / 0.1).floor().long().flip(-1)
     cells = torch.arange(40)

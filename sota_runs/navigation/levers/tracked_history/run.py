@@ -32,15 +32,21 @@ sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the ri
 from predictive_risk.run import EPISODES, SEEDS, timed_row, timed_table  # noqa: E402
 
 
-def tightness(depth: int, batch: int = 64, steps: int = 30) -> dict[int, dict[str, float]]:
-    """Bound cells per true obstacle cell, k = 1, 2, 3 steps ahead: three grids, and ``depth`` grids
-    (intersected with the three-grid bound, as the planner uses it)."""
+def standing_grids(batch: int, steps: int) -> list[torch.Tensor]:
+    """The grids of ``steps`` steps of seed 7's moving-obstacle episodes, the robots standing still."""
     task = NavTask(NavConfig(moving=True), seed=SEEDS[0])
     state = task.reset(batch)
     grids = [state.grid]
     for _ in range(steps):
         state, _ = task.step(state, torch.zeros(batch))
         grids.append(state.grid)
+    return grids
+
+
+def tightness(depth: int, batch: int = 64, steps: int = 30) -> dict[int, dict[str, float]]:
+    """Bound cells per true obstacle cell, k = 1, 2, 3 steps ahead: three grids, and ``depth`` grids
+    (intersected with the three-grid bound, as the planner uses it)."""
+    grids = standing_grids(batch, steps)
     sums = {k: [0.0, 0.0, 0.0] for k in (1, 2, 3)}
     for t in range(10, steps - 3):
         three = reachable(grids[t - 2 : t + 1], (1, 2, 3))
