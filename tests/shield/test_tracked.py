@@ -102,7 +102,8 @@ def test_a_deeper_history_remembers_more_grids_and_bounds_soundly():
 def test_the_planner_and_the_shield_take_a_depth():
     task = NavTask(NavConfig(moving=True), seed=2)
     state = task.reset(6)
-    for policy in (PredictivePlanner(depth=8), SafetyShield(PredictivePlanner(), depth=8)):
+    for policy in (PredictivePlanner(depth=8), SafetyShield(PredictivePlanner(), depth=8),
+                   SafetyShield(PredictivePlanner(), depth=8, carry=True)):  # fmt: skip
         policy.reset(6)
         for _ in range(10):
             heading = policy.act(state.grid, state.position, state.target)
