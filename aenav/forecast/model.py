@@ -72,8 +72,10 @@ class ForecastNet(nn.Module):
 
     @torch.no_grad()
     def probabilities(self, frames: torch.Tensor, seen: torch.Tensor) -> torch.Tensor:
-        """``[B, horizon, N, N]`` occupancy probabilities from frames ``[B, D, N, N]`` and ``seen`` ``[B]``."""
-        return torch.sigmoid(self(forecast_inputs(frames, seen)))
+        """``[B, horizon, N, N]`` occupancy probabilities from frames ``[B, D, N, N]`` and ``seen`` ``[B]``
+        (channels last: on CPU the dilated convolutions run about twice as fast so, to float rounding)."""
+        inputs = forecast_inputs(frames, seen).contiguous(memory_format=torch.channels_last)
+        return torch.sigmoid(self(inputs)).contiguous()
 
 
 def velocity_bank_index(config: ForecastConfig) -> torch.Tensor:

@@ -193,13 +193,15 @@ class RiskAwarePlanner(PredictivePlanner):
 class TrackedPlanner(RiskAwarePlanner):
     """``predictive_tracked``: the risk-aware planner remembering eight grids, so that its bound also
     tests motion hypotheses against the five older ones (:mod:`aenav.shield.tracked`): a fast obstacle's
-    bound a few steps ahead shrinks to a few cells. The depth is the lever of
-    ``sota_runs/navigation/levers/tracked_history/``, chosen on training-like episodes."""
+    bound a few steps ahead shrinks to a few cells. The hypotheses are carried from grid to grid
+    (``carry``), so that they remember what frames beyond the history said, at a fraction of the cost.
+    The depth and the carry are the levers of ``sota_runs/navigation/levers/tracked_history/`` and
+    ``tracked_carry/``, chosen on training-like episodes."""
 
     name = "predictive_tracked"
 
-    def __init__(self, depth: int = 8, **kwargs) -> None:
-        super().__init__(depth=depth, **kwargs)
+    def __init__(self, depth: int = 8, carry: bool = True, **kwargs) -> None:
+        super().__init__(depth=depth, carry=carry, **kwargs)
 
 
 def subset_cost(cost, rows: torch.Tensor):
