@@ -43,7 +43,8 @@ class HeadingFilter:
     (:class:`aenav.envs.shielded.ShieldedNavEnv`)."""
 
     def __init__(self, *, candidates: int = 36, lookahead: bool = True, map_size: float = NavConfig.map_size,
-                 step_size: float = NavConfig.step_size, depth: int = 3, carry: bool = False) -> None:  # fmt: skip
+                 step_size: float = NavConfig.step_size, depth: int = 3, carry: bool = False,
+                 track_radius: int | None = None) -> None:  # fmt: skip
         if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 2:
             raise ValueError(f"candidates must be an integer ≥ 2, got {candidates!r}")
         if not isinstance(lookahead, bool):
@@ -53,9 +54,10 @@ class HeadingFilter:
         # 0, +δ, −δ, +2δ, −2δ, …: the first safe one is the smallest turn.
         self.offsets = torch.cat([torch.zeros(1), ((k + 1) // 2) * torch.where(k % 2 == 1, 1.0, -1.0)])
         self.offsets = self.offsets * (2 * math.pi / candidates)
-        self.history = GridHistory(depth=depth, carry=carry)
+        self.history = GridHistory(depth=depth, carry=carry, track_radius=track_radius)
         """``depth`` grids remembered: beyond three, the bound also tests motion hypotheses against
-        the older ones (:mod:`aenav.shield.tracked`), carried from grid to grid with ``carry``."""
+        the older ones (:mod:`aenav.shield.tracked`), carried from grid to grid with ``carry``, for the
+        obstacles within ``track_radius`` cells (:class:`GridHistory`)."""
 
     def reset(self, batch_size: int | None = None) -> None:
         """New episodes: forget the previous grids."""
@@ -133,8 +135,9 @@ class SafetyShield(HeadingFilter):
     """``policy`` behind a :class:`HeadingFilter`: its unsafe steps turned to the nearest safe heading."""
 
     def __init__(self, policy: HeadingPolicy, *, candidates: int = 36, lookahead: bool = True,
-                 depth: int = 3, carry: bool = False) -> None:  # fmt: skip
+                 depth: int = 3, carry: bool = False, track_radius: int | None = None) -> None:  # fmt: skip
         super().__init__(candidates=candidates, lookahead=lookahead, depth=depth, carry=carry,
+                         track_radius=track_radius,
                          map_size=getattr(policy, "map_size", NavConfig.map_size),
                          step_size=getattr(policy, "step_size", NavConfig.step_size))  # fmt: skip
         self.policy = policy

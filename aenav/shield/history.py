@@ -21,13 +21,20 @@ class GridHistory:
     obstacle can stay in its cell for several steps, so ``settle = 1``, the shield's rule, can take
     a moving map for a still one.)"""
 
-    def __init__(self, settle: int = 1, depth: int = 3, levels: int = LEVELS, carry: bool = False) -> None:
+    def __init__(self, settle: int = 1, depth: int = 3, levels: int = LEVELS, carry: bool = False,
+                 track_radius: int | None = None) -> None:  # fmt: skip
         check_int("settle", settle, minimum=1)
         check_int("depth", depth, minimum=3)
         check_int("levels", levels, minimum=0)
         if not isinstance(carry, bool):
             raise ValueError(f"carry must be a bool, got {carry!r}")
+        if track_radius is not None:
+            check_int("track_radius", track_radius, minimum=0)
         self.settle, self.depth, self.levels, self.carry = settle, depth, levels, carry
+        self.track_radius = track_radius
+        """Cells around each robot whose obstacles the longer history tracks, at least (None: those
+        that a call's bounds need). Wider costs more sources, but a carried hull then follows an
+        obstacle from further away, so its bound is narrower by the time the obstacle comes near."""
         """``levels``: the refinements of the longer history's motion hypotheses (:func:`track`);
         ``carry``: each grid's hypotheses start from the last grid's, moved a step on (``prior``), where
         they can (False: from scratch at every grid)."""
@@ -125,7 +132,7 @@ class GridHistory:
 
     def subset(self, rows: torch.Tensor) -> GridHistory:
         """The memory of the robots ``rows`` alone (a view for planning part of the batch)."""
-        part = GridHistory(self.settle, self.depth, self.levels, self.carry)
+        part = GridHistory(self.settle, self.depth, self.levels, self.carry, self.track_radius)
         part.prior_levels = self.prior_levels
         part.frames = [f[rows] for f in self.frames]
         if self.moving is not None:
@@ -160,7 +167,8 @@ class GridHistory:
         if len(self.frames) > 3:  # and where a longer history puts the obstacles near the robot
             cells = torch.arange(n, device=centre.device)
             near = (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :])
-            tracks = track(self.frames, sources=near <= reach + max(steps) + 1, levels=self.levels,
+            radius = max(reach + max(steps) + 1, self.track_radius or 0)
+            tracks = track(self.frames, sources=near <= radius, levels=self.levels,
                            prior=self._prior(n) if self.carry else None, prior_levels=self.prior_levels,
                            tables=self._summed())  # fmt: skip
             if self.carry:

@@ -103,7 +103,8 @@ def test_the_planner_and_the_shield_take_a_depth():
     task = NavTask(NavConfig(moving=True), seed=2)
     state = task.reset(6)
     for policy in (PredictivePlanner(depth=8), SafetyShield(PredictivePlanner(), depth=8),
-                   SafetyShield(PredictivePlanner(), depth=8, carry=True)):  # fmt: skip
+                   SafetyShield(PredictivePlanner(), depth=8, carry=True, track_radius=8),
+                   PredictivePlanner(depth=8, carry=True, track_radius=12)):  # fmt: skip
         policy.reset(6)
         for _ in range(10):
             heading = policy.act(state.grid, state.position, state.target)
@@ -115,6 +116,28 @@ def _near(position: torch.Tensor, reach: int, n: int = 40) -> torch.Tensor:
     centre = (position / 0.1).floor().long().clamp(0, n - 1).flip(-1)
     cells = torch.arange(n)
     return (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :]) <= reach
+
+
+def test_a_wider_track_radius_changes_only_what_is_carried():
+    """Speeds are under a cell per step, so obstacles beyond the radius that a call needs cannot reach
+    its bounds: without carry a wider radius leaves them as they are; with it, they stay sound."""
+    with pytest.raises(ValueError, match="track_radius"):
+        GridHistory(depth=8, track_radius=-1)
+    grids = _grids(1.0, batch=8, steps=16)
+    position = torch.rand(8, 2, generator=torch.Generator().manual_seed(1)) * 4
+    histories = {(carry, radius): GridHistory(depth=8, carry=carry, track_radius=radius)
+                 for carry in (False, True) for radius in (None, 12)}  # fmt: skip
+    near = _near(position, 4)
+    for t, grid in enumerate(grids[:-3]):
+        bounds = {}
+        for key, history in histories.items():
+            history.update(grid)
+            bounds[key] = history.bounds_around(position, (1, 2, 3), cell_size=0.1, reach=4, exempt_own_cell=False)
+            for k, bound in enumerate(bounds[key], 1):
+                assert not ((grids[t + k] > 0.5) & near & ~bound).any(), f"{key}: left the {k}-step bound at t={t}"
+        for a, b in zip(bounds[False, None], bounds[False, 12], strict=True):
+            assert torch.equal(a, b)
+    assert histories[True, 12].subset(torch.tensor([0, 3])).track_radius == 12
 
 
 @pytest.mark.parametrize("v_max", [0.5, 1.0])

@@ -56,14 +56,19 @@ def timed_row(name: str, planner, shielded: bool, speed: float) -> dict:
     return {"planner": name, "speed": speed, "seeds": per_seed, "seconds": round(time.time() - clock)}
 
 
-def timed_table(command: str, seconds: float, rows: list[dict], note: str = "") -> list[str]:
+COMMITTED_SHIELD = "the shield is the committed one (three grids), the same help for every planner"
+
+
+def timed_table(
+    command: str, seconds: float, rows: list[dict], note: str = "", shield: str = COMMITTED_SHIELD
+) -> list[str]:
     """What a lever that times its rows writes under its title: the command, the episodes (``note``
-    after them), and a line per row with the seconds it took."""
+    after them, ``shield`` says which one the shielded rows had), and a line per row with the seconds it took."""
     return [
         f"`{command}` (torch {torch.__version__}, one thread, {seconds:.0f} s on a shared machine). "
         f"{EPISODES} episodes per env seed ({', '.join(map(str, SEEDS))}: training-like seeds, not the evaluation "
-        "suites), the same episodes for every row; the shield is the committed one (three grids), the same help "
-        f"for every planner. {note}Success (collision) in %, per seed, and their mean; seconds for both seeds.",
+        f"suites), the same episodes for every row; {shield}. "
+        f"{note}Success (collision) in %, per seed, and their mean; seconds for both seeds.",
         "",
         "| planner | v_max (m/s) | " + " | ".join(f"seed {s}" for s in SEEDS) + " | mean success | seconds |",
         "| --- | ---: | " + " | ".join("---:" for _ in SEEDS) + " | ---: | ---: |",

@@ -1,0 +1,94 @@
+"""A lever on the help itself (issue 15): which obstacles the tracked bound follows. The longer
+history's bound (:mod:`aenav.shield.tracked`) tracks the obstacles near each robot, as near as the
+call needs: the shield's check (two steps) tracks those within 6 cells at 40×40, the planner's
+search (three) those within 8. With ``carry`` that is not the same bound: an obstacle that has come
+in from 8 cells carries its hull from further back, so the planner's bound is narrower, and the shield
+(``SafetyShield(depth=8, carry=True)``, ``levers/shield_tracked/``) turns steps that the planner
+proved safe. ``track_radius`` (:class:`~aenav.shield.history.GridHistory`) sets the radius: the
+shield at the planner's 8, and both at 12.
+
+    python sota_runs/navigation/levers/track_radius/run.py [--jobs 2]   # -> track_radius/eval.{md,json}
+
+Tuned on training-like episodes: env seeds 7 and 8, never the evaluation suites' seeds nor the MovingAI
+maps; every row on the same episodes (those of ``levers/shield_tracked/``), one thread per row, ``--jobs``
+rows at a time.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import torch
+
+from aenav.planners import TrackedPlanner
+from aenav.planners.forecast import ForecastPlanner
+from aenav.shield import SafetyShield
+
+SPEEDS = (0.5, 1.0)
+FORECAST = "sota_runs/navigation/final/forecast/seed0"
+SHIELD = (
+    "every shielded row has the shield with the tracked, carried bound (`SafetyShield(depth=8, carry=True)`) at "
+    "the track radius its name gives; the same rows behind the committed shield and the radius it needs (6 cells) "
+    "are in `levers/shield_tracked/`"
+)
+sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
+from predictive_risk.run import EPISODES, timed_row, timed_table  # noqa: E402
+
+
+def _tracked(radius: int | None):
+    return lambda: TrackedPlanner(carry=True, track_radius=radius)
+
+
+ROWS = {  # name: (planner factory, the shield's track_radius, or no shield)
+    "predictive_tracked(carry)": (_tracked(None), False),
+    "predictive_tracked(carry)+shield(depth=8, carry, track_radius=8)": (_tracked(None), 8),
+    "predictive_tracked(carry, track_radius=12)": (_tracked(12), False),
+    "predictive_tracked(carry, track_radius=12)+shield(depth=8, carry, track_radius=12)": (_tracked(12), 12),
+    "forecast(carry)": (lambda: ForecastPlanner.load(FORECAST, carry=True), False),
+    "forecast(carry)+shield(depth=8, carry, track_radius=8)": (lambda: ForecastPlanner.load(FORECAST, carry=True), 8),
+}
+
+
+def run_row(name: str, speed: float) -> dict:
+    """One row, in a worker of its own (one thread)."""
+    torch.set_num_threads(1)
+    make, radius = ROWS[name]
+    planner = make()
+    if radius is False:
+        return timed_row(name, planner, False, speed)
+    shielded = SafetyShield(planner, depth=8, carry=True, track_radius=radius)
+    return timed_row(name, shielded, False, speed)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--jobs", type=int, default=1, help="rows run at once, one process and thread each")
+    args = parser.parse_args()
+    if args.jobs < 1:
+        parser.error(f"--jobs must be ≥ 1, got {args.jobs}")
+    out = Path(__file__).parent
+    command = "python sota_runs/navigation/levers/track_radius/run.py"
+    order = [(name, speed) for speed in SPEEDS for name in ROWS]
+    done: dict[tuple[str, float], dict] = {}
+    started = time.time()
+    with ProcessPoolExecutor(args.jobs) as pool:
+        futures = {pool.submit(run_row, *key): key for key in order}
+        for future in futures:  # in table order; each written as soon as it and those before it are in
+            done[futures[future]] = future.result()
+            rows = [done[key] for key in order if key in done]
+            (out / "eval.json").write_text(
+                json.dumps({"command": command, "episodes": EPISODES, "forecast": FORECAST, "rows": rows}, indent=1)
+            )
+            note = f"Forecaster `{FORECAST}/forecast.pt`; {args.jobs} row(s) at a time. "
+            table = timed_table(command, time.time() - started, rows, note, shield=SHIELD)
+            (out / "eval.md").write_text("\n".join(["# Which obstacles the tracked bound follows", "", *table]) + "\n")
+    print(f"wrote {out / 'eval.md'}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
