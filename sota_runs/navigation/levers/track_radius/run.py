@@ -1,17 +1,18 @@
 """A lever on the help itself (issue 15): which obstacles the tracked bound follows. The longer
 history's bound (:mod:`aenav.shield.tracked`) tracks the obstacles near each robot, as near as the
-call needs: the shield's check (two steps) tracks those within 6 cells at 40×40, the planner's
-search (three) those within 8. With ``carry`` that is not the same bound: an obstacle that has come
-in from 8 cells carries its hull from further back, so the planner's bound is narrower, and the shield
-(``SafetyShield(depth=8, carry=True)``, ``levers/shield_tracked/``) turns steps that the planner
-proved safe. ``track_radius`` (:class:`~aenav.shield.history.GridHistory`) sets the radius: the
-shield at the planner's 8, and both at 12.
+call needs: at 40×40 the shield's check (two steps) tracks those within 6 cells, the planner's search
+(three) those within 9 (``reach_in_cells(3)`` is 5: 3 · 0.1 / 0.1 rounds up past 3). With ``carry``
+that is not the same bound: an obstacle that has come in from 9 cells carries its hull from further
+back, so the planner's bound is narrower, and the shield (``SafetyShield(depth=8, carry=True)``,
+``levers/shield_tracked/``) turns steps that the planner proved safe. ``track_radius``
+(:class:`~aenav.shield.history.GridHistory`) sets the radius: the shield at 8 and at the planner's 9,
+and both at 12.
 
     python sota_runs/navigation/levers/track_radius/run.py [--jobs 2]   # -> track_radius/eval.{md,json}
 
 Tuned on training-like episodes: env seeds 7 and 8, never the evaluation suites' seeds nor the MovingAI
 maps; every row on the same episodes (those of ``levers/shield_tracked/``), one thread per row, ``--jobs``
-rows at a time.
+rows at a time. A run that stops keeps its rows in ``eval.json`` and the next one measures only the rest.
 """
 
 from __future__ import annotations
@@ -47,10 +48,11 @@ def _tracked(radius: int | None):
 ROWS = {  # name: (planner factory, the shield's track_radius, or no shield)
     "predictive_tracked(carry)": (_tracked(None), False),
     "predictive_tracked(carry)+shield(depth=8, carry, track_radius=8)": (_tracked(None), 8),
+    "predictive_tracked(carry)+shield(depth=8, carry, track_radius=9)": (_tracked(None), 9),
     "predictive_tracked(carry, track_radius=12)": (_tracked(12), False),
     "predictive_tracked(carry, track_radius=12)+shield(depth=8, carry, track_radius=12)": (_tracked(12), 12),
     "forecast(carry)": (lambda: ForecastPlanner.load(FORECAST, carry=True), False),
-    "forecast(carry)+shield(depth=8, carry, track_radius=8)": (lambda: ForecastPlanner.load(FORECAST, carry=True), 8),
+    "forecast(carry)+shield(depth=8, carry, track_radius=9)": (lambda: ForecastPlanner.load(FORECAST, carry=True), 9),
 }
 
 
@@ -75,9 +77,15 @@ def main() -> None:
     command = "python sota_runs/navigation/levers/track_radius/run.py"
     order = [(name, speed) for speed in SPEEDS for name in ROWS]
     done: dict[tuple[str, float], dict] = {}
+    if (out / "eval.json").exists():  # an earlier run's rows, kept (with their own seconds)
+        kept = json.loads((out / "eval.json").read_text())
+        if kept.get("episodes") == EPISODES and kept.get("forecast") == FORECAST:
+            done = {
+                (row["planner"], row["speed"]): row for row in kept["rows"] if (row["planner"], row["speed"]) in order
+            }
     started = time.time()
     with ProcessPoolExecutor(args.jobs) as pool:
-        futures = {pool.submit(run_row, *key): key for key in order}
+        futures = {pool.submit(run_row, *key): key for key in order if key not in done}
         for future in futures:  # in table order; each written as soon as it and those before it are in
             done[futures[future]] = future.result()
             rows = [done[key] for key in order if key in done]
