@@ -31,13 +31,13 @@ class GridHistory:
         if track_radius is not None:
             check_int("track_radius", track_radius, minimum=0)
         self.settle, self.depth, self.levels, self.carry = settle, depth, levels, carry
+        """``levels``: the refinements of the longer history's motion hypotheses (:func:`track`);
+        ``carry``: each grid's hypotheses start from the last grid's, moved a step on (``prior``), where
+        they can (False: from scratch at every grid)."""
         self.track_radius = track_radius
         """Cells around each robot whose obstacles the longer history tracks, at least (None: those
         that a call's bounds need). Wider costs more sources, but a carried hull then follows an
         obstacle from further away, so its bound is narrower by the time the obstacle comes near."""
-        """``levels``: the refinements of the longer history's motion hypotheses (:func:`track`);
-        ``carry``: each grid's hypotheses start from the last grid's, moved a step on (``prior``), where
-        they can (False: from scratch at every grid)."""
         self.prior_levels = PRIOR_LEVELS  # the refinements of a carried hull (a lever may change it)
         self.frames: list[torch.Tensor] = []
         self.moving: torch.Tensor | None = None
