@@ -53,6 +53,12 @@ ROWS = {  # name: (planner factory, the shield's track_radius, or no shield)
     "predictive_tracked(carry, track_radius=12)+shield(depth=8, carry, track_radius=12)": (_tracked(12), 12),
     "forecast(carry)": (lambda: ForecastPlanner.load(FORECAST, carry=True), False),
     "forecast(carry)+shield(depth=8, carry, track_radius=9)": (lambda: ForecastPlanner.load(FORECAST, carry=True), 9),
+    # the weight that levers/forecast_carry/ chose with the carried bound, alone and behind the same shield
+    "forecast(carry, w=1)": (lambda: ForecastPlanner.load(FORECAST, weight=1.0), False),
+    "forecast(carry, w=1)+shield(depth=8, carry, track_radius=9)": (
+        lambda: ForecastPlanner.load(FORECAST, weight=1.0),
+        9,
+    ),
 }
 
 
