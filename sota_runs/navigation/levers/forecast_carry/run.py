@@ -13,7 +13,6 @@ maps; one thread per row, ``--jobs`` rows at a time.
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
@@ -28,7 +27,7 @@ SPEEDS = (0.5, 1.0)
 WEIGHTS = (0.5, 1.0)
 FORECAST = "sota_runs/navigation/final/forecast/seed0"
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import EPISODES, timed_row, timed_table  # noqa: E402
+from predictive_risk.run import EPISODES, parse_jobs, timed_row, timed_table  # noqa: E402
 
 
 def run_row(weight: float, speed: float) -> dict:
@@ -38,23 +37,19 @@ def run_row(weight: float, speed: float) -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--jobs", type=int, default=1, help="rows run at once, one process and thread each")
-    args = parser.parse_args()
-    if args.jobs < 1:
-        parser.error(f"--jobs must be ≥ 1, got {args.jobs}")
+    jobs = parse_jobs(__doc__)
     out = Path(__file__).parent
     command = "python sota_runs/navigation/levers/forecast_carry/run.py"
     order = [(weight, speed) for speed in SPEEDS for weight in WEIGHTS]
     started, rows = time.time(), []
-    with ProcessPoolExecutor(args.jobs) as pool:
+    with ProcessPoolExecutor(jobs) as pool:
         futures = [pool.submit(run_row, *key) for key in order]
         for future in futures:  # in table order, each written as it comes
             rows.append(future.result())
             (out / "eval.json").write_text(
                 json.dumps({"command": command, "episodes": EPISODES, "forecast": FORECAST, "rows": rows}, indent=1)
             )
-            note = f"Forecaster `{FORECAST}/forecast.pt`, carried bound (the default); {args.jobs} row(s) at a time. "
+            note = f"Forecaster `{FORECAST}/forecast.pt`, carried bound (the default); {jobs} row(s) at a time. "
             table = timed_table(command, time.time() - started, rows, note, shield="no row is shielded")
             (out / "eval.md").write_text("\n".join(["# The forecast's weight, the bound carried", "", *table]) + "\n")
     print(f"wrote {out / 'eval.md'}", file=sys.stderr)

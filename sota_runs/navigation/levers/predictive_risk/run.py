@@ -13,6 +13,7 @@ obstacles); one thread.
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 import time
@@ -54,6 +55,16 @@ def timed_row(name: str, planner, shielded: bool, speed: float) -> dict:
     per_seed = {seed: rates(policy, speed, seed) for seed in SEEDS}
     print(name, speed, {s: r["success"] for s, r in per_seed.items()}, flush=True)
     return {"planner": name, "speed": speed, "seeds": per_seed, "seconds": round(time.time() - clock)}
+
+
+def parse_jobs(doc: str) -> int:
+    """``--jobs``, for a lever that runs its rows side by side (one process and thread each)."""
+    parser = argparse.ArgumentParser(description=doc.split("\n\n")[0])
+    parser.add_argument("--jobs", type=int, default=1, help="rows run at once, one process and thread each")
+    jobs = parser.parse_args().jobs
+    if jobs < 1:
+        parser.error(f"--jobs must be ≥ 1, got {jobs}")
+    return jobs
 
 
 COMMITTED_SHIELD = "the shield is the committed one (three grids), the same help for every planner"

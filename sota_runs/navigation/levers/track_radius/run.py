@@ -17,7 +17,6 @@ rows at a time. A run that stops keeps its rows in ``eval.json`` and the next on
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
 import time
@@ -38,7 +37,7 @@ SHIELD = (
     "are in `levers/shield_tracked/`"
 )
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import EPISODES, timed_row, timed_table  # noqa: E402
+from predictive_risk.run import EPISODES, parse_jobs, timed_row, timed_table  # noqa: E402
 
 
 def _tracked(radius: int | None):
@@ -74,11 +73,7 @@ def run_row(name: str, speed: float) -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--jobs", type=int, default=1, help="rows run at once, one process and thread each")
-    args = parser.parse_args()
-    if args.jobs < 1:
-        parser.error(f"--jobs must be ≥ 1, got {args.jobs}")
+    jobs = parse_jobs(__doc__)
     out = Path(__file__).parent
     command = "python sota_runs/navigation/levers/track_radius/run.py"
     order = [(name, speed) for speed in SPEEDS for name in ROWS]
@@ -90,7 +85,7 @@ def main() -> None:
                 (row["planner"], row["speed"]): row for row in kept["rows"] if (row["planner"], row["speed"]) in order
             }
     started = time.time()
-    with ProcessPoolExecutor(args.jobs) as pool:
+    with ProcessPoolExecutor(jobs) as pool:
         futures = {pool.submit(run_row, *key): key for key in order if key not in done}
         for future in futures:  # in table order; each written as soon as it and those before it are in
             done[futures[future]] = future.result()
@@ -98,7 +93,7 @@ def main() -> None:
             (out / "eval.json").write_text(
                 json.dumps({"command": command, "episodes": EPISODES, "forecast": FORECAST, "rows": rows}, indent=1)
             )
-            note = f"Forecaster `{FORECAST}/forecast.pt`; {args.jobs} row(s) at a time. "
+            note = f"Forecaster `{FORECAST}/forecast.pt`; {jobs} row(s) at a time. "
             table = timed_table(command, time.time() - started, rows, note, shield=SHIELD)
             (out / "eval.md").write_text("\n".join(["# Which obstacles the tracked bound follows", "", *table]) + "\n")
     print(f"wrote {out / 'eval.md'}", file=sys.stderr)
