@@ -6,9 +6,9 @@ from __future__ import annotations
 import pytest
 import torch
 
-from aenav.planners import PredictivePlanner
+from aenav.planners import PredictivePlanner, TrackedPlanner
 from aenav.shield import SafetyShield
-from aenav.shield.history import GridHistory
+from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import summed, track, tracked
 from aenav.task import NavConfig, NavTask
@@ -138,6 +138,29 @@ def test_a_wider_track_radius_changes_only_what_is_carried():
         for a, b in zip(bounds[False, None], bounds[False, 12], strict=True):
             assert torch.equal(a, b)
     assert histories[True, 12].subset(torch.tensor([0, 3])).track_radius == 12
+
+
+def test_the_shield_at_the_planners_track_radius_bounds_the_first_step_as_the_planner_does():
+    """Carried, the bound depends on which obstacles are tracked: at the planner's radius (9 cells at 40×40,
+    ``reach_in_cells(3) + 3 + 1``) the shield's one-step bound near each robot is the planner's own."""
+    task = NavTask(NavConfig(moving=True), seed=4)
+    state = task.reset(12)
+    planner = TrackedPlanner()
+    shield = SafetyShield(planner, depth=8, carry=True, track_radius=reach_in_cells(3, 0.1, 0.1) + 3 + 1)
+    shield.reset(12)
+    seen, bounds = {}, shield._bounds
+
+    def spy(task, position):
+        seen["near"], later = bounds(task, position)
+        return seen["near"], later
+
+    shield._bounds = spy
+    for t in range(14):
+        heading = shield.act(state.grid, state.position, state.target)
+        if t >= 3:  # four grids: the tracked bound begins
+            close = _near(state.position, 2) & planner.history.moving[:, None, None]
+            assert torch.equal(seen["near"] & close, planner.searched[0].bool() & close), f"t={t}"
+        state, _ = task.step(state, heading)
 
 
 @pytest.mark.parametrize("v_max", [0.5, 1.0])
