@@ -13,10 +13,8 @@ maps; one thread per row, ``--jobs`` rows at a time.
 
 from __future__ import annotations
 
-import json
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import torch
@@ -27,7 +25,7 @@ SPEEDS = (0.5, 1.0)
 WEIGHTS = (0.5, 1.0)
 FORECAST = "sota_runs/navigation/final/forecast/seed0"
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import EPISODES, parse_jobs, timed_row, timed_table  # noqa: E402
+from predictive_risk.run import EPISODES, parse_jobs, run_side_by_side, timed_row, timed_table, write_lever  # noqa: E402
 
 
 def run_row(weight: float, speed: float) -> dict:
@@ -42,16 +40,15 @@ def main() -> None:
     command = "python sota_runs/navigation/levers/forecast_carry/run.py"
     order = [(weight, speed) for speed in SPEEDS for weight in WEIGHTS]
     started, rows = time.time(), []
-    with ProcessPoolExecutor(jobs) as pool:
-        futures = [pool.submit(run_row, *key) for key in order]
-        for future in futures:  # in table order, each written as it comes
-            rows.append(future.result())
-            (out / "eval.json").write_text(
-                json.dumps({"command": command, "episodes": EPISODES, "forecast": FORECAST, "rows": rows}, indent=1)
-            )
-            note = f"Forecaster `{FORECAST}/forecast.pt`, carried bound (the default); {jobs} row(s) at a time. "
-            table = timed_table(command, time.time() - started, rows, note, shield="no row is shielded")
-            (out / "eval.md").write_text("\n".join(["# The forecast's weight, the bound carried", "", *table]) + "\n")
+
+    def each(key: tuple, row: dict) -> None:
+        rows.append(row)
+        note = f"Forecaster `{FORECAST}/forecast.pt`, carried bound (the default); {jobs} row(s) at a time. "
+        result = {"command": command, "episodes": EPISODES, "forecast": FORECAST, "rows": rows}
+        table = timed_table(command, time.time() - started, rows, note, shield="no row is shielded")
+        write_lever(out, "The forecast's weight, the bound carried", result, table)
+
+    run_side_by_side(run_row, order, jobs, each)
     print(f"wrote {out / 'eval.md'}", file=sys.stderr)
 
 

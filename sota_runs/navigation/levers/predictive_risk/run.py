@@ -17,6 +17,7 @@ import argparse
 import json
 import sys
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import torch
@@ -65,6 +66,21 @@ def parse_jobs(doc: str) -> int:
     if jobs < 1:
         parser.error(f"--jobs must be ≥ 1, got {jobs}")
     return jobs
+
+
+def write_lever(out: Path, title: str, result: dict, lines: list[str]) -> None:
+    """A lever's results: ``eval.json`` (``result``) and ``eval.md`` (``# title``, then ``lines``)."""
+    (out / "eval.json").write_text(json.dumps(result, indent=1))
+    (out / "eval.md").write_text("\n".join([f"# {title}", "", *lines]) + "\n")
+
+
+def run_side_by_side(run_row, keys: list[tuple], jobs: int, each) -> None:
+    """``run_row(*key)`` for every key, ``jobs`` processes at a time; ``each(key, row)`` in the keys' order,
+    as soon as a row and those before it are in (a lever writes after each: a stopped run keeps them)."""
+    with ProcessPoolExecutor(jobs) as pool:
+        futures = [(key, pool.submit(run_row, *key)) for key in keys]
+        for key, future in futures:
+            each(key, future.result())
 
 
 COMMITTED_SHIELD = "the shield is the committed one (three grids), the same help for every planner"

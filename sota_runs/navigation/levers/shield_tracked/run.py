@@ -16,7 +16,6 @@ run dir (``forecast.pt``) behind both shields.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 import time
 from pathlib import Path
@@ -29,7 +28,7 @@ from aenav.shield import SafetyShield
 
 SPEEDS = (0.5, 1.0)
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import EPISODES, timed_row, timed_table  # noqa: E402
+from predictive_risk.run import EPISODES, timed_row, timed_table, write_lever  # noqa: E402
 
 
 def main() -> None:
@@ -51,15 +50,9 @@ def main() -> None:
             tracked = SafetyShield(make(), depth=8, carry=True)
             rows.append(timed_row(f"{name}+shield(depth=8, carry)", tracked, False, speed))
             # written after every row: a stopped run keeps what it measured
-            (out / "eval.json").write_text(
-                json.dumps({"command": command, "episodes": EPISODES, "rows": rows}, indent=1)
-            )
-            lines = [
-                "# The shield with the tracked, carried bound",
-                "",
-                *timed_table(command, time.time() - started, rows),
-            ]
-            (out / "eval.md").write_text("\n".join(lines) + "\n")
+            result = {"command": command, "episodes": EPISODES, "rows": rows}
+            table = timed_table(command, time.time() - started, rows)
+            write_lever(out, "The shield with the tracked, carried bound", result, table)
     print(f"wrote {out / 'eval.md'}", file=sys.stderr)
 
 

@@ -20,7 +20,6 @@ from __future__ import annotations
 import json
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import torch
@@ -37,7 +36,7 @@ SHIELD = (
     "are in `levers/shield_tracked/`"
 )
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import EPISODES, parse_jobs, timed_row, timed_table  # noqa: E402
+from predictive_risk.run import EPISODES, parse_jobs, run_side_by_side, timed_row, timed_table, write_lever  # noqa: E402
 
 
 def _tracked(radius: int | None):
@@ -85,17 +84,16 @@ def main() -> None:
                 (row["planner"], row["speed"]): row for row in kept["rows"] if (row["planner"], row["speed"]) in order
             }
     started = time.time()
-    with ProcessPoolExecutor(jobs) as pool:
-        futures = {pool.submit(run_row, *key): key for key in order if key not in done}
-        for future in futures:  # in table order; each written as soon as it and those before it are in
-            done[futures[future]] = future.result()
-            rows = [done[key] for key in order if key in done]
-            (out / "eval.json").write_text(
-                json.dumps({"command": command, "episodes": EPISODES, "forecast": FORECAST, "rows": rows}, indent=1)
-            )
-            note = f"Forecaster `{FORECAST}/forecast.pt`; {jobs} row(s) at a time. "
-            table = timed_table(command, time.time() - started, rows, note, shield=SHIELD)
-            (out / "eval.md").write_text("\n".join(["# Which obstacles the tracked bound follows", "", *table]) + "\n")
+    note = f"Forecaster `{FORECAST}/forecast.pt`; {jobs} row(s) at a time. "
+
+    def each(key: tuple, row: dict) -> None:
+        done[key] = row
+        rows = [done[key] for key in order if key in done]
+        result = {"command": command, "episodes": EPISODES, "forecast": FORECAST, "rows": rows}
+        table = timed_table(command, time.time() - started, rows, note, shield=SHIELD)
+        write_lever(out, "Which obstacles the tracked bound follows", result, table)
+
+    run_side_by_side(run_row, [key for key in order if key not in done], jobs, each)
     print(f"wrote {out / 'eval.md'}", file=sys.stderr)
 
 

@@ -17,7 +17,6 @@ places): occupied cells of the bound per true obstacle cell near the robots, k s
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from pathlib import Path
@@ -33,7 +32,7 @@ ROWS = ((False, None, False), (True, 2, False), (True, 1, False), (False, None, 
 """(carry, refinements of a carried hull, shielded); the first is the committed ``predictive_tracked``."""
 SPEEDS = (0.5, 1.0)
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import EPISODES, SEEDS, timed_row, timed_table  # noqa: E402
+from predictive_risk.run import EPISODES, SEEDS, timed_row, timed_table, write_lever  # noqa: E402
 from tracked_history.run import standing_grids  # noqa: E402
 
 
@@ -86,10 +85,8 @@ def main() -> None:
     command = "python sota_runs/navigation/levers/tracked_carry/run.py"
     result = {"command": command, "episodes": EPISODES, "rows": rows, "bound_cells_per_obstacle": size,
               "latency": timing}  # fmt: skip
-    (out / "eval.json").write_text(json.dumps(result, indent=1))
-    title = "# The tracked bound's hypotheses carried from grid to grid"
-    lines = [title, "", *timed_table(command, time.time() - started, rows)]
-    lines += [
+    lines = [
+        *timed_table(command, time.time() - started, rows),
         "",
         f"Bound cells per true obstacle cell near the robots, k steps ahead (v_max = 1 m/s, seed {SEEDS[0]}, "
         "64 maps, steps 10-26):",
@@ -107,7 +104,7 @@ def main() -> None:
             for row, v in timing.items()
         ),
     ]
-    (out / "eval.md").write_text("\n".join(lines) + "\n")
+    write_lever(out, "The tracked bound's hypotheses carried from grid to grid", result, lines)
     print(f"wrote {out / 'eval.md'}", file=sys.stderr)
 
 

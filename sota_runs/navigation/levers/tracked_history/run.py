@@ -13,7 +13,6 @@ obstacle cell of the truth, k steps ahead, from the 10th step on.
 
 from __future__ import annotations
 
-import json
 import sys
 import time
 from pathlib import Path
@@ -29,7 +28,7 @@ ROWS = ((3, None, False), (8, 8, False), (12, 8, False), (8, 12, False), (3, Non
 """(grids remembered, refinements of the hypothesis boxes, shielded); depth 3 is ``predictive_risk``."""
 SPEEDS = (0.5, 1.0)
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import EPISODES, SEEDS, timed_row, timed_table  # noqa: E402
+from predictive_risk.run import EPISODES, SEEDS, timed_row, timed_table, write_lever  # noqa: E402
 
 
 def standing_grids(batch: int, steps: int) -> list[torch.Tensor]:
@@ -73,13 +72,8 @@ def main() -> None:
     size = tightness(8)
     command = "python sota_runs/navigation/levers/tracked_history/run.py"
     result = {"command": command, "episodes": EPISODES, "rows": rows, "bound_cells_per_obstacle": size}
-    (out / "eval.json").write_text(json.dumps(result, indent=1))
     lines = [
-        "# The predictive planner with a longer history behind its bound",
-        "",
         *timed_table(command, time.time() - started, rows),
-    ]
-    lines += [
         "",
         f"Bound cells per true obstacle cell, k steps ahead (v_max = 1 m/s, seed {SEEDS[0]}, 64 maps, steps 10-26):",
         "",
@@ -87,7 +81,7 @@ def main() -> None:
         "| ---: | ---: | ---: |",
         *(f"| {k} | {v['three']:.2f} | {v['longer']:.2f} |" for k, v in size.items()),
     ]
-    (out / "eval.md").write_text("\n".join(lines) + "\n")
+    write_lever(out, "The predictive planner with a longer history behind its bound", result, lines)
     print(f"wrote {out / 'eval.md'}", file=sys.stderr)
 
 

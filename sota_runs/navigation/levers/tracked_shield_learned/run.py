@@ -12,10 +12,8 @@ maps; one thread per row, ``--jobs`` rows at a time.
 
 from __future__ import annotations
 
-import json
 import sys
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import torch
@@ -28,7 +26,7 @@ NETWORKS = {"predictive_td3": "sota_runs/navigation/final/predictive_frame/seed0
             "route_td3_moving": "sota_runs/navigation/final/route_moving/seed0/agent.pt"}  # fmt: skip
 SHIELDS = ("committed", "tracked")
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import EPISODES, parse_jobs, timed_row, timed_table  # noqa: E402
+from predictive_risk.run import EPISODES, parse_jobs, run_side_by_side, timed_row, timed_table, write_lever  # noqa: E402
 
 
 def run_row(network: str, shield: str, speed: float) -> dict:
@@ -47,21 +45,16 @@ def main() -> None:
     command = "python sota_runs/navigation/levers/tracked_shield_learned/run.py"
     order = [(network, shield, speed) for speed in SPEEDS for network in NETWORKS for shield in SHIELDS]
     started, rows = time.time(), []
-    with ProcessPoolExecutor(jobs) as pool:
-        futures = [pool.submit(run_row, *key) for key in order]
-        for future in futures:  # in table order, each written as it comes
-            rows.append(future.result())
-            (out / "eval.json").write_text(
-                json.dumps({"command": command, "episodes": EPISODES, "networks": NETWORKS, "rows": rows}, indent=1)
-            )
-            note = f"Networks: {', '.join(f'`{p}`' for p in NETWORKS.values())}; {jobs} row(s) at a time. "
-            shield = (
-                "the rows named `+shield` have the committed shield (three grids), the others the one their name gives"
-            )
-            table = timed_table(command, time.time() - started, rows, note, shield=shield)
-            (out / "eval.md").write_text(
-                "\n".join(["# The tracked shield around the learned networks", "", *table]) + "\n"
-            )
+    note = f"Networks: {', '.join(f'`{p}`' for p in NETWORKS.values())}; {jobs} row(s) at a time. "
+    shield = "the rows named `+shield` have the committed shield (three grids), the others the one their name gives"
+
+    def each(key: tuple, row: dict) -> None:
+        rows.append(row)
+        result = {"command": command, "episodes": EPISODES, "networks": NETWORKS, "rows": rows}
+        table = timed_table(command, time.time() - started, rows, note, shield=shield)
+        write_lever(out, "The tracked shield around the learned networks", result, table)
+
+    run_side_by_side(run_row, order, jobs, each)
     print(f"wrote {out / 'eval.md'}", file=sys.stderr)
 
 
