@@ -92,6 +92,41 @@ def test_a_stopped_evaluation_resumes_to_the_same_results(tmp_path, monkeypatch)
     assert set(resumed["latency"]) == {"straight", "astar"}
 
 
+def test_redo_runs_again_only_the_matching_entries(tmp_path, monkeypatch):
+    args = ["--policy", "straight,astar", "--suites", "static,movingai", "--episodes", "6", "--latency-calls", "5",
+            "--out", str(tmp_path)]  # fmt: skip
+    main(args)
+    whole = json.loads((tmp_path / "eval.json").read_text())
+    ran = []
+    monkeypatch.setattr(
+        compare, "rollout", lambda task, policy, *a, **k: ran.append(policy) or rollout(task, policy, *a, **k)
+    )
+    main([*args, "--redo", "astar/movingai/*"])
+    redone = json.loads((tmp_path / "eval.json").read_text())
+    assert len(ran) == 4 and {type(p).__name__ for p in ran} == {"AStarPlanner"}  # the four MovingAI maps, A* alone
+    assert redone["suites"] == whole["suites"] and list(redone["latency"]) == ["straight", "astar"]
+    assert redone["command"] == whole["command"]  # the command that makes the whole file from scratch
+    assert redone["latency"]["straight"] == whole["latency"]["straight"]  # kept; astar's was timed again
+
+
+@pytest.mark.parametrize(
+    ("redo", "message"),
+    [("astar", "POLICY/SUITE patterns"), ("nope/*", "matches no entry"), ("*/moving_*", "matches no entry")],
+)
+def test_a_bad_redo_is_refused_and_loses_nothing(tmp_path, redo, message):
+    args = ["--policy", "straight", "--suites", "static", "--episodes", "4", "--latency-calls", "5",
+            "--out", str(tmp_path)]  # fmt: skip
+    with pytest.raises(SystemExit, match="does not exist"):
+        main([*args, "--redo", "*/static"])
+    main(args)
+    before = (tmp_path / "eval.json").read_text()
+    with pytest.raises(SystemExit, match=message):
+        main([*args, "--redo", redo])
+    with pytest.raises(SystemExit, match="written by this command"):
+        main([*args[:-4], "--latency-calls", "6", "--out", str(tmp_path), "--redo", "*/static"])
+    assert (tmp_path / "eval.json").read_text() == before and not (tmp_path / "eval.partial.json").exists()
+
+
 def test_a_partial_evaluation_of_other_settings_is_refused(tmp_path):
     args = ["--policy", "straight", "--suites", "static", "--episodes", "4", "--out", str(tmp_path)]
     partial = tmp_path / "eval.partial.json"

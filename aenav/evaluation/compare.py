@@ -3,6 +3,7 @@ behind ``aenav evaluate``'s ``eval.json`` and ``eval.md``."""
 
 from __future__ import annotations
 
+import fnmatch
 import json
 from pathlib import Path
 
@@ -25,9 +26,8 @@ def evaluate(policies: list[str], suites: list[str], episodes: int, *, maps_dir=
     there after each (policy, suite) and each latency, and what that file already holds is not run
     again: an evaluation of hours resumes where it was stopped. Every (policy, suite) is a function of
     the policy and the suite's seeds alone, so a resumed evaluation gives the same rates as one run."""
-    settings = {"policies": list(policies), "suites": list(suites), "episodes": episodes,
-                "maps_dir": None if maps_dir is None else str(maps_dir), "device": str(device),
-                "latency_calls": latency_calls}  # fmt: skip
+    settings = evaluation_settings(policies, suites, episodes, maps_dir=maps_dir, device=device,
+                                   latency_calls=latency_calls)  # fmt: skip
     results: dict = {"episodes": episodes, "suites": {}, "latency": {}, "privileged": []}
     if partial is not None and Path(partial).exists():
         results = resumed(Path(partial), settings)
@@ -49,7 +49,42 @@ def evaluate(policies: list[str], suites: list[str], episodes: int, *, maps_dir=
             results["latency"][name] = latency(policy, config, calls=latency_calls, device=device)
             save_partial(partial, settings, results)
     bar.close()
+    # In the order of a run from scratch, whatever a resumed or redone run added last.
+    names, order = [name for name, _ in loaded], list(results["suites"])
+    results["suites"] = {suite: {n: results["suites"][suite][n] for n in names if n in results["suites"][suite]}
+                         for suite in order}  # fmt: skip
+    results["latency"] = {n: results["latency"][n] for n in names if n in results["latency"]}
     return results
+
+
+def evaluation_settings(policies: list[str], suites: list[str], episodes: int, *, maps_dir=None, device="cpu",
+                        latency_calls: int = 200) -> dict:  # fmt: skip
+    """What makes two evaluations the same one (a partial file is resumed only by its own)."""
+    return {"policies": list(policies), "suites": list(suites), "episodes": episodes,
+            "maps_dir": None if maps_dir is None else str(maps_dir), "device": str(device),
+            "latency_calls": latency_calls}  # fmt: skip
+
+
+def redo(finished: dict, patterns: list[str], partial: Path, settings: dict) -> list[str]:
+    """Write ``partial`` from a finished evaluation's results less the ``POLICY/SUITE`` entries that
+    match one of the fnmatch ``patterns`` (and the latency of each policy they hit), so that resuming
+    runs just those: after a change that only they can see. Returns the entries dropped; patterns that
+    match none are refused (a typo would otherwise redo nothing)."""
+    results = json.loads(json.dumps({k: finished[k] for k in ("episodes", "suites", "latency", "privileged")}))
+    entries = [f"{policy}/{suite}" for suite, by_policy in results["suites"].items() for policy in by_policy]
+    dropped: list[str] = []
+    for pattern in patterns:
+        if "/" not in pattern:
+            raise ValueError(f"--redo takes POLICY/SUITE patterns (such as '*+shield/moving_*'), got {pattern!r}")
+        dropped += [hit for hit in fnmatch.filter(entries, pattern) if hit not in dropped]
+    if not dropped:
+        raise ValueError(f"--redo {','.join(patterns)!r} matches no entry of the evaluation ({', '.join(entries)})")
+    for entry in dropped:
+        policy, suite = entry.split("/", 1)
+        del results["suites"][suite][policy]
+        results["latency"].pop(policy, None)
+    save_partial(partial, settings, results)
+    return dropped
 
 
 def resumed(partial: Path, settings: dict) -> dict:

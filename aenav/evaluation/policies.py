@@ -16,13 +16,16 @@ DEFAULT_POLICIES = "straight,astar,apf,predictive,shield:straight,shield:astar,s
 """Every classical planner bare and behind the same shield, and the privileged upper bound."""
 SHIELD = "shield:"
 SHIELD_ONE_STEP = "shield1:"  # the shield without its lookahead (an ablation)
+SHIELD_UNTRACKED = "shield_untracked:"  # the shield of the last three grids alone (an ablation; the older levers')
+_SHIELDS = {SHIELD: {}, SHIELD_ONE_STEP: {"lookahead": False}, SHIELD_UNTRACKED: {"depth": 3, "carry": False}}
 FORECAST = "forecast:"  # the tracked planner ranking by a learned forecast (aenav.planners.forecast)
 
 
 def load_policy(spec: str):
     """``(name, policy)`` for a baseline name or an ``agent.pt`` / run dir (named after its
     folder); ``shield:SPEC`` wraps it in :class:`~aenav.shield.SafetyShield` (named
-    ``<name>+shield``; ``shield1:SPEC``, ``<name>+shield1``, without the lookahead);
+    ``<name>+shield``; ``shield1:SPEC``, ``<name>+shield1``, without the lookahead;
+    ``shield_untracked:SPEC``, ``<name>+shield_untracked``, with the three-grid bound alone);
     ``forecast:PATH`` is the tracked planner ranking by a trained ``forecast.pt``
     (:class:`~aenav.planners.forecast.ForecastPlanner`); ``LABEL=SPEC`` names it."""
     label, sep, rest = spec.partition("=")
@@ -30,10 +33,10 @@ def load_policy(spec: str):
         if not label or not rest:
             raise ValueError(f"a named policy is LABEL=SPEC, got {spec!r}")
         return label, load_policy(rest)[1]
-    for prefix, lookahead in ((SHIELD, True), (SHIELD_ONE_STEP, False)):
+    for prefix, options in _SHIELDS.items():
         if spec.startswith(prefix):
             name, policy = load_policy(spec[len(prefix) :])
-            return f"{name}+{prefix[:-1]}", SafetyShield(policy, lookahead=lookahead)
+            return f"{name}+{prefix[:-1]}", SafetyShield(policy, **options)
     if spec.startswith(FORECAST):
         return "forecast", ForecastPlanner.load(spec[len(FORECAST) :])
     if spec in BASELINES:

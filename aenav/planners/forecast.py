@@ -22,9 +22,11 @@ from aenav.shield.history import GridHistory
 from aenav.task.config import check_real
 from aenav.task.window import window_around
 
-WEIGHT = 2.0
-"""Metres of cost-to-go per unit of forecast probability: of 2 and 4, the one ahead at both speeds
-on training-like episodes (``sota_runs/navigation/levers/forecast/``), never the evaluation suites."""
+WEIGHT = 1.0
+"""Metres of cost-to-go per unit of forecast probability, chosen on training-like episodes, never the
+evaluation suites: of 2 and 4, 2 was ahead at both speeds (``sota_runs/navigation/levers/forecast/``);
+once the tracks were carried, 1 was ahead of 2 at both speeds and of 0.5 in the mean over them
+(``sota_runs/navigation/levers/forecast_carry/``)."""
 
 
 class ForecastPlanner(TrackedPlanner):

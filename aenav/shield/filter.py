@@ -16,6 +16,13 @@ it. The robot's own cell is exempt (it is where the robot already is). Where no 
 passes, the shield relaxes: without the lookahead, then the plain grid, then the policy's
 own heading.
 
+:class:`SafetyShield` remembers eight grids and narrows that bound with the motion hypotheses
+they allow (:mod:`aenav.shield.tracked`), carried from grid to grid, for the obstacles a
+three-step search tracks (the predictive planner's): so it passes the steps that the tracked
+planner proved safe by the same tracks, where three grids alone would turn them
+(``sota_runs/navigation/levers/track_radius``). ``SafetyShield(policy, depth=3)`` is the
+three-grid shield; :class:`HeadingFilter`, which training applies, keeps three grids (cheaper).
+
     policy = SafetyShield(aenav.Policy.load("agent.pt"))
     heading = policy.act(grid, position, target)
 """
@@ -27,11 +34,13 @@ import math
 import torch
 
 from aenav.evaluation.rollout import HeadingPolicy, act_with_state, is_privileged
-from aenav.shield.history import GridHistory, reach_in_cells
+from aenav.shield.history import GridHistory, reach_in_cells, tracked_radius
 from aenav.task import NavConfig, NavState, NavTask
+from aenav.task.config import check_int
 from aenav.task.core import rules_for
 
 _CHUNK = 1 << 18  # candidate segments tested at once (bounds the lookahead's memory)
+TRACK_STEPS = 3  # SafetyShield's tracked obstacles: those of the predictive planner's search (its HORIZON)
 
 
 class HeadingFilter:
@@ -44,7 +53,7 @@ class HeadingFilter:
 
     def __init__(self, *, candidates: int = 36, lookahead: bool = True, map_size: float = NavConfig.map_size,
                  step_size: float = NavConfig.step_size, depth: int = 3, carry: bool = False,
-                 track_radius: int | None = None) -> None:  # fmt: skip
+                 track_radius: int | None = None, track_steps: int | None = None) -> None:  # fmt: skip
         if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 2:
             raise ValueError(f"candidates must be an integer ≥ 2, got {candidates!r}")
         if not isinstance(lookahead, bool):
@@ -54,10 +63,14 @@ class HeadingFilter:
         # 0, +δ, −δ, +2δ, −2δ, …: the first safe one is the smallest turn.
         self.offsets = torch.cat([torch.zeros(1), ((k + 1) // 2) * torch.where(k % 2 == 1, 1.0, -1.0)])
         self.offsets = self.offsets * (2 * math.pi / candidates)
+        if track_steps is not None:
+            check_int("track_steps", track_steps, minimum=1)
         self.history = GridHistory(depth=depth, carry=carry, track_radius=track_radius)
         """``depth`` grids remembered: beyond three, the bound also tests motion hypotheses against
         the older ones (:mod:`aenav.shield.tracked`), carried from grid to grid with ``carry``, for the
-        obstacles within ``track_radius`` cells (:class:`GridHistory`)."""
+        obstacles within ``track_radius`` cells (:class:`GridHistory`), and at least for those that a
+        search of ``track_steps`` steps tracks on the grid at hand."""
+        self.track_steps = track_steps
 
     def reset(self, batch_size: int | None = None) -> None:
         """New episodes: forget the previous grids."""
@@ -106,8 +119,13 @@ class HeadingFilter:
 
     def _bounds(self, task: NavTask, position: torch.Tensor) -> list[torch.Tensor]:
         """Where obstacles can be when the robot moves, and one step later, around each robot."""
-        reach = reach_in_cells(2, self.step_size, task.config.cell_size)  # cells that two steps can touch
-        return self.history.bounds_around(position, (1, 2), cell_size=task.config.cell_size, reach=reach)
+        cell = task.config.cell_size
+        reach = reach_in_cells(2, self.step_size, cell)  # cells that two steps can touch
+        radius = self.history.track_radius
+        if self.track_steps is not None:  # the planner's tracks: its proved-safe steps pass (module doc)
+            searched = tracked_radius(reach_in_cells(self.track_steps, self.step_size, cell), self.track_steps)
+            radius = max(radius or 0, searched)
+        return self.history.bounds_around(position, (1, 2), cell_size=cell, reach=reach, track_radius=radius)
 
     def _safe(self, task: NavTask, view: torch.Tensor, then: torch.Tensor | None,
               position: torch.Tensor, rows: torch.Tensor, heading: torch.Tensor) -> torch.Tensor:  # fmt: skip
@@ -132,12 +150,14 @@ class HeadingFilter:
 
 
 class SafetyShield(HeadingFilter):
-    """``policy`` behind a :class:`HeadingFilter`: its unsafe steps turned to the nearest safe heading."""
+    """``policy`` behind a :class:`HeadingFilter`: its unsafe steps turned to the nearest safe heading
+    (by default with the tracked bound of the module doc)."""
 
-    def __init__(self, policy: HeadingPolicy, *, candidates: int = 36, lookahead: bool = True,
-                 depth: int = 3, carry: bool = False, track_radius: int | None = None) -> None:  # fmt: skip
+    def __init__(self, policy: HeadingPolicy, *, candidates: int = 36, lookahead: bool = True, depth: int = 8,
+                 carry: bool = True, track_radius: int | None = None,
+                 track_steps: int | None = TRACK_STEPS) -> None:  # fmt: skip
         super().__init__(candidates=candidates, lookahead=lookahead, depth=depth, carry=carry,
-                         track_radius=track_radius,
+                         track_radius=track_radius, track_steps=track_steps,
                          map_size=getattr(policy, "map_size", NavConfig.map_size),
                          step_size=getattr(policy, "step_size", NavConfig.step_size))  # fmt: skip
         self.policy = policy

@@ -145,14 +145,15 @@ class GridHistory:
         return part
 
     def bounds_around(self, position: torch.Tensor, steps: tuple[int, ...], *, cell_size: float, reach: int,
-                      exempt_own_cell: bool = True) -> list[torch.Tensor]:  # fmt: skip
+                      exempt_own_cell: bool = True, track_radius: int | None = None) -> list[torch.Tensor]:  # fmt: skip
         """``[B, N, N]`` bool per entry of ``steps``: where obstacles can be that many steps after
         the newest grid (:func:`reachable`), within ``reach`` cells of each robot (False beyond,
         where no planned step goes). Computed on windows around the robots, wide enough for the
         history and the prediction; ``exempt_own_cell`` frees the robot's cell in the first bound
         (it is already there: it must be free to leave). With more than three grids remembered, the
         bound is also intersected with the longer history's (:func:`~aenav.shield.tracked.tracked`, from
-        the obstacles near each robot); both are sound, so their intersection is."""
+        the obstacles near each robot: within ``track_radius`` cells at least, :attr:`track_radius` if
+        None); both are sound, so their intersection is."""
         n = self.frames[-1].shape[-1]
         size = 2 * (reach + 2 + max(steps)) + 1  # plus the two steps of history and those of prediction
         centre = (position / cell_size).floor().long().clamp(0, n - 1).flip(-1)  # (row, column); a robot off
@@ -167,7 +168,8 @@ class GridHistory:
         if len(self.frames) > 3:  # and where a longer history puts the obstacles near the robot
             cells = torch.arange(n, device=centre.device)
             near = (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :])
-            radius = max(reach + max(steps) + 1, self.track_radius or 0)
+            least = self.track_radius if track_radius is None else track_radius
+            radius = max(tracked_radius(reach, max(steps)), least or 0)
             tracks = track(self.frames, sources=near <= radius, levels=self.levels,
                            prior=self._prior(n) if self.carry else None, prior_levels=self.prior_levels,
                            tables=self._summed())  # fmt: skip
@@ -196,6 +198,12 @@ class GridHistory:
 def reach_in_cells(steps: int, step_size: float, cell_size: float) -> int:
     """Cells from its own that a robot's ``steps`` steps can touch."""
     return math.ceil(steps * step_size / cell_size) + 1
+
+
+def tracked_radius(reach: int, steps: int) -> int:
+    """Cells around a robot whose obstacles :meth:`GridHistory.bounds_around` tracks for bounds ``steps``
+    steps ahead within ``reach`` cells: those that can be within reach by then, and one more."""
+    return reach + steps + 1
 
 
 def _paste(window: torch.Tensor, centre: torch.Tensor, radius: int, n: int) -> torch.Tensor:

@@ -10,6 +10,7 @@ import torch
 from aenav.evaluate import main as evaluate_main
 from aenav.evaluation import rollout
 from aenav.evaluation.metrics import episode_metrics, latency
+from aenav.evaluation.policies import load_policy
 from aenav.planners import StraightLine
 from aenav.shield import SafetyShield
 from aenav.task import NavConfig, NavTask
@@ -90,11 +91,18 @@ def test_moving_obstacles_collide_less_with_the_lookahead():
 
 
 def test_evaluate_takes_shielded_policies(tmp_path):
-    evaluate_main(["--policy", "straight,shield:straight,shield1:straight", "--suites", "static", "--episodes", "50",
-                   "--out", str(tmp_path)])  # fmt: skip
+    evaluate_main(["--policy", "straight,shield:straight,shield1:straight,shield_untracked:straight", "--suites",
+                   "static", "--episodes", "50", "--out", str(tmp_path)])  # fmt: skip
     static = json.loads((tmp_path / "eval.json").read_text())["suites"]["static"]
-    assert set(static) == {"straight", "straight+shield", "straight+shield1"}
+    assert set(static) == {"straight", "straight+shield", "straight+shield1", "straight+shield_untracked"}
     assert static["straight+shield"]["collision"] == 0.0
+    assert static["straight+shield_untracked"] == static["straight+shield"]  # static maps: tracking changes nothing
+
+
+def test_the_shield_specs_choose_the_bound():
+    shields = {spec: load_policy(f"{spec}:straight")[1] for spec in ("shield", "shield1", "shield_untracked")}
+    assert [(s.history.depth, s.history.carry, s.lookahead) for s in shields.values()] == [
+        (8, True, True), (8, True, False), (3, False, True)]  # fmt: skip
 
 
 def test_a_robot_next_to_a_moving_obstacle_steps_away_from_it():

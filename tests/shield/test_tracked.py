@@ -6,8 +6,10 @@ from __future__ import annotations
 import pytest
 import torch
 
-from aenav.planners import PredictivePlanner, TrackedPlanner
+from aenav.planners import PredictivePlanner, StraightLine, TrackedPlanner
+from aenav.planners.predictive import HORIZON
 from aenav.shield import SafetyShield
+from aenav.shield.filter import TRACK_STEPS
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import summed, track, tracked
@@ -140,13 +142,17 @@ def test_a_wider_track_radius_changes_only_what_is_carried():
     assert histories[True, 12].subset(torch.tensor([0, 3])).track_radius == 12
 
 
-def test_the_shield_at_the_planners_track_radius_bounds_the_first_step_as_the_planner_does():
+@pytest.mark.parametrize("explicit", [False, True])
+def test_the_shield_at_the_planners_track_radius_bounds_the_first_step_as_the_planner_does(explicit):
     """Carried, the bound depends on which obstacles are tracked: at the planner's radius (9 cells at 40×40,
-    ``reach_in_cells(3) + 3 + 1``) the shield's one-step bound near each robot is the planner's own."""
+    ``reach_in_cells(3) + 3 + 1``) the shield's one-step bound near each robot is the planner's own. The
+    default shield tracks that far (``track_steps``: the planner's horizon)."""
+    assert TRACK_STEPS == HORIZON
     task = NavTask(NavConfig(moving=True), seed=4)
     state = task.reset(12)
     planner = TrackedPlanner()
-    shield = SafetyShield(planner, depth=8, carry=True, track_radius=reach_in_cells(3, 0.1, 0.1) + 3 + 1)
+    radius = dict(track_radius=reach_in_cells(3, 0.1, 0.1) + 3 + 1, track_steps=None) if explicit else {}
+    shield = SafetyShield(planner, depth=8, carry=True, **radius) if explicit else SafetyShield(planner)
     shield.reset(12)
     seen, bounds = {}, shield._bounds
 
@@ -214,3 +220,25 @@ def test_a_prior_that_tracked_nothing_starts_every_source_afresh():
     tracks = track(grids[1:5], prior=nothing)
     assert tracks.cells.shape[0] > 0 and not tracks.carried.any()
     assert all(a.equal(b) for a, b in zip(tracks.bound((1, 2)), tracked(grids[1:5], (1, 2)), strict=True))
+
+
+def test_the_tracked_shield_changes_no_step_on_static_maps():
+    """A grid that never changes is checked as it is, so the default shield and the three-grid one
+    (``depth=3``) turn the same steps: static and MovingAI figures do not depend on the tracking."""
+    task = NavTask(NavConfig(), seed=5)
+    state = task.reset(64)
+    tracked, plain = SafetyShield(StraightLine()), SafetyShield(StraightLine(), depth=3)
+    tracked.reset(64), plain.reset(64)
+    turned = 0
+    for _ in range(12):
+        heading = tracked.act(state.grid, state.position, state.target)
+        assert torch.equal(heading, plain.act(state.grid, state.position, state.target))
+        turned += int((heading != StraightLine().act(state.grid, state.position, state.target)).sum())
+        state, _ = task.step(state, heading)
+    assert turned > 0  # the shield did act on these episodes
+
+
+@pytest.mark.parametrize("value", [0, -2, 1.5, True])
+def test_a_bad_track_steps_names_it(value):
+    with pytest.raises(ValueError, match="track_steps"):
+        SafetyShield(StraightLine(), track_steps=value)

@@ -46,6 +46,9 @@ cd "$(dirname "$0")/../../.."
 OUT=sota_runs/navigation/levers
 PY="${PY:-$([ -x .venv/bin/python ] && echo .venv/bin/python || echo python)}"
 export OMP_NUM_THREADS=1
+# These levers were measured behind the three-grid shield, `shield:` until the shield tracked (aenav.shield.filter):
+# `+shield` here is that one, so that the committed tables reproduce.
+SHIELD=shield_untracked:
 declare -A ROWS=(
   [local_mixed]="experiment=local_td3 env.map_kind=mixed"
   [routed]="experiment=routed_td3"
@@ -94,44 +97,44 @@ case "${1:-}" in
     done ;;
   evaluate)
     committed=sota_runs/navigation/final/static/seed0/agent.pt
-    policies="committed=$committed,committed+shield=shield:$committed"
+    policies="committed=$committed,committed+shield=${SHIELD}$committed"
     for row in "${ORDER[@]}"; do
       [[ $row == route_prior_moving || $row == route_small_prior_moving || $row == predictive_* ]] && continue
-      policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
+      policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=${SHIELD}$OUT/$row/seed0/agent.pt"
     done
-    $PY -m aenav.evaluate --policy "$policies,astar,shield:astar,shield:straight" --suites static,movingai --episodes 300 \
+    $PY -m aenav.evaluate --policy "$policies,astar,astar+shield=${SHIELD}astar,straight+shield=${SHIELD}straight" --suites static,movingai --episodes 300 \
       --threads 1 --out "$OUT" ;;
   evaluate-moving)  # the rows trained on moving maps or with the shield, beside the committed moving planner
     committed=sota_runs/navigation/final/moving/seed0/agent.pt
-    policies="committed_moving=$committed,committed_moving+shield=shield:$committed"
+    policies="committed_moving=$committed,committed_moving+shield=${SHIELD}$committed"
     for row in route_shield route_moving route_prior route_prior_moving route_small_prior_moving; do
-      policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
+      policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=${SHIELD}$OUT/$row/seed0/agent.pt"
     done
-    $PY -m aenav.evaluate --policy "$policies,predictive,shield:predictive,shield:astar,shield:straight" --suites moving \
+    $PY -m aenav.evaluate --policy "$policies,predictive,predictive+shield=${SHIELD}predictive,astar+shield=${SHIELD}astar,straight+shield=${SHIELD}straight" --suites moving \
       --episodes 300 --threads 1 --out "$OUT/moving" ;;
   evaluate-predictive)  # the predictive-frame rows beside experiment=predictive_td3 seed 0 and predictive itself
     committed=sota_runs/navigation/final/predictive_frame/seed0/agent.pt
-    policies="predictive_td3=$committed,predictive_td3+shield=shield:$committed"
+    policies="predictive_td3=$committed,predictive_td3+shield=${SHIELD}$committed"
     for row in predictive_prior2 predictive_shield predictive_still predictive_bounds predictive_failure; do
       [ -f "$OUT/$row/seed0/agent.pt" ] || continue
-      policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=shield:$OUT/$row/seed0/agent.pt"
+      policies="$policies,$row=$OUT/$row/seed0/agent.pt,$row+shield=${SHIELD}$OUT/$row/seed0/agent.pt"
     done
-    $PY -m aenav.evaluate --policy "$policies,predictive,shield:predictive" --suites static,moving \
+    $PY -m aenav.evaluate --policy "$policies,predictive,predictive+shield=${SHIELD}predictive" --suites static,moving \
       --episodes 300 --threads 1 --out "$OUT/predictive" ;;
   evaluate-seeds)  # every trained seed of one predictive-frame row beside experiment=predictive_td3's three seeds
     row=${2:?usage: $0 evaluate-seeds ROW}
     policies=""
     for k in 0 1 2; do
       final=sota_runs/navigation/final/predictive_frame/seed$k/agent.pt
-      policies="$policies,predictive_td3_s$k=$final,predictive_td3_s$k+shield=shield:$final"
+      policies="$policies,predictive_td3_s$k=$final,predictive_td3_s$k+shield=${SHIELD}$final"
     done
     for dir in "$OUT/$row"/seed*; do
       [ -f "$dir/agent.pt" ] || continue
       k=${dir##*seed}
-      policies="$policies,${row}_s$k=$dir/agent.pt,${row}_s$k+shield=shield:$dir/agent.pt"
+      policies="$policies,${row}_s$k=$dir/agent.pt,${row}_s$k+shield=${SHIELD}$dir/agent.pt"
     done
-    bases=predictive,shield:predictive,predictive_risk,shield:predictive_risk
-    [[ $row == predictive_tracked_* ]] && bases="$bases,predictive_tracked,shield:predictive_tracked"
+    bases=predictive,predictive+shield=${SHIELD}predictive,predictive_risk,predictive_risk+shield=${SHIELD}predictive_risk
+    [[ $row == predictive_tracked_* ]] && bases="$bases,predictive_tracked,predictive_tracked+shield=${SHIELD}predictive_tracked"
     $PY -m aenav.evaluate --policy "${policies#,},$bases" \
       --suites moving --episodes 300 --threads 1 --out "$OUT/$row" ;;
   *) echo "usage: $0 train [ROW[@SEED]...] | evaluate | evaluate-moving | evaluate-predictive | evaluate-seeds ROW" >&2

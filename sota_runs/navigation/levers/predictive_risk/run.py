@@ -47,12 +47,17 @@ def table_row(row: dict) -> str:
     return f"| {row['planner']} | {row['speed']:g} | " + " | ".join(cells) + f" | {mean:.1f}"
 
 
+def committed_shield(planner) -> SafetyShield:
+    """The shield these levers were measured with: three grids (``SafetyShield``'s default before it tracked)."""
+    return SafetyShield(planner, depth=3)
+
+
 def timed_row(name: str, planner, shielded: bool, speed: float) -> dict:
     """One row of a lever that times its rows: ``planner`` (behind the committed shield when
     ``shielded``) on every seed's episodes at ``speed``."""
     name += "+shield" if shielded else ""
     clock = time.time()
-    policy = SafetyShield(planner) if shielded else planner
+    policy = committed_shield(planner) if shielded else planner
     per_seed = {seed: rates(policy, speed, seed) for seed in SEEDS}
     print(name, speed, {s: r["success"] for s, r in per_seed.items()}, flush=True)
     return {"planner": name, "speed": speed, "seeds": per_seed, "seconds": round(time.time() - clock)}
@@ -112,7 +117,8 @@ def main() -> None:
             for risk in SHIELDED if shielded else RISKS:
                 planner = PredictivePlanner(risk=risk)
                 name = f"predictive(risk={risk:g})" + ("+shield" if shielded else "")
-                per_seed = {seed: rates(SafetyShield(planner) if shielded else planner, speed, seed) for seed in SEEDS}
+                policy = committed_shield(planner) if shielded else planner
+                per_seed = {seed: rates(policy, speed, seed) for seed in SEEDS}
                 rows.append({"planner": name, "speed": speed, "seeds": per_seed})
                 print(name, speed, {s: r["success"] for s, r in per_seed.items()}, flush=True)
     command = "python sota_runs/navigation/levers/predictive_risk/run.py"

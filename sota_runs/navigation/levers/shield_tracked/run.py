@@ -47,7 +47,7 @@ def main() -> None:
     for speed in SPEEDS:
         for name, make in planners.items():
             rows.append(timed_row(name, make(), True, speed))  # the committed shield
-            tracked = SafetyShield(make(), depth=8, carry=True)
+            tracked = SafetyShield(make(), depth=8, carry=True, track_steps=None)
             rows.append(timed_row(f"{name}+shield(depth=8, carry)", tracked, False, speed))
             # written after every row: a stopped run keeps what it measured
             result = {"command": command, "episodes": EPISODES, "rows": rows}

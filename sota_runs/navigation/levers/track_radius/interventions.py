@@ -71,7 +71,8 @@ def main() -> None:
     alone = episodes(TrackedPlanner()).outcome == 0
     rows = [{"shield": "none", "success": round(alone.float().mean().item(), 4)}]
     for radius, lookahead in SHIELDS:
-        shield = Counted(TrackedPlanner(), depth=8, carry=True, track_radius=radius, lookahead=lookahead)
+        shield = Counted(TrackedPlanner(), depth=8, carry=True, track_radius=radius, track_steps=None,
+                         lookahead=lookahead)
         success = episodes(shield).outcome == 0
         hit = shield.turned_in > 0
         rows.append({"shield": f"depth=8, carry, track_radius={radius or 6}" + ("" if lookahead else ", no lookahead"),

@@ -67,7 +67,7 @@ def run_row(name: str, speed: float) -> dict:
     planner = make()
     if radius is False:
         return timed_row(name, planner, False, speed)
-    shielded = SafetyShield(planner, depth=8, carry=True, track_radius=radius)
+    shielded = SafetyShield(planner, depth=8, carry=True, track_radius=radius, track_steps=None)
     return timed_row(name, shielded, False, speed)
 
 
