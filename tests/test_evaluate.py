@@ -97,6 +97,8 @@ def test_redo_runs_again_only_the_matching_entries(tmp_path, monkeypatch):
             "--out", str(tmp_path)]  # fmt: skip
     main(args)
     whole = json.loads((tmp_path / "eval.json").read_text())
+    older = {k: v for k, v in whole.items() if k != "privileged"}  # written before eval.json named them
+    (tmp_path / "eval.json").write_text(json.dumps(older))
     ran = []
     monkeypatch.setattr(
         compare, "rollout", lambda task, policy, *a, **k: ran.append(policy) or rollout(task, policy, *a, **k)

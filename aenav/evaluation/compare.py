@@ -70,7 +70,11 @@ def redo(finished: dict, patterns: list[str], partial: Path, settings: dict) -> 
     match one of the fnmatch ``patterns`` (and the latency of each policy they hit), so that resuming
     runs just those: after a change that only they can see. Returns the entries dropped; patterns that
     match none are refused (a typo would otherwise redo nothing)."""
-    results = json.loads(json.dumps({k: finished[k] for k in ("episodes", "suites", "latency", "privileged")}))
+    if not isinstance(finished.get("suites"), dict):
+        raise ValueError("--redo needs a finished evaluation (an eval.json with its suites)")
+    # (privileged is found again from the policies; older files lack it)
+    results = json.loads(json.dumps({"episodes": finished.get("episodes"), "suites": finished["suites"],
+                                     "latency": finished.get("latency", {}), "privileged": []}))  # fmt: skip
     entries = [f"{policy}/{suite}" for suite, by_policy in results["suites"].items() for policy in by_policy]
     dropped: list[str] = []
     for pattern in patterns:
