@@ -121,10 +121,10 @@ class HeadingFilter:
         """Where obstacles can be when the robot moves, and one step later, around each robot."""
         cell = task.config.cell_size
         reach = reach_in_cells(2, self.step_size, cell)  # cells that two steps can touch
-        radius = self.history.track_radius
+        radius = None  # the history's own
         if self.track_steps is not None:  # the planner's tracks: its proved-safe steps pass (module doc)
             searched = tracked_radius(reach_in_cells(self.track_steps, self.step_size, cell), self.track_steps)
-            radius = max(radius or 0, searched)
+            radius = max(self.history.track_radius or 0, searched)
         return self.history.bounds_around(position, (1, 2), cell_size=cell, reach=reach, track_radius=radius)
 
     def _safe(self, task: NavTask, view: torch.Tensor, then: torch.Tensor | None,

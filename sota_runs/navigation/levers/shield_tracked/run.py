@@ -39,7 +39,8 @@ def main() -> None:
     out = Path(__file__).parent
     planners = {"predictive_tracked(carry)": lambda: TrackedPlanner(carry=True)}
     if args.forecast:
-        planners["forecast(carry)"] = lambda: ForecastPlanner.load(args.forecast, carry=True)
+        # at the weight of its time (2; aenav.planners.forecast.WEIGHT until levers/forecast_carry/ chose 1)
+        planners["forecast(carry)"] = lambda: ForecastPlanner.load(args.forecast, carry=True, weight=2.0)
     command = "python sota_runs/navigation/levers/shield_tracked/run.py" + (
         f" --forecast {args.forecast}" if args.forecast else ""
     )

@@ -43,20 +43,22 @@ def _tracked(radius: int | None):
     return lambda: TrackedPlanner(carry=True, track_radius=radius)
 
 
+def _forecast(weight: float):
+    return lambda: ForecastPlanner.load(FORECAST, carry=True, weight=weight)
+
+
 ROWS = {  # name: (planner factory, the shield's track_radius, or no shield)
     "predictive_tracked(carry)": (_tracked(None), False),
     "predictive_tracked(carry)+shield(depth=8, carry, track_radius=8)": (_tracked(None), 8),
     "predictive_tracked(carry)+shield(depth=8, carry, track_radius=9)": (_tracked(None), 9),
     "predictive_tracked(carry, track_radius=12)": (_tracked(12), False),
     "predictive_tracked(carry, track_radius=12)+shield(depth=8, carry, track_radius=12)": (_tracked(12), 12),
-    "forecast(carry)": (lambda: ForecastPlanner.load(FORECAST, carry=True), False),
-    "forecast(carry)+shield(depth=8, carry, track_radius=9)": (lambda: ForecastPlanner.load(FORECAST, carry=True), 9),
+    # at the weight of its time (2; aenav.planners.forecast.WEIGHT until levers/forecast_carry/ chose 1)
+    "forecast(carry)": (_forecast(2.0), False),
+    "forecast(carry)+shield(depth=8, carry, track_radius=9)": (_forecast(2.0), 9),
     # the weight that levers/forecast_carry/ chose with the carried bound, alone and behind the same shield
-    "forecast(carry, w=1)": (lambda: ForecastPlanner.load(FORECAST, weight=1.0), False),
-    "forecast(carry, w=1)+shield(depth=8, carry, track_radius=9)": (
-        lambda: ForecastPlanner.load(FORECAST, weight=1.0),
-        9,
-    ),
+    "forecast(carry, w=1)": (_forecast(1.0), False),
+    "forecast(carry, w=1)+shield(depth=8, carry, track_radius=9)": (_forecast(1.0), 9),
 }
 
 
