@@ -5,7 +5,8 @@
 #   dynamic      the speeds suite (v_max 0, 0.25, 0.5, 0.75, 1 m/s; 1000 episodes each) for every seed of the
 #                paper's configuration and of the two navigating ones, then the classical planners, bare and
 #                shielded, and the oracle (sota_runs/baselines/run.sh: the speeds suite and the navigation suites)
-#   planners     the same, for the navigating planners alone (after a change to them or to aenav.shield)
+#   planners     the same, for the navigating planners (and the forecast planner) alone (after a change to them or
+#                to aenav.shield)
 #   performance  inference latency and the side-by-side benchmark; run alone (they time things)
 #   performance-route  the inference latency of the route and forecast planners alone (sota_runs/benchmarks/route/, route_1thread/)
 #   figures      Figures 3-4 per grid, Figure 7, success against speed
@@ -39,6 +40,8 @@ planners() {  # the navigating planners as trained and behind the safety shield 
       [ -f "$planner" ] || continue  # not trained (yet)
       speeds --policy "$planner,shield:$planner" --out "$out"
     done
+    local forecast=$PLANNERS/forecast/seed$k out=sota_runs/dynamic/forecast/seed$k  # a forecast.pt, not an agent.pt
+    [ -f "$forecast/forecast.pt" ] && [ ! -f "$out/eval.json" ] && speeds --policy "forecast:$forecast,shield:forecast:$forecast" --out "$out"
   done
   wait
 }

@@ -70,6 +70,26 @@ def test_a_forecasters_row_reads_its_supervised_budget_and_is_a_planner_alone(tm
     assert "| static | none (planner alone) | 2 | ≥ 98.0% | 98.0% | met |" in text
 
 
+def test_the_speeds_sweep_target_asks_for_more_than_the_best_classical_planner_at_every_speed():
+    """Issue 15's last target, from the row's runs on the ``speeds`` suites (``sota_runs/dynamic/``): the worst
+    seed strictly above the best non-privileged planner with the same help; a tie is a miss."""
+
+    def suite(**rates):
+        return {name: {"success": v} for name, v in rates.items()}
+
+    bases = {"suites": {"speed_0.25": suite(**{"predictive_tracked+shield": 0.99, "oracle": 1.0, "straight": 0.5}),
+                        "speed_1": suite(**{"predictive_tracked+shield": 0.97, "astar+shield": 0.98})}}  # fmt: skip
+    runs = [{"suites": {"speed_0.25": {"x+shield": {"success": s}, "x": {"success": 0.6}},
+                        "speed_1": {"x+shield": {"success": 0.98}}}} for s in (0.995, 0.992)]  # fmt: skip
+    lines = navigation.sweep_rows(runs, bases, "none (planner alone)")
+    assert lines[0].startswith("| speed_0.25 | shield | 2 | > 99.0% (predictive, tracked + shield) | 99.2% | met |")
+    assert "| 100.0% |" in lines[0]  # the oracle beside it
+    assert lines[1].startswith("| speed_0.25 | none (planner alone) | 2 | > 50.0% (straight line) | 60.0% | met |")
+    assert lines[2].startswith("| speed_1 | shield | 2 | > 98.0% (replanning A* + shield) | 98.0% | **missed** (level")
+    assert len(lines) == 3  # no bare classical planner on speed_1: nothing to be above
+    assert "**not evaluated**" in navigation.sweep_rows([], bases, "none")[0]
+
+
 def test_a_margin_over_the_best_classical_planner_is_capped_below_the_oracle():
     def baselines(oracle):
         return {"suites": {"moving_0.5": {"predictive+shield": {"success": 0.972}, "apf+shield": {"success": 0.965},

@@ -14,6 +14,13 @@ from aenav.task import NavConfig, NavTask, load_map, place_centered
 SUITE_SEED = 2_000_000_000
 SPEEDS = (0.0, 0.25, 0.5, 0.75, 1.0)
 """The obstacle speeds (v_max, m/s) of the ``speeds`` suite: the dynamic-environment sweep."""
+
+
+def speed_suite(speed: float) -> str:
+    """The name of the ``speeds`` suite at ``speed`` m/s (``speed_0.25``)."""
+    return f"speed_{speed:g}"
+
+
 MOVINGAI_DIR = Path(__file__).resolve().parent / "maps"
 """The four MovingAI benchmark maps, shipped with the package (sources in its README);
 ``--maps-dir`` evaluates on another folder of ``.map`` files."""
@@ -42,7 +49,7 @@ def make_suites(names: list[str], *, grid_size: int = 40, maps_dir: Path | None 
         elif name == "speeds":
             for j, speed in enumerate(SPEEDS):
                 cfg = NavConfig(grid_size=grid_size, moving=speed > 0, v_max=speed)
-                suites.append(Suite(f"speed_{speed:g}", NavTask(cfg, device=device, seed=seed + j)))
+                suites.append(Suite(speed_suite(speed), NavTask(cfg, device=device, seed=seed + j)))
         elif name == "movingai":
             folder = Path(maps_dir) if maps_dir is not None else MOVINGAI_DIR
             files = sorted(folder.glob("*.map"))

@@ -22,6 +22,7 @@ import yaml
 
 from aenav.artifacts import output_dir
 from aenav.envs.config import LEARNING_FIELDS
+from aenav.evaluation.suites import SPEEDS, speed_suite
 from aenav.reports.cli import report_main
 from aenav.reports.common import (
     BASELINE_ORDER,
@@ -33,6 +34,7 @@ from aenav.reports.common import (
     suite_metrics,
     variants,
 )
+from aenav.reports.runs import DYNAMIC, read_json, seed_dirs
 from aenav.task.outcomes import OUTCOMES
 
 ROOT = output_dir("navigation")
@@ -60,7 +62,13 @@ TARGETS = (
     Target("moving_0.5", 0.985, 0.95, shielded_margin=0.02, bare_margin=0.10),
     Target("moving_1", 0.97, 0.90, shielded_margin=0.04),
 )
-"""Issue 15's targets (the last column of its table, "the whole speeds sweep", is the dynamic report's)."""
+"""Issue 15's targets per suite; the last, "the whole speeds sweep", is :data:`SWEEP` (its runs are
+``sota_runs/dynamic/``'s, on the ``speeds`` suites)."""
+
+SWEEP = tuple(speed for speed in SPEEDS if speed > 0)
+"""The speeds of the sweep's target: above the best classical planner with the same help at every one."""
+BASES = ("predictive", "predictive_risk", "predictive_tracked", "astar", "straight")
+"""The classical planners shown beside each goal (the oracle first)."""
 
 
 OBS_FIELDS = ("pose", "history", "visits", "patch_size")
@@ -217,17 +225,18 @@ def asked(target: Target, variant: str, baselines: dict) -> tuple[float, str]:
     return need, f"≥ {need:.1%} (≥ {level:.1%}, and {shown(best[0])} {best[1]:.1%} + {100 * margin:.0f} points)"
 
 
-def goal_table(runs: list[dict], baselines: dict) -> list[str]:
+def goal_table(runs: list[dict], baselines: dict, sweep: list[dict] | None = None,
+               sweep_baselines: dict | None = None) -> list[str]:  # fmt: skip
     """Issue 15's targets for one final row, the worst seed behind the shield and as the network
     alone, beside the oracle, ``predictive`` (and its risk-aware and tracked variants), A* and the straight line
-    given the same help, on the same episodes."""
+    given the same help, on the same episodes; then the speeds sweep's, from ``sweep`` (the row's seeds on the
+    ``speeds`` suites) against ``sweep_baselines`` (the classical planners on those episodes)."""
     evals = [r["eval"] for r in runs if r["eval"]]
     if not evals:
         return ["(not evaluated yet)"]
     head = ["suite", "help", "seeds", "asked", "worst seed", "verdict", "oracle *(privileged)*", "predictive",
             "predictive, risk-aware", "predictive, tracked", "replanning A*", "straight line"]  # fmt: skip
     lines = ["| " + " | ".join(head) + " |", "| --- | --- | ---: | --- | ---: | --- |" + " ---: |" * 6]
-    suites = baselines.get("suites", {})
     alone = "none (network alone)" if all("frames" in r["metrics"] for r in runs) else "none (planner alone)"
     for target in TARGETS:
         for variant in ("+shield", ""):
@@ -241,15 +250,41 @@ def goal_table(runs: list[dict], baselines: dict) -> list[str]:
                 ratio = max(m["path_ratio_median"] or 0.0 for m in metrics)
                 rule += f", median path ratio ≤ {target.path_ratio}"
                 verdict += f"; path ratio {ratio:.3f}: " + ("met" if ratio <= target.path_ratio else "**missed**")
-            by_policy = suites.get(target.suite, {})
-            bases = ("predictive", "predictive_risk", "predictive_tracked", "astar", "straight")
-            others = [by_policy.get(name, {}).get("success") for name in
-                      ("oracle", *(base + variant for base in bases))]  # fmt: skip
-            cells = [target.suite, "shield" if variant else alone, str(len(metrics)), rule,
-                     f"{worst:.1%}", verdict,
-                     *("–" if v is None else f"{v:.1%}" for v in others)]  # fmt: skip
-            lines.append("| " + " | ".join(cells) + " |")
+            lines.append(_goal_row(target.suite, "shield" if variant else alone, metrics, rule, verdict, baselines,
+                                   variant))  # fmt: skip
+    lines += sweep_rows(sweep or [], sweep_baselines or {}, alone)
     return lines
+
+
+def sweep_rows(evals: list[dict], baselines: dict, alone: str) -> list[str]:
+    """The speeds sweep's target, one row per speed and help: the worst seed above the best classical planner."""
+    if not evals:
+        return [f"| speeds sweep | – | 0 | above the best classical planner at {', '.join(f'{v:g}' for v in SWEEP)} "
+                "m/s | – | **not evaluated** (`bash sota_runs/run.sh planners`) |" + " – |" * 6]  # fmt: skip
+    lines = []
+    for speed in SWEEP:
+        suite = speed_suite(speed)
+        for variant in ("+shield", ""):
+            metrics = suite_metrics(evals, suite, variant)
+            best = best_classical(baselines, suite, variant)
+            if not metrics or best is None:
+                continue
+            worst = min(m["success"] for m in metrics)
+            rule = f"> {best[1]:.1%} ({shown(best[0])})"
+            verdict = "met" if worst > best[1] else f"**missed by {100 * (best[1] - worst):.1f} points**"
+            verdict = "**missed** (level with it)" if worst == best[1] else verdict
+            lines.append(_goal_row(suite, "shield" if variant else alone, metrics, rule, verdict, baselines, variant))
+    return lines
+
+
+def _goal_row(suite: str, help_: str, metrics: list[dict], rule: str, verdict: str, baselines: dict,
+              variant: str) -> str:  # fmt: skip
+    by_policy = baselines.get("suites", {}).get(suite, {})
+    others = [by_policy.get(name, {}).get("success") for name in ("oracle", *(base + variant for base in BASES))]
+    worst = min(m["success"] for m in metrics)
+    cells = [suite, help_, str(len(metrics)), rule, f"{worst:.1%}", verdict,
+             *("–" if v is None else f"{v:.1%}" for v in others)]  # fmt: skip
+    return "| " + " | ".join(cells) + " |"
 
 
 LATENCY_TARGETS = {False: (2.0, 20.0), True: (10.0, 100.0)}
@@ -378,8 +413,11 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 "(the help column); a margin over the best classical planner is capped at the oracle's success − "
                 "0.5 points, the oracle's success being the share of these episodes that can be solved at all.",
                 ""]  # fmt: skip
+        sweeps = {final: [e for d in seed_dirs(root.parent / group) if (e := read_json(d / "eval.json"))]
+                  for _, group, final in DYNAMIC if final}  # fmt: skip
+        sweep_baselines = load_evals(root.parent / "dynamic" / "baselines")
         for name, runs in rows.items():
-            out += [f"#### `{name}`", "", *goal_table(runs, baselines), ""]
+            out += [f"#### `{name}`", "", *goal_table(runs, baselines, sweeps.get(name), sweep_baselines), ""]
         benches = [root.parent / "benchmarks" / run / "inference.json" for run in ("route", "route_1thread")]
         out += ["#### Inference latency", "",
                 "Issue 15's targets, shield and distance field included: one robot p99 ≤ 2 ms on static maps and "

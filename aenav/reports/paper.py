@@ -16,7 +16,7 @@ from pathlib import Path
 
 import yaml
 
-from aenav.evaluation.suites import SPEEDS
+from aenav.evaluation.suites import SPEEDS, speed_suite
 from aenav.reports.cli import report_main
 from aenav.reports.common import (
     BASELINE_ORDER,
@@ -84,10 +84,6 @@ def table1(rows: list[dict]) -> list[str]:
             f"{spread([r['final_eval']['success'] for r in runs])} | {paper} |"
         )
     return lines
-
-
-def speed_suite(speed: float) -> str:
-    return f"speed_{speed:g}"
 
 
 def dynamic_table(learned: dict, baselines: dict) -> list[str]:
@@ -250,7 +246,7 @@ def verdicts(rows: list[dict], learned: dict, baselines: dict, p99_ms: dict[str,
                    f"({PAPER_POLICY}): p99 {paper_p99:.2f} ms per decision for one robot on this CPU; the slowest "
                    f"learned planner, {slowest}: p99 {p99_ms[slowest]:.2f} ms "
                    f"({against_limit(p99_ms[slowest])}) |")  # fmt: skip
-    for label, _ in DYNAMIC[1:]:
+    for label, _, final in DYNAMIC[1:]:
         runs = learned.get(label)
         for variant in ("", "+shield") if runs else ():
             cells = []
@@ -261,7 +257,8 @@ def verdicts(rows: list[dict], learned: dict, baselines: dict, p99_ms: dict[str,
                     cells.append((speed, mine, best, oracle_success(baselines, speed_suite(speed))))
             if not cells:
                 continue
-            what = label + (" behind the safety shield" if variant else ", the network alone")
+            alone = ", the planner alone" if final == "forecast" else ", the network alone"  # a search, not a network
+            what = label + (" behind the safety shield" if variant else alone)
             moving = [(m, b[1]) for speed, m, b, _ in cells if speed > 0]
             above = sum(m > b for m, b in moving)
             verdict = ("above the best classical planner with the same help at every speed" if above == len(moving)

@@ -52,19 +52,22 @@ def curves_name(group: str) -> str:
 
 
 DYNAMIC = (
-    ("paper (`obs=paper`)", "dynamic/paper"),
-    ("best static (`experiment=local_td3`)", "dynamic/local_td3"),
-    ("best moving (`experiment=local_td3_moving`)", "dynamic/local_td3_moving"),
-    ("route frame (`experiment=route_td3`)", "dynamic/route_td3"),
-    ("route frame, moving (`experiment=route_td3_moving`)", "dynamic/route_td3_moving"),
-    ("predictive frame (`experiment=predictive_td3`)", "dynamic/predictive_td3"),
+    ("paper (`obs=paper`)", "dynamic/paper", None),
+    ("best static (`experiment=local_td3`)", "dynamic/local_td3", "static"),
+    ("best moving (`experiment=local_td3_moving`)", "dynamic/local_td3_moving", "moving"),
+    ("route frame (`experiment=route_td3`)", "dynamic/route_td3", "route"),
+    ("route frame, moving (`experiment=route_td3_moving`)", "dynamic/route_td3_moving", "route_moving"),
+    ("predictive frame (`experiment=predictive_td3`)", "dynamic/predictive_td3", "predictive_frame"),
+    ("forecast planner (`python -m aenav.forecast.train`, `--policy forecast:`)", "dynamic/forecast", "forecast"),
 )
+"""(label, the speeds-suite runs' group, the ``navigation/final/`` row whose seeds they evaluate: None for the
+paper's Table 1 runs); ``sota_runs/run.sh planners`` writes them."""
 
 
 def dynamic_results(root: Path) -> tuple[dict, dict]:
     """``({label: [eval per seed]}, baselines eval)`` for the speeds suites."""
     learned = {}
-    for label, group in DYNAMIC:
+    for label, group, _ in DYNAMIC:
         evals = [e for d in seed_dirs(root / group) if (e := read_json(d / "eval.json"))]
         if evals:
             learned[label] = evals

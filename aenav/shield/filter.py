@@ -161,6 +161,8 @@ class SafetyShield(HeadingFilter):
                          map_size=getattr(policy, "map_size", NavConfig.map_size),
                          step_size=getattr(policy, "step_size", NavConfig.step_size))  # fmt: skip
         self.policy = policy
+        if isinstance(getattr(policy, "history", None), GridHistory):  # a tracked planner's tracks, made once
+            self.history.peer = policy.history
         if hasattr(policy, "grid_size"):  # a trained Policy's grid, for callers that ask (evaluation)
             self.grid_size = policy.grid_size
 

@@ -47,10 +47,14 @@ class GridHistory:
         self._tracks: Tracks | None = None  # the longer history's motion hypotheses, carried to the next grid
         self._tracks_at: torch.Tensor | None = None  # [B]: grids seen when they were made
         self._tables: dict[int, tuple[torch.Tensor, torch.Tensor]] = {}  # id(frame): (frame, its summed table)
+        self.peer: GridHistory | None = None
+        """Another history that sees the same grids first (the planner a shield wraps): where its last
+        :func:`track` had the very inputs this one's would have, its tracks are taken, not made again."""
+        self._made: tuple | None = None  # the last track call's inputs and result, for a peer to take
 
     def reset(self) -> None:
         self.frames, self.moving, self._changed, self._seen, self._fresh = [], None, None, None, None
-        self._tracks, self._tracks_at, self._tables = None, None, {}
+        self._tracks, self._tracks_at, self._tables, self._made = None, None, {}, None
 
     def state_dict(self) -> dict:
         """What the history holds (a training checkpoint of a shielded env saves it)."""
@@ -170,13 +174,28 @@ class GridHistory:
             near = (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :])
             least = self.track_radius if track_radius is None else track_radius
             radius = max(tracked_radius(reach, max(steps)), least or 0)
-            tracks = track(self.frames, sources=near <= radius, levels=self.levels,
-                           prior=self._prior(n) if self.carry else None, prior_levels=self.prior_levels,
-                           tables=self._summed())  # fmt: skip
+            sources, prior = near <= radius, self._prior(n) if self.carry else None
+            tracks = self._peers_tracks(sources, prior)
+            if tracks is None:
+                tracks = track(self.frames, sources=sources, levels=self.levels, prior=prior,
+                               prior_levels=self.prior_levels, tables=self._summed())  # fmt: skip
+            self._made = (list(self.frames), sources, self.levels, self.prior_levels, prior, tracks)
             if self.carry:
                 self._tracks, self._tracks_at = tracks, self._seen.clone()
             out = [a & b for a, b in zip(out, tracks.bound(tuple(steps)), strict=True)]
         return list(out)
+
+    def _peers_tracks(self, sources: torch.Tensor, prior: Tracks | None) -> Tracks | None:
+        """The :attr:`peer`'s last tracks if they came from the same frames, sources, refinements and
+        prior as this call's (the same inputs give the same tracks), else None."""
+        made = self.peer._made if self.peer is not None else None
+        if made is None:
+            return None
+        frames, their_sources, levels, prior_levels, their_prior, tracks = made
+        same = (levels, prior_levels, len(frames)) == (self.levels, self.prior_levels, len(self.frames))
+        same = same and sources.shape == their_sources.shape and torch.equal(sources, their_sources)
+        same = same and all(torch.equal(a, b) for a, b in zip(frames, self.frames, strict=True))
+        return tracks if same and _same_tracks(prior, their_prior) else None
 
     def _summed(self) -> list[torch.Tensor]:
         """The summed tables of the frames but the newest, each made once while it stays remembered (a
@@ -193,6 +212,17 @@ class GridHistory:
             return None
         ok = self._tracks_at == self._seen - 1
         return tracks if ok.all() else tracks.rows(ok, renumber=False)
+
+
+def _same_tracks(a: Tracks | None, b: Tracks | None) -> bool:
+    if a is None or b is None:
+        return a is b
+    if a is b:
+        return True
+    fields = ("cells", "hull", "carried", "source", "boxes")
+    return (a.batch, a.n) == (b.batch, b.n) and all(
+        getattr(a, f).shape == getattr(b, f).shape and torch.equal(getattr(a, f), getattr(b, f)) for f in fields
+    )
 
 
 def reach_in_cells(steps: int, step_size: float, cell_size: float) -> int:

@@ -6,6 +6,7 @@ from __future__ import annotations
 import pytest
 import torch
 
+from aenav.evaluation.rollout import rollout
 from aenav.planners import PredictivePlanner, StraightLine, TrackedPlanner
 from aenav.planners.predictive import HORIZON
 from aenav.shield import SafetyShield
@@ -242,3 +243,46 @@ def test_the_tracked_shield_changes_no_step_on_static_maps():
 def test_a_bad_track_steps_names_it(value):
     with pytest.raises(ValueError, match="track_steps"):
         SafetyShield(StraightLine(), track_steps=value)
+
+
+@pytest.mark.parametrize("v_max", [0.5, 1.0])
+def test_a_shield_takes_its_planners_tracks_and_steers_as_if_it_made_them(v_max, monkeypatch):
+    """Around a tracked planner the shield tracks the same obstacles in the same grids, so it takes the
+    planner's tracks (one ``track`` per decision, not two) and every episode is the one it would be
+    with tracks of its own: robots that finish early (``keep``) included."""
+    taken = []
+    peers = GridHistory._peers_tracks
+
+    def spy(self, sources, prior):
+        tracks = peers(self, sources, prior)
+        taken.append((self.peer is not None, tracks is not None))  # (the shield's history, took its peer's)
+        return tracks
+
+    monkeypatch.setattr(GridHistory, "_peers_tracks", spy)
+    episodes = {}
+    for shared in (True, False):
+        shield = SafetyShield(TrackedPlanner())
+        assert shield.history.peer is shield.policy.history
+        if not shared:
+            shield.history.peer = None
+        taken.clear()
+        episodes[shared] = rollout(NavTask(NavConfig(moving=True, v_max=v_max), seed=11), shield, 24)
+        if shared:  # every call of the shield's takes the planner's tracks; the planner (no peer) makes them
+            assert taken and taken.count((True, True)) == taken.count((False, False)) == len(taken) // 2
+    a, b = episodes[True], episodes[False]
+    assert torch.equal(a.path, b.path) and torch.equal(a.outcome, b.outcome) and torch.equal(a.steps, b.steps)
+    assert (a.steps < a.steps.max()).any()  # some episodes ended while others went on
+
+
+def test_a_peer_that_saw_other_grids_is_not_taken():
+    grids, other = _grids(1.0, batch=6, steps=8), _grids(0.5, batch=6, steps=8)
+    position = torch.rand(6, 2, generator=torch.Generator().manual_seed(2)) * 4
+    alone, with_peer, peer = (GridHistory(depth=8, carry=True) for _ in range(3))
+    with_peer.peer = peer
+    for grid, seen in zip(grids, other, strict=True):
+        peer.update(seen)
+        peer.bounds_around(position, (1, 2), cell_size=0.1, reach=3)
+        bounds = [h.bounds_around(position, (1, 2), cell_size=0.1, reach=3) for h in (alone, with_peer)
+                  if h.update(grid) is not None]  # fmt: skip
+        assert all(torch.equal(x, y) for x, y in zip(*bounds, strict=True))
+    assert with_peer._tracks is not peer._tracks
