@@ -19,9 +19,9 @@ PLANNERS=sota_runs/navigation/final
 declare -A DYNAMIC=([static]=local_td3 [moving]=local_td3_moving [route]=route_td3 [route_moving]=route_td3_moving
                    [predictive_frame]=predictive_td3)
 
-speeds() {  # two evaluations at a time, one thread each
+speeds() {  # two evaluations at a time (LANES=1: one), one thread each
   $PY -m aenav.evaluate --suites speeds --episodes 1000 --threads 1 "$@" > /dev/null &
-  [ "$(jobs -r | wc -l)" -lt 2 ] || wait -n
+  [ "$(jobs -r | wc -l)" -lt "${LANES:-2}" ] || wait -n
 }
 
 dynamic() {  # the paper's configuration, the navigating planners, then the classical planners and the oracle

@@ -20,7 +20,10 @@ own heading.
 they allow (:mod:`aenav.shield.tracked`), carried from grid to grid, for the obstacles a
 three-step search tracks (the predictive planner's): so it passes the steps that the tracked
 planner proved safe by the same tracks, where three grids alone would turn them
-(``sota_runs/navigation/levers/track_radius``). ``SafetyShield(policy, depth=3)`` is the
+(``sota_runs/navigation/levers/track_radius``). Around a planner that tracks them itself (``predictive_tracked``,
+``forecast``) it takes the planner's tracks of the grid at hand, so they are made once per decision
+(:attr:`GridHistory.peer`: only where their inputs are the same, so the steps are those of its own).
+``SafetyShield(policy, depth=3)`` is the
 three-grid shield; :class:`HeadingFilter`, which training applies, keeps three grids (cheaper).
 
     policy = SafetyShield(aenav.Policy.load("agent.pt"))
