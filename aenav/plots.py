@@ -13,6 +13,7 @@ import math
 import sys
 from pathlib import Path
 
+from matplotlib import colormaps
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
@@ -120,24 +121,38 @@ def plot_curves(run_dirs: list[str | Path], path: str | Path) -> Path:
     return _save(fig, path)
 
 
-def plot_success_vs_speed(series: dict[str, list[dict[float, float]]], path: str | Path) -> Path:
-    """Success rate against obstacle speed: ``{label: [{v_max: success} per seed]}``, each line the
-    seeds' mean with a min–max band (one seed: a plain line)."""
+_TAB20 = colormaps["tab20"]  # colours enough for every contender of the speeds figure
+
+
+def plot_success_vs_speed(panels: dict[str, dict[str, list[dict[float, float]]]], path: str | Path, *,
+                          dashed: frozenset[str] = frozenset()) -> Path:  # fmt: skip
+    """Success rate against obstacle speed, one panel per help (``{title: {contender: [{v_max: success} per
+    seed]}}``): each line the seeds' mean with a min–max band (one seed: a plain line). A contender keeps its
+    colour from panel to panel, so the help's effect reads across (each panel has its own scale); those in
+    ``dashed`` (the classical planners) are dashed."""
     import numpy as np
 
-    fig, ax = _subplots(figsize=(9, 3.8))
-    for label, seeds in series.items():
-        speeds = sorted(set.intersection(*(set(s) for s in seeds)))
-        values = np.array([[s[v] for v in speeds] for s in seeds])
-        (line,) = ax.plot(speeds, values.mean(0), marker="o", label=label)
-        if len(seeds) > 1:
-            ax.fill_between(speeds, values.min(0), values.max(0), color=line.get_color(), alpha=0.2)
-    ax.set_xlabel("largest obstacle speed v_max (m/s)")
-    ax.set_ylabel("success rate")
-    ax.set_ylim(0, 1)
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize=7, loc="center left", bbox_to_anchor=(1.01, 0.5))
-    fig.tight_layout()
+    names = list(dict.fromkeys(name for series in panels.values() for name in series))
+    colours = {name: _TAB20(2 * k % 20 + 2 * k // 20) for k, name in enumerate(names)}  # the strong ten first
+    legend_in = 0.17 * math.ceil(len(names) / 3) + 0.25  # the legend's height (inches), under the panels
+    height = 3.8 + legend_in
+    fig, axes = _subplots(1, len(panels), figsize=(5.2 * len(panels), height), squeeze=False)
+    handles = {}
+    for ax, (title, series) in zip(axes[0], panels.items(), strict=True):
+        for name, seeds in series.items():
+            speeds = sorted(set.intersection(*(set(s) for s in seeds)))
+            values = np.array([[s[v] for v in speeds] for s in seeds])
+            style = "--" if name in dashed else "-"
+            (handles[name],) = ax.plot(speeds, values.mean(0), style, marker="o", ms=3, color=colours[name], label=name)
+            if len(seeds) > 1:
+                ax.fill_between(speeds, values.min(0), values.max(0), color=colours[name], alpha=0.2)
+        ax.set_title(title, fontsize=9)
+        ax.set_xlabel("largest obstacle speed v_max (m/s)")
+        ax.set_ylabel("success rate")
+        ax.set_ylim(top=1.005)  # each panel its own scale: behind the shield every line is near the top
+        ax.grid(alpha=0.3)
+    fig.legend([handles[n] for n in names], names, loc="lower center", ncol=3, fontsize=7, frameon=False)
+    fig.tight_layout(rect=(0, legend_in / height, 1, 1))
     return _save(fig, path)
 
 

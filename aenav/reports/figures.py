@@ -43,17 +43,31 @@ def make_figures(root: Path = ROOT) -> list[Path]:
     policies = dict(load_policy(f"{k}={v}") for k, v in specs.items() if v == "astar" or Path(v).is_file())
     written.append(plot_paths(policies, root / "figures" / "fig7_paths.png"))
     learned, baselines = dynamic_results(root)
-    series = {}
+    panels: dict[str, dict] = {ALONE: {}, SHIELDED: {}}  # a panel per help: like with like
     for label, evals in learned.items():
         for variant in variants(evals):
-            series[label.replace("`", "") + (f" {variant}" if variant else "")] = speed_series(evals, variant)
+            panels.setdefault(panel(variant), {})[label.replace("`", "")] = speed_series(evals, variant)
+    classical = set()
     for name in BASELINE_ORDER:
         if any(name in m for m in baselines.get("suites", {}).values()):
             only = {"suites": {s: {name: m[name]} for s, m in baselines["suites"].items() if name in m}}
-            series[shown(name).replace("*", "")] = speed_series([only], variant_of(name))
-    if series:
-        written.append(plot_success_vs_speed(series, root / "figures" / "dynamic_success.png"))
+            variant = variant_of(name)
+            contender = shown(name.removesuffix(variant)).replace("*(privileged)*", "(privileged)")
+            panels.setdefault(panel(variant), {})[contender] = speed_series([only], variant)
+            classical.add(contender)
+    if any(panels.values()):
+        panels = {title: series for title, series in panels.items() if series}
+        written.append(plot_success_vs_speed(panels, root / "figures" / "dynamic_success.png",
+                                             dashed=frozenset(classical)))  # fmt: skip
     return written
+
+
+ALONE, SHIELDED = "alone", "behind the safety shield (aenav.shield)"
+
+
+def panel(variant: str) -> str:
+    """The speeds figure's panel of a variant (``""``, ``"+shield"``, or another help, by its own name)."""
+    return ALONE if not variant else SHIELDED if variant == "+shield" else variant
 
 
 def main(argv: list[str] | None = None) -> None:

@@ -58,7 +58,7 @@ DYNAMIC = (
     ("route frame (`experiment=route_td3`)", "dynamic/route_td3", "route"),
     ("route frame, moving (`experiment=route_td3_moving`)", "dynamic/route_td3_moving", "route_moving"),
     ("predictive frame (`experiment=predictive_td3`)", "dynamic/predictive_td3", "predictive_frame"),
-    ("forecast planner (`python -m aenav.forecast.train`, `--policy forecast:`)", "dynamic/forecast", "forecast"),
+    ("forecast planner (`--policy forecast:`)", "dynamic/forecast", "forecast"),
 )
 """(label, the speeds-suite runs' group, the ``navigation/final/`` row whose seeds they evaluate: None for the
 paper's Table 1 runs); ``sota_runs/run.sh planners`` writes them."""
