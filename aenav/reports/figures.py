@@ -33,6 +33,14 @@ def speed_series(evals: list[dict], variant: str = "") -> list[dict[float, float
     return series
 
 
+ALONE, SHIELDED = "alone", "behind the safety shield (aenav.shield)"
+
+
+def panel(variant: str) -> str:
+    """The speeds figure's panel of a variant (``""``, ``"+shield"``, or another help, by its own name)."""
+    return ALONE if not variant else SHIELDED if variant == "+shield" else variant
+
+
 def make_figures(root: Path = ROOT) -> list[Path]:
     written = []
     for _, group, _, _ in TABLE1:
@@ -60,14 +68,6 @@ def make_figures(root: Path = ROOT) -> list[Path]:
         written.append(plot_success_vs_speed(panels, root / "figures" / "dynamic_success.png",
                                              dashed=frozenset(classical)))  # fmt: skip
     return written
-
-
-ALONE, SHIELDED = "alone", "behind the safety shield (aenav.shield)"
-
-
-def panel(variant: str) -> str:
-    """The speeds figure's panel of a variant (``""``, ``"+shield"``, or another help, by its own name)."""
-    return ALONE if not variant else SHIELDED if variant == "+shield" else variant
 
 
 def main(argv: list[str] | None = None) -> None:
