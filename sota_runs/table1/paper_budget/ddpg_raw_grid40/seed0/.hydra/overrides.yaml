@@ -1,0 +1,11 @@
+- experiment=table1
+- obs=raw
+- env=grid40
+- seed=0
+- train.total_frames=480000
+- train.eval_every=10000
+- train.checkpoint_every=5000
+- train.compile=true
+- logger=csv
+- progress=false
+- resume=sota_runs/table1/paper_budget/ddpg_raw_grid40/seed0/checkpoint.pt
