@@ -250,8 +250,8 @@ def goal_table(runs: list[dict], baselines: dict, sweep: list[dict] | None = Non
                 ratio = max(m["path_ratio_median"] or 0.0 for m in metrics)
                 rule += f", median path ratio ≤ {target.path_ratio}"
                 verdict += f"; path ratio {ratio:.3f}: " + ("met" if ratio <= target.path_ratio else "**missed**")
-            lines.append(_goal_row(target.suite, "shield" if variant else alone, metrics, rule, verdict, baselines,
-                                   variant))  # fmt: skip
+            lines.append(_goal_row(target.suite, "shield" if variant else alone, len(metrics), rule, worst, verdict,
+                                   baselines, variant))  # fmt: skip
     lines += sweep_rows(sweep or [], sweep_baselines or {}, alone)
     return lines
 
@@ -271,18 +271,23 @@ def sweep_rows(evals: list[dict], baselines: dict, alone: str) -> list[str]:
                 continue
             worst = min(m["success"] for m in metrics)
             rule = f"> {best[1]:.1%} ({shown(best[0])})"
-            verdict = "met" if worst > best[1] else f"**missed by {100 * (best[1] - worst):.1f} points**"
-            verdict = "**missed** (level with it)" if worst == best[1] else verdict
-            lines.append(_goal_row(suite, "shield" if variant else alone, metrics, rule, verdict, baselines, variant))
+            if worst > best[1]:
+                verdict = "met"
+            elif worst == best[1]:
+                verdict = "**missed** (level with it)"
+            else:
+                verdict = f"**missed by {100 * (best[1] - worst):.1f} points**"
+            lines.append(_goal_row(suite, "shield" if variant else alone, len(metrics), rule, worst, verdict, baselines,
+                                   variant))  # fmt: skip
     return lines
 
 
-def _goal_row(suite: str, help_: str, metrics: list[dict], rule: str, verdict: str, baselines: dict,
+def _goal_row(suite: str, help_: str, seeds: int, rule: str, worst: float, verdict: str, baselines: dict,
               variant: str) -> str:  # fmt: skip
+    """One goal's row: the worst seed's success and its verdict, beside the oracle and :data:`BASES`."""
     by_policy = baselines.get("suites", {}).get(suite, {})
     others = [by_policy.get(name, {}).get("success") for name in ("oracle", *(base + variant for base in BASES))]
-    worst = min(m["success"] for m in metrics)
-    cells = [suite, help_, str(len(metrics)), rule, f"{worst:.1%}", verdict,
+    cells = [suite, help_, str(seeds), rule, f"{worst:.1%}", verdict,
              *("–" if v is None else f"{v:.1%}" for v in others)]  # fmt: skip
     return "| " + " | ".join(cells) + " |"
 

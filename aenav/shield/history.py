@@ -195,7 +195,8 @@ class GridHistory:
         same = (levels, prior_levels, len(frames)) == (self.levels, self.prior_levels, len(self.frames))
         same = same and sources.shape == their_sources.shape and torch.equal(sources, their_sources)
         same = same and all(torch.equal(a, b) for a, b in zip(frames, self.frames, strict=True))
-        return tracks if same and _same_tracks(prior, their_prior) else None
+        same = same and (prior is their_prior if prior is None or their_prior is None else prior.same_as(their_prior))
+        return tracks if same else None
 
     def _summed(self) -> list[torch.Tensor]:
         """The summed tables of the frames but the newest, each made once while it stays remembered (a
@@ -212,17 +213,6 @@ class GridHistory:
             return None
         ok = self._tracks_at == self._seen - 1
         return tracks if ok.all() else tracks.rows(ok, renumber=False)
-
-
-def _same_tracks(a: Tracks | None, b: Tracks | None) -> bool:
-    if a is None or b is None:
-        return a is b
-    if a is b:
-        return True
-    fields = ("cells", "hull", "carried", "source", "boxes")
-    return (a.batch, a.n) == (b.batch, b.n) and all(
-        getattr(a, f).shape == getattr(b, f).shape and torch.equal(getattr(a, f), getattr(b, f)) for f in fields
-    )
 
 
 def reach_in_cells(steps: int, step_size: float, cell_size: float) -> int:

@@ -92,6 +92,16 @@ class Tracks:
         _check_steps(steps)
         return _paint(self.cells[self.source], self.boxes, steps, self.batch, self.n)
 
+    def same_as(self, other: Tracks) -> bool:
+        """Whether ``other`` holds the very same tracks (so whatever is made from either is the same)."""
+        if self is other:
+            return True
+        fields = ("cells", "hull", "carried", "source", "boxes")
+        return (self.batch, self.n) == (other.batch, other.n) and all(
+            getattr(self, f).shape == getattr(other, f).shape and torch.equal(getattr(self, f), getattr(other, f))
+            for f in fields
+        )
+
     def rows(self, mask: torch.Tensor, *, renumber: bool = True) -> Tracks:
         """The tracks of the robots of ``mask`` ``[B]`` alone: a batch of them, numbered as ``x[mask]``
         would be, or (``renumber=False``) the same batch, the other robots untracked."""

@@ -280,9 +280,9 @@ def test_a_peer_that_saw_other_grids_is_not_taken():
     alone, with_peer, peer = (GridHistory(depth=8, carry=True) for _ in range(3))
     with_peer.peer = peer
     for grid, seen in zip(grids, other, strict=True):
-        peer.update(seen)
-        peer.bounds_around(position, (1, 2), cell_size=0.1, reach=3)
-        bounds = [h.bounds_around(position, (1, 2), cell_size=0.1, reach=3) for h in (alone, with_peer)
-                  if h.update(grid) is not None]  # fmt: skip
-        assert all(torch.equal(x, y) for x, y in zip(*bounds, strict=True))
+        bounds = []
+        for history, shown in ((peer, seen), (alone, grid), (with_peer, grid)):
+            history.update(shown)
+            bounds.append(history.bounds_around(position, (1, 2), cell_size=0.1, reach=3))
+        assert all(torch.equal(x, y) for x, y in zip(bounds[1], bounds[2], strict=True))
     assert with_peer._tracks is not peer._tracks
