@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every run behind sota_runs/README.md, from the repository root, on a 2-core CPU:
-#   bash sota_runs/run.sh [table1|dynamic|planners|performance|performance-route|figures|report|all]
+#   bash sota_runs/run.sh [table1|dynamic|planners|performance|performance-route|parts|figures|report|all]
 #   table1       the Table 1 trainings (two Hydra multiruns side by side, ~75 min): sota_runs/table1/run.sh
 #   dynamic      the speeds suite (v_max 0, 0.25, 0.5, 0.75, 1 m/s; 1000 episodes each) for every seed of the
 #                paper's configuration and of the two navigating ones, then the classical planners, bare and
@@ -9,6 +9,7 @@
 #                to aenav.shield)
 #   performance  inference latency and the side-by-side benchmark; run alone (they time things)
 #   performance-route  the inference latency of the route and forecast planners alone (sota_runs/benchmarks/route/, route_1thread/)
+#   parts        where the shielded route, tracked and forecast planners' decision time goes (sota_runs/benchmarks/parts/)
 #   figures      Figures 3-4 per grid, Figure 7, success against speed
 #   report       sota_runs/README.md from all of the above
 # The navigating configurations' own runs are made by sota_runs/navigation/run.sh.
@@ -75,14 +76,22 @@ performance_route() {  # the route, predictive-frame and forecast planners alone
   done
 }
 
+parts() {  # per part of a decision (aenav.bench.planner_parts): what to make faster first
+  $PY -m aenav.bench.planner_parts --threads 2 --out sota_runs/benchmarks/parts \
+    --policy "route_td3+shield=shield:$PLANNERS/route/seed0/agent.pt" \
+    --moving "predictive_tracked+shield=shield:predictive_tracked" \
+    --moving "forecast+shield=shield:forecast:$PLANNERS/forecast/seed0"
+}
+
 case "${1:-all}" in
   table1) bash sota_runs/table1/run.sh ;;
   dynamic) dynamic ;;
   planners) planners ;;
   performance) performance ;;
   performance-route) performance_route ;;
+  parts) parts ;;
   figures) $PY -m aenav.reports.figures ;;
   report) $PY -m aenav.reports.paper ;;
   all) bash sota_runs/table1/run.sh; dynamic; performance; $PY -m aenav.reports.figures; $PY -m aenav.reports.paper ;;
-  *) echo "usage: $0 [table1|dynamic|planners|performance|performance-route|figures|report|all]" >&2; exit 2 ;;
+  *) echo "usage: $0 [table1|dynamic|planners|performance|performance-route|parts|figures|report|all]" >&2; exit 2 ;;
 esac

@@ -70,3 +70,36 @@ def test_side_by_side_names_a_bad_flag_before_running(tmp_path, flags, match):
     with pytest.raises(SystemExit, match=match):
         side_by_side.main(["--quick", "--out", str(tmp_path), *flags])
     assert not (tmp_path / "side_by_side.json").exists()
+
+
+def test_planner_parts_counts_each_part_under_its_caller(tmp_path):
+    """The shield's bounds and the planner's are told apart; the env's step between decisions is not counted."""
+    from aenav.bench import planner_parts
+    from aenav.planners import predictive
+
+    before = predictive.search_headings
+    argv = ["--quick", "--batch", "4", "--out", str(tmp_path), "--moving", "tracked=shield:predictive_tracked"]
+    planner_parts.main(argv)
+    run = json.loads((tmp_path / "planner_parts.json").read_text())["runs"]["tracked"]
+    for key in ("one_robot", "batch_4"):
+        parts = run[key]["parts"]
+        assert {"bounds", "bounds > track", "search > step rule", "shield", "shield > bounds"} <= set(parts)
+        assert "step rule" not in parts  # the env's own step, outside the decision
+        assert parts["search"]["calls_per_decision"] == 1.0
+        top = sum(v["ms_per_decision"] for k, v in parts.items() if " > " not in k)
+        assert top <= run[key]["ms_per_decision"]
+    assert "| shield › bounds |" in (tmp_path / "planner_parts.md").read_text()
+    assert predictive.search_headings is before  # the timers are gone afterwards
+
+
+BAD_PARTS_FLAGS = [(["--moving", "tracked"], "--moving must be LABEL=SPEC"), ([], "nothing to profile"),
+                   (["--batch", "0", "--moving", "a=straight"], "--batch must be")]  # fmt: skip
+
+
+@pytest.mark.parametrize("argv, message", BAD_PARTS_FLAGS)
+def test_planner_parts_refuses_bad_flags(tmp_path, argv, message):
+    from aenav.bench import planner_parts
+
+    with pytest.raises(SystemExit, match=message):
+        planner_parts.main(["--quick", "--out", str(tmp_path), *argv])
+    assert not (tmp_path / "planner_parts.json").exists()

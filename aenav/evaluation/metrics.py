@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 
 import torch
 
@@ -36,35 +37,44 @@ BATCH_BUDGET_S = 10.0
 
 
 @torch.no_grad()
+def timed_calls(policy, task: NavTask, config: NavConfig, batch: int, calls: int, *, warmup: int,
+                budget_s: float = float("inf"), on_timed: Callable[[], None] | None = None,
+                ) -> torch.Tensor:  # fmt: skip
+    """Seconds of each of ``calls`` timed decisions of ``policy`` for ``batch`` robots, after ``warmup``
+    untimed ones (``on_timed`` is called once, between the two). On a moving ``config`` the episodes
+    advance between calls, untimed, so that a policy that remembers grids sees them change, as a filter
+    with memory meets them; robots whose episode ends start another, so they stay on the map. The timed
+    calls stop once they add up to ``budget_s`` (three at least)."""
+    state = task.reset(batch)
+    policy.reset(state.batch_size)
+    out = []
+    for call in range(warmup + calls):
+        if call == warmup and on_timed is not None:
+            on_timed()
+        start = time.perf_counter()
+        heading = decide(policy, state, config)
+        if call >= warmup:
+            out.append(time.perf_counter() - start)
+            if len(out) >= 3 and sum(out) >= budget_s:
+                break
+        if config.moving:
+            state, result = task.step(state, heading)
+            state = task.reset_rows(state, result.terminated | result.truncated)
+    return torch.tensor(out)
+
+
 def latency(policy, config: NavConfig, *, calls: int = 200, batch: int = 1024, device="cpu",
             batch_budget_s: float = BATCH_BUDGET_S) -> dict:  # fmt: skip
-    """Wall time from observation tensors to heading: one robot (p50, p99 in ms) and per
-    robot in a batch of ``batch`` (µs, median). On a moving ``config`` the episodes advance
-    between calls, so that a policy that remembers grids sees them change. The batch's timed
-    calls (``calls // 10``, at least three) stop once they add up to ``batch_budget_s``: a
-    planner that needs seconds per batch is timed in a minute, not in an hour, and the median
-    of a few multi-second calls is as steady as that of many short ones."""
+    """Wall time from observation tensors to heading (:func:`timed_calls`): one robot (p50, p99 in ms)
+    and per robot in a batch of ``batch`` (µs, median). The batch's timed calls (``calls // 10``, at
+    least three) stop once they add up to ``batch_budget_s``: a planner that needs seconds per batch is
+    timed in a minute, not in an hour, and the median of a few multi-second calls is as steady as that
+    of many short ones."""
     task = NavTask(config, device=device, seed=0)
-
-    def timings(state, repeats, warmup, budget_s=float("inf")):
-        policy.reset(state.batch_size)
-        out = []
-        for call in range(warmup + repeats):
-            start = time.perf_counter()
-            heading = decide(policy, state, config)
-            if call >= warmup:
-                out.append(time.perf_counter() - start)
-                if len(out) >= 3 and sum(out) >= budget_s:
-                    break
-            if config.moving:  # untimed: obstacles move between calls, as a filter with memory meets them
-                state, result = task.step(state, heading)
-                state = task.reset_rows(state, result.terminated | result.truncated)  # robots stay on the map
-        return torch.tensor(out)
-
-    one = timings(task.reset(1), calls, warmup=5)
+    one = timed_calls(policy, task, config, 1, calls, warmup=5)
     # two warm-up calls for the batch (a planner may allocate on its first): fewer than one robot's five,
     # since a batch call may take seconds
-    many = timings(task.reset(batch), max(calls // 10, 3), warmup=2, budget_s=batch_budget_s)
+    many = timed_calls(policy, task, config, batch, max(calls // 10, 3), warmup=2, budget_s=batch_budget_s)
     return {
         "one_robot_p50_ms": float(one.quantile(0.5) * 1e3),
         "one_robot_p99_ms": float(one.quantile(0.99) * 1e3),
