@@ -49,8 +49,9 @@ class GridHistory:
         self._tables: dict[int, tuple[torch.Tensor, torch.Tensor]] = {}  # id(frame): (frame, its summed table)
         self.peer: GridHistory | None = None
         """Another history that sees the same grids first (the planner a shield wraps): where its last
-        :func:`track` had the very inputs this one's would have, its tracks are taken, not made again."""
-        self._made: tuple | None = None  # the last track call's inputs and result, for a peer to take
+        :meth:`bounds_around` had the inputs that this one's would have, its tracks (and bounds) are taken,
+        not made again."""
+        self._made: dict | None = None  # the last bounds_around call's inputs and results, for a peer to take
 
     def reset(self) -> None:
         self.frames, self.moving, self._changed, self._seen, self._fresh = [], None, None, None, None
@@ -157,46 +158,78 @@ class GridHistory:
         (it is already there: it must be free to leave). With more than three grids remembered, the
         bound is also intersected with the longer history's (:func:`~aenav.shield.tracked.tracked`, from
         the obstacles near each robot: within ``track_radius`` cells at least, :attr:`track_radius` if
-        None); both are sound, so their intersection is."""
+        None); both are sound, so their intersection is. Where the :attr:`peer`'s last call saw the same
+        grids from the same cells, tracked the same obstacles and looked at least as far, its bounds
+        are taken, cut to ``reach``: each is exact within its reach (module doc of :mod:`reachable`)."""
+        n = self.frames[-1].shape[-1]
+        centre = (position / cell_size).floor().long().clamp(0, n - 1).flip(-1)  # (row, column); a robot off
+        cells = torch.arange(n, device=centre.device)  # the map (its episode over) is seen from the nearest cell
+        near = (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :])
+        tracks = sources = prior = None
+        if len(self.frames) > 3:  # where a longer history puts the obstacles near the robot
+            least = self.track_radius if track_radius is None else track_radius
+            sources = near <= max(tracked_radius(reach, max(steps)), least or 0)
+            prior = self._prior(n) if self.carry else None
+        call = (list(self.frames), centre, tuple(steps), reach, exempt_own_cell, sources, prior)
+        peer = self._peers_call(call)
+        if peer is not None:
+            tracks = peer["tracks"]
+            if self.carry and tracks is not None:
+                self._tracks, self._tracks_at = tracks, self._seen.clone()
+            if peer["out"] is not None:
+                within = near <= reach
+                out = [b & within for b in peer["out"][: len(steps)]]
+                self._made = {"call": call, "levels": (self.levels, self.prior_levels), "tracks": tracks, "out": out}
+                return out
+        if sources is not None and tracks is None:
+            tracks = track(self.frames, sources=sources, levels=self.levels, prior=prior,
+                           prior_levels=self.prior_levels, tables=self._summed())  # fmt: skip
+        out = self._reachable_around(centre, steps, cell_size, reach, exempt_own_cell)
+        if tracks is not None:
+            if self.carry:
+                self._tracks, self._tracks_at = tracks, self._seen.clone()
+            out = [a & b for a, b in zip(out, tracks.bound(tuple(steps)), strict=True)]
+        self._made = {"call": call, "levels": (self.levels, self.prior_levels), "tracks": tracks, "out": out}
+        return out
+
+    def _reachable_around(self, centre: torch.Tensor, steps: tuple[int, ...], cell_size: float, reach: int,
+                          exempt_own_cell: bool) -> list[torch.Tensor]:  # fmt: skip
+        """:meth:`bounds_around`'s bound from the last three grids alone."""
         n = self.frames[-1].shape[-1]
         size = 2 * (reach + 2 + max(steps)) + 1  # plus the two steps of history and those of prediction
-        centre = (position / cell_size).floor().long().clamp(0, n - 1).flip(-1)  # (row, column); a robot off
-        middle = (centre.flip(-1) + 0.5) * cell_size  # the map (its episode over) is seen from the nearest cell
+        middle = (centre.flip(-1) + 0.5) * cell_size
         recent = self.frames[-3:]
         frames = torch.stack(recent)  # one window per frame, at once
         windows = window_around(frames, middle.expand(len(recent), -1, -1), size, cell_size, outside=0.0)
         bounds = torch.cat(reachable(list(windows), tuple(steps), origin=centre - size // 2, grid_size=n))
         if exempt_own_cell:
-            bounds[: len(position), size // 2, size // 2] = False
-        out = _paste(bounds, centre.repeat(len(steps), 1), reach, n).split(len(position))
-        if len(self.frames) > 3:  # and where a longer history puts the obstacles near the robot
-            cells = torch.arange(n, device=centre.device)
-            near = (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :])
-            least = self.track_radius if track_radius is None else track_radius
-            radius = max(tracked_radius(reach, max(steps)), least or 0)
-            sources, prior = near <= radius, self._prior(n) if self.carry else None
-            tracks = self._peers_tracks(sources, prior)
-            if tracks is None:
-                tracks = track(self.frames, sources=sources, levels=self.levels, prior=prior,
-                               prior_levels=self.prior_levels, tables=self._summed())  # fmt: skip
-            self._made = (list(self.frames), sources, self.levels, self.prior_levels, prior, tracks)
-            if self.carry:
-                self._tracks, self._tracks_at = tracks, self._seen.clone()
-            out = [a & b for a, b in zip(out, tracks.bound(tuple(steps)), strict=True)]
-        return list(out)
+            bounds[: len(centre), size // 2, size // 2] = False
+        return list(_paste(bounds, centre.repeat(len(steps), 1), reach, n).split(len(centre)))
 
-    def _peers_tracks(self, sources: torch.Tensor, prior: Tracks | None) -> Tracks | None:
-        """The :attr:`peer`'s last tracks if they came from the same frames, sources, refinements and
-        prior as this call's (the same inputs give the same tracks), else None."""
+    def _peers_call(self, call: tuple) -> dict | None:
+        """What the :attr:`peer`'s last :meth:`bounds_around` made that this ``call`` may take (the same
+        inputs give the same results), or None: ``tracks`` where it tracked the same obstacles in the
+        same grids from the same prior, and ``out`` (else None) where it also saw them from the same
+        cells, with the same first bound's exemption, for the same first steps and at least as far."""
         made = self.peer._made if self.peer is not None else None
         if made is None:
             return None
-        frames, their_sources, levels, prior_levels, their_prior, tracks = made
-        same = (levels, prior_levels, len(frames)) == (self.levels, self.prior_levels, len(self.frames))
-        same = same and sources.shape == their_sources.shape and torch.equal(sources, their_sources)
-        same = same and all(torch.equal(a, b) for a, b in zip(frames, self.frames, strict=True))
-        same = same and (prior is their_prior if prior is None or their_prior is None else prior.same_as(their_prior))
-        return tracks if same else None
+        frames, centre, steps, reach, exempt, sources, prior = call
+        their_frames, their_centre, their_steps, their_reach, their_exempt, their_sources, their_prior = made["call"]
+        same = made["levels"] == (self.levels, self.prior_levels) and len(frames) == len(their_frames)
+        same = same and all(a.shape == b.shape and torch.equal(a, b) for a, b in zip(frames, their_frames, strict=True))
+        if not same:
+            return None
+        tracks = None
+        if sources is not None and their_sources is not None:
+            same_prior = prior is their_prior if prior is None or their_prior is None else prior.same_as(their_prior)
+            if torch.equal(sources, their_sources) and same_prior:
+                tracks = made["tracks"]
+        if (sources is None) != (their_sources is None) or (sources is not None and tracks is None):
+            return {"tracks": tracks, "out": None}
+        takes = (centre.shape == their_centre.shape and torch.equal(centre, their_centre) and exempt == their_exempt
+                 and steps == their_steps[: len(steps)] and reach <= their_reach)  # fmt: skip
+        return {"tracks": tracks, "out": made["out"] if takes else None}
 
     def _summed(self) -> list[torch.Tensor]:
         """The summed tables of the frames but the newest, each made once while it stays remembered (a

@@ -246,19 +246,21 @@ def test_a_bad_track_steps_names_it(value):
 
 
 @pytest.mark.parametrize("v_max", [0.5, 1.0])
-def test_a_shield_takes_its_planners_tracks_and_steers_as_if_it_made_them(v_max, monkeypatch):
-    """Around a tracked planner the shield tracks the same obstacles in the same grids, so it takes the
-    planner's tracks (one ``track`` per decision, not two) and every episode is the one it would be
-    with tracks of its own: robots that finish early (``keep``) included."""
+def test_a_shield_takes_its_planners_tracks_and_bounds_and_steers_as_if_it_made_them(v_max, monkeypatch):
+    """Around a tracked planner the shield tracks the same obstacles in the same grids from the same
+    cells, nearer than the planner looks, so it takes the planner's tracks and bounds (one ``track`` and
+    one reachable bound per decision, not two) and every episode is the one it would be with its own:
+    robots that finish early (``keep``) included."""
     taken = []
-    peers = GridHistory._peers_tracks
+    peers = GridHistory._peers_call
 
-    def spy(self, sources, prior):
-        tracks = peers(self, sources, prior)
-        taken.append((self.peer is not None, tracks is not None))  # (the shield's history, took its peer's)
-        return tracks
+    def spy(self, call):
+        made = peers(self, call)
+        # (the shield's history, took its peer's tracks, took its peer's bounds)
+        taken.append((self.peer is not None, bool(made and made["tracks"]), bool(made and made["out"])))
+        return made
 
-    monkeypatch.setattr(GridHistory, "_peers_tracks", spy)
+    monkeypatch.setattr(GridHistory, "_peers_call", spy)
     episodes = {}
     for shared in (True, False):
         shield = SafetyShield(TrackedPlanner())
@@ -267,11 +269,36 @@ def test_a_shield_takes_its_planners_tracks_and_steers_as_if_it_made_them(v_max,
             shield.history.peer = None
         taken.clear()
         episodes[shared] = rollout(NavTask(NavConfig(moving=True, v_max=v_max), seed=11), shield, 24)
-        if shared:  # every call of the shield's takes the planner's tracks; the planner (no peer) makes them
-            assert taken and taken.count((True, True)) == taken.count((False, False)) == len(taken) // 2
+        if shared:  # every call of the shield's takes the planner's bounds; the planner (no peer) makes them
+            shields = [t for t in taken if t[0]]
+            assert taken and len(shields) == len(taken) // 2 and all(t[2] for t in shields)
+            assert sum(t[1] for t in shields) > len(shields) // 2  # tracks too, once eight grids are seen
     a, b = episodes[True], episodes[False]
     assert torch.equal(a.path, b.path) and torch.equal(a.outcome, b.outcome) and torch.equal(a.steps, b.steps)
     assert (a.steps < a.steps.max()).any()  # some episodes ended while others went on
+
+
+def test_a_peers_bounds_cut_to_a_shorter_reach_are_the_bounds_a_history_makes():
+    """Taken or made, the bounds are the same, whichever grids (fewer than three to eight) they see;
+    looking further than the peer did, or from other cells, they are made afresh."""
+    grids = _grids(1.0, batch=6, steps=10)
+    position = torch.rand(6, 2, generator=torch.Generator().manual_seed(3)) * 4
+    alone, with_peer, peer = (GridHistory(depth=8, carry=True) for _ in range(3))
+    with_peer.peer = peer
+    made_afresh = []
+    own = with_peer._reachable_around
+    with_peer._reachable_around = lambda *args: made_afresh.append(True) or own(*args)
+    for step, grid in enumerate(grids):
+        for history in (peer, alone, with_peer):
+            history.update(grid)
+        where, reach = (position, 3) if step < 7 else (position, 5) if step == 7 else (position.flip(0), 3)
+        peer.bounds_around(position, (1, 2, 3), cell_size=0.1, reach=4)
+        # the obstacles the peer tracks (the shield's track_steps: SafetyShield._bounds)
+        made = alone.bounds_around(where, (1, 2), cell_size=0.1, reach=reach, track_radius=8)
+        made_afresh.clear()
+        took = with_peer.bounds_around(where, (1, 2), cell_size=0.1, reach=reach, track_radius=8)
+        assert all(torch.equal(x, y) for x, y in zip(made, took, strict=True))
+        assert made_afresh == ([] if step < 7 else [True])
 
 
 def test_a_peer_that_saw_other_grids_is_not_taken():
