@@ -29,6 +29,7 @@ from aenav.task import NavConfig, NavTask
 
 PARTS = (
     ("forecaster", "aenav.forecast.model", "ForecastNet.probabilities"),
+    ("forecaster around", "aenav.forecast.model", "ForecastNet.probabilities_around"),
     ("bounds", "aenav.shield.history", "GridHistory.bounds_around"),
     ("reachable", "aenav.shield.reachable", "reachable"),
     ("track", "aenav.shield.tracked", "track"),

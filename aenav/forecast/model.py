@@ -47,9 +47,13 @@ class ForecastNet(nn.Module):
         self.net = nn.Sequential(*layers)
 
     def forward(self, inputs: torch.Tensor) -> torch.Tensor:
+        return self.net(self.features(inputs))
+
+    def features(self, inputs: torch.Tensor) -> torch.Tensor:
+        """What the convolutions read: the inputs, and the motion evidence where there is a velocity bank."""
         if self.config.velocity_bank:
             inputs = torch.cat((inputs, self.motion_evidence(inputs)), 1)
-        return self.net(inputs)
+        return inputs
 
     def motion_evidence(self, inputs: torch.Tensor) -> torch.Tensor:
         """``[B, V², N, N]``: per cell and candidate velocity v, the share of the older seen grids
@@ -76,6 +80,53 @@ class ForecastNet(nn.Module):
         (channels last: on CPU the dilated convolutions run about twice as fast so, to float rounding)."""
         inputs = forecast_inputs(frames, seen).contiguous(memory_format=torch.channels_last)
         return torch.sigmoid(self(inputs)).contiguous()
+
+    @torch.no_grad()
+    def probabilities_around(self, frames: torch.Tensor, seen: torch.Tensor, centre: torch.Tensor,
+                             radius: int) -> torch.Tensor:  # fmt: skip
+        """``[B, horizon, S, S]``, S = 2·radius + 1: :meth:`probabilities` at the cells within ``radius`` of
+        each robot's cell ``centre`` ``[B, 2]`` (row, column), 0 beyond the map. Each convolution runs
+        unpadded on the window that the next one needs, its cells beyond the map zeroed as the whole
+        grid's padding zeroes them: the same sums at a fraction of the cells (the search reads the
+        forecast only a few cells around each robot)."""
+        x = self.features(forecast_inputs(frames, seen))
+        n = x.shape[-1]
+        margin = sum(_half_width(m) for m in self.net if isinstance(m, nn.Conv2d))
+        origin = centre - radius - margin  # the map cell of the window's first cell, per robot
+        x = _crop(x, origin, 2 * (radius + margin) + 1)
+        for layer in self.net:
+            if isinstance(layer, nn.Conv2d):
+                x = nn.functional.conv2d(x, layer.weight, layer.bias, dilation=layer.dilation)
+                origin = origin + _half_width(layer)
+            else:  # in place where it can: these windows are fresh, and large in a batch
+                x = _zero_beyond(x.relu_() if isinstance(layer, nn.ReLU) else layer(x), origin, n)
+        return _zero_beyond(torch.sigmoid(x), origin, n)
+
+
+def _half_width(conv: nn.Conv2d) -> int:
+    """Cells that a (same-padded) convolution reads beyond its output on each side."""
+    return conv.dilation[0] * (conv.kernel_size[0] // 2)
+
+
+def _crop(x: torch.Tensor, origin: torch.Tensor, side: int) -> torch.Tensor:
+    """``[B, C, side, side]`` (channels last) of ``x`` ``[B, C, N, N]`` from each robot's ``origin`` cell,
+    0 beyond the map."""
+    n, steps = x.shape[-1], torch.arange(side, device=x.device)
+    rows, cols = ((origin[:, i, None] + steps).clamp(0, n - 1) for i in (0, 1))
+    batch = torch.arange(x.shape[0], device=x.device)[:, None, None]
+    window = x.permute(0, 2, 3, 1)[batch, rows[:, :, None], cols[:, None, :]].permute(0, 3, 1, 2)
+    return _zero_beyond(window, origin, n)
+
+
+def _zero_beyond(x: torch.Tensor, origin: torch.Tensor, n: int) -> torch.Tensor:
+    """``x`` ``[B, C, S, S]`` (channels last), window b starting at map cell ``origin[b]``, its cells
+    beyond the map zeroed in place (a broadcast over the contiguous channels)."""
+    steps = torch.arange(x.shape[-1], device=x.device)
+    cells = origin[:, :, None] + steps  # [B, 2, S]
+    inside = (cells >= 0) & (cells < n)
+    mask = (inside[:, 0, :, None] & inside[:, 1, None, :]).unsqueeze(-1).to(x.dtype)  # [B, S, S, 1]
+    x.permute(0, 2, 3, 1).mul_(mask)
+    return x
 
 
 def velocity_bank_index(config: ForecastConfig) -> torch.Tensor:

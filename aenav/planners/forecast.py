@@ -18,7 +18,7 @@ import torch
 from aenav.forecast import ForecastNet, load_forecaster
 from aenav.planners.predictive import TrackedPlanner, subset_cost
 from aenav.planners.search import search_headings
-from aenav.shield.history import GridHistory
+from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.task.config import check_real
 from aenav.task.window import window_around
 
@@ -67,16 +67,26 @@ class ForecastPlanner(TrackedPlanner):
         return cls(load_forecaster(path, device), **kwargs)
 
     def probabilities(self, history: GridHistory) -> torch.Tensor:
-        """``[B, horizon, N, N]``: the forecast from ``history``'s grids (missing ones not seen)."""
+        """``[B, horizon, N, N]``: the forecast from ``history``'s grids, on the whole map."""
+        return self.forecaster.probabilities(self._frames(history), history.seen)
+
+    def _frames(self, history: GridHistory) -> torch.Tensor:
+        """``[B, D, N, N]``: the forecaster's grids from ``history`` (those not seen yet: empty)."""
         depth = self.forecaster.config.depth
         frames = history.frames[-depth:]
-        frames = [torch.zeros_like(frames[-1])] * (depth - len(frames)) + frames
-        return self.forecaster.probabilities(torch.stack(frames, 1), history.seen)
+        return torch.stack([torch.zeros_like(frames[-1])] * (depth - len(frames)) + frames, 1)
 
-    def ahead(self, history: GridHistory, rows: torch.Tensor) -> torch.Tensor:
+    def ahead(self, history: GridHistory, rows: torch.Tensor, position: torch.Tensor) -> torch.Tensor:
         """``[R, horizon, N, N]``: what the search reads for the robots ``rows`` (indices into the
-        batch of ``history``): the forecast from their grids alone."""
-        return self.probabilities(history.subset(rows))
+        batch of ``history``, at ``position`` ``[R, 2]``): the forecast from their grids alone, within
+        the search's reach of each robot's cell (0 beyond: no node or bound of the search lies there)."""
+        part = history.subset(rows)
+        n = part.frames[-1].shape[-1]
+        cell = self._task(n).config.cell_size
+        reach = reach_in_cells(self.horizon, self.step_size, cell)
+        centre = (position / cell).floor().long().clamp(0, n - 1).flip(-1)  # (row, column), as the bounds'
+        window = self.forecaster.probabilities_around(self._frames(part), part.seen, centre, reach)
+        return paste_windows(window, centre, n)
 
     def _plan(self, history: GridHistory, moving: torch.Tensor, grid: torch.Tensor, position: torch.Tensor,
               target: torch.Tensor, fields: torch.Tensor | None) -> torch.Tensor:  # fmt: skip
@@ -84,7 +94,7 @@ class ForecastPlanner(TrackedPlanner):
         if moving.any() and (self.weight > 0 or self.fallback is not None):
             # Only robots whose obstacles move read the forecast: the network runs on their grids alone.
             rows = moving.nonzero().squeeze(1)
-            ahead = self.ahead(history, rows)
+            ahead = self.ahead(history, rows, position[rows])
             self._ahead = ahead.new_zeros((len(moving), *ahead.shape[1:])).index_copy_(0, rows, ahead)
         return super()._plan(history, moving, grid, position, target, fields)
 
@@ -116,3 +126,15 @@ class ForecastPlanner(TrackedPlanner):
                                         branching=self.branching, beam=self.beam, penalty=sub_penalty)  # fmt: skip
         better = deeper > survived[rows]
         heading[rows[better]] = again[better]
+
+
+def paste_windows(window: torch.Tensor, centre: torch.Tensor, n: int) -> torch.Tensor:
+    """``[B, C, N, N]``: each window ``[B, C, S, S]`` at its cell ``centre`` ``[B, 2]`` (row, column), 0 elsewhere."""
+    side = window.shape[-1]
+    radius = side // 2
+    out = window.new_zeros(window.shape[0], n + 2 * radius, n + 2 * radius, window.shape[1])
+    steps = torch.arange(side, device=window.device)
+    rows, cols = (centre[:, i, None] + steps for i in (0, 1))  # in the grid padded by radius
+    batch = torch.arange(window.shape[0], device=window.device)[:, None, None]
+    out[batch, rows[:, :, None], cols[:, None, :]] = window.permute(0, 2, 3, 1)
+    return out[:, radius : radius + n, radius : radius + n].permute(0, 3, 1, 2).contiguous()

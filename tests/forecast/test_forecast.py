@@ -154,3 +154,22 @@ def test_train_command_names_a_misspelt_key(tmp_path):
     done = _train(tmp_path, "forecast.chanels=3")
     assert done.returncode != 0 and "forecast.chanels" in done.stderr
     assert not (tmp_path / "run" / "forecast.pt").exists()
+
+
+@pytest.mark.parametrize("velocity_bank", [0, 3])
+def test_the_forecast_around_a_cell_is_the_whole_maps_cut_to_its_window(velocity_bank):
+    """Unpadded convolutions on a window, its cells beyond the map zeroed, sum what the whole grid's
+    padded ones sum (to float rounding): at corners, at borders and inside, whatever the history."""
+    torch.manual_seed(0)
+    config = replace(TINY, channels=6, dilations=[1, 2, 4], velocity_bank=velocity_bank, grid_size=20)
+    net = ForecastNet(config).eval()
+    frames = (torch.rand(5, config.depth, 20, 20) < 0.1).float()
+    seen = torch.tensor([config.depth, 1, 3, config.depth, 2])
+    centre = torch.tensor([[0, 0], [19, 7], [10, 19], [6, 6], [19, 19]])
+    radius = 3
+    window = net.probabilities_around(frames, seen, centre, radius)
+    assert window.shape == (5, config.horizon, 7, 7)
+    padded = torch.nn.functional.pad(net.probabilities(frames, seen), (radius,) * 4)  # 0 beyond the map
+    for b, (r, c) in enumerate(centre.tolist()):
+        expected = padded[b, :, r : r + 2 * radius + 1, c : c + 2 * radius + 1]
+        torch.testing.assert_close(window[b], expected, rtol=0, atol=1e-6)

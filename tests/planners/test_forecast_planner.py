@@ -118,9 +118,9 @@ def test_the_search_reads_the_forecast_of_the_robots_whose_obstacles_move_only()
     asked = []
 
     class Recording(ForecastPlanner):
-        def ahead(self, history, rows):
+        def ahead(self, history, rows, position):
             asked.append(rows.clone())
-            return super().ahead(history, rows)
+            return super().ahead(history, rows, position)
 
     planner = Recording(ForecastNet(SMALL), weight=4.0)
     task = NavTask(NavConfig(moving=True, v_max=1.0), seed=3)
@@ -133,3 +133,25 @@ def test_the_search_reads_the_forecast_of_the_robots_whose_obstacles_move_only()
         assert heading.shape == (3,)
         state, _ = task.step(state, heading)
     assert asked[-1].tolist() == [0, 2]
+
+
+def test_the_search_reads_the_whole_maps_forecast_within_its_reach():
+    """``ahead`` runs the forecaster on the window around each robot that the search and the bound
+    can touch: there it is the whole map's forecast (to float rounding), and 0 beyond."""
+    from aenav.shield.history import reach_in_cells
+
+    torch.manual_seed(1)
+    planner = ForecastPlanner(ForecastNet(SMALL), weight=4.0)
+    task = NavTask(NavConfig(moving=True, v_max=1.0), seed=4)
+    state = task.reset(6)
+    for _ in range(5):
+        heading = planner.act(state.grid, state.position, state.target)
+        rows = torch.arange(6)
+        ahead = planner.ahead(planner.history, rows, state.position)
+        whole = planner.probabilities(planner.history)
+        reach = reach_in_cells(planner.horizon, planner.step_size, 0.1)
+        centre = (state.position / 0.1).floor().long().clamp(0, 39).flip(-1)
+        cells = torch.arange(40)
+        near = (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :]) <= reach
+        torch.testing.assert_close(ahead, whole * near[:, None], rtol=0, atol=1e-6)
+        state, _ = task.step(state, heading)

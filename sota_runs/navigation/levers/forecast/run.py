@@ -64,7 +64,7 @@ class TruthRanked(ForecastPlanner):
         self._truth = torch.stack(ahead, 1)
         return self.act(state.grid, state.position, state.target)
 
-    def ahead(self, history, rows):
+    def ahead(self, history, rows, position):
         return self._truth[rows]
 
 
