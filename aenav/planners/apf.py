@@ -29,7 +29,7 @@ class PotentialField:
     def keep(self, mask: torch.Tensor) -> None:
         """Stateless: nothing to drop when finished robots leave the batch."""
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         n = grid.shape[-1]
         cell = self.map_size / n

@@ -72,7 +72,7 @@ class AStarPlanner:
         """Follow only the robots of ``mask`` (see :func:`~aenav.evaluation.rollout.rollout`)."""
         self._fields.keep(mask)
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         cell = self.map_size / grid.shape[-1]
         field = self._fields.get_cells(grid, cell_of(target, cell, grid.shape[-1]))

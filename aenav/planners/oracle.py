@@ -44,7 +44,7 @@ class OraclePlanner:
             "(grid, position, target) does not hold; evaluate it with aenav.evaluate, whose rollout hands it the state"
         )
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def act_privileged(self, state: NavState, config: NavConfig) -> torch.Tensor:
         task = self._task(config)
         if config.moving:

@@ -71,14 +71,14 @@ class PredictivePlanner:
         """New episodes for the robots ``rows`` (indices) while the others go on."""
         self.history.restart(rows)
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         grid, position, target = grid.float(), position.float(), target.float()
         moving = self.history.update(grid)
         fields = self._fields.get(grid, target, self._task(grid.shape[-1]).config.cell_size, wanted=~moving)
         return self._plan(self.history, moving, grid, position, target, fields)
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def act_rows(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor,
                  rows: torch.Tensor) -> torch.Tensor:  # fmt: skip
         """Headings ``[R]`` for the robots ``rows`` alone, which see ``grid[rows]`` (the others'

@@ -16,7 +16,7 @@ class StraightLine:
     def keep(self, mask: torch.Tensor) -> None:
         """Stateless: nothing to drop when finished robots leave the batch."""
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         offset = target - position
         return torch.atan2(offset[..., 1], offset[..., 0])

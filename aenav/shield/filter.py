@@ -21,8 +21,8 @@ they allow (:mod:`aenav.shield.tracked`), carried from grid to grid, for the obs
 three-step search tracks (the predictive planner's): so it passes the steps that the tracked
 planner proved safe by the same tracks, where three grids alone would turn them
 (``sota_runs/navigation/levers/track_radius``). Around a planner that tracks them itself (``predictive_tracked``,
-``forecast``) it takes the planner's tracks of the grid at hand, so they are made once per decision
-(:attr:`GridHistory.peer`: only where their inputs are the same, so the steps are those of its own).
+``forecast``) it takes the planner's tracks and bounds of the grid at hand, so they are made once per
+decision (:attr:`GridHistory.peer`: only where their inputs are the same, so the steps are those of its own).
 ``SafetyShield(policy, depth=3)`` is the
 three-grid shield; :class:`HeadingFilter`, which training applies, keeps three grids (cheaper).
 
@@ -192,11 +192,11 @@ class SafetyShield(HeadingFilter):
         """A shield around a privileged planner (the oracle) is privileged too: it hands on the state."""
         return is_privileged(self.policy)
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         return self.filter(self.policy.act(grid, position, target), grid, position)
 
-    @torch.no_grad()
+    @torch.inference_mode()
     def act_privileged(self, state: NavState, config: NavConfig) -> torch.Tensor:
         """The privileged planner's heading, filtered as any other (the shield itself sees only the grid)."""
         return self.filter(act_with_state(self.policy, state, config), state.grid, state.position)

@@ -298,18 +298,17 @@ def _paint(
     lo, hi = _span(cells, boxes, torch.tensor(steps, dtype=boxes.dtype, device=boxes.device))
     first = (lo - _EPS).floor().long().clamp(1 - pad, n + pad - 2) + pad  # [M, 2, K]
     last = (hi + _EPS).floor().long().clamp(1 - pad, n + pad - 2) + pad + 1  # exclusive
-    b = cells[:, 0]
-    ones = torch.ones(b.shape[0], device=boxes.device, dtype=torch.int32)
-    out = []
-    for i in range(len(steps)):
-        marks = torch.zeros(batch, (side + 1) * (side + 1), device=boxes.device, dtype=torch.int32)
-        f, e = first[:, :, i], last[:, :, i]
-        corners = ((f[:, 0], f[:, 1], 1), (f[:, 0], e[:, 1], -1), (e[:, 0], f[:, 1], -1), (e[:, 0], e[:, 1], 1))
-        for r, c, sign in corners:  # a difference image: +1/−1 at each rectangle's corners, summed up
-            marks.index_put_((b, r * (side + 1) + c), ones * sign, accumulate=True)
-        canvas = marks.view(batch, side + 1, side + 1).cumsum(1).cumsum(2)[:, :side, :side] > 0
-        out.append(_fold(canvas, pad, n))
-    return tuple(out)
+    width, k = side + 1, len(steps)
+    # A difference image per step: +1/−1 at each rectangle's corners, summed up; every step's at once.
+    image = (torch.arange(k, device=boxes.device) * batch + cells[:, :1]) * width * width  # [M, K]
+    corners = ((first[:, 0], first[:, 1], 1), (first[:, 0], last[:, 1], -1), (last[:, 0], first[:, 1], -1),
+               (last[:, 0], last[:, 1], 1))  # fmt: skip
+    index = torch.stack([image + r * width + c for r, c, _ in corners])  # [4, M, K]
+    signs = torch.tensor([sign for *_, sign in corners], device=boxes.device, dtype=torch.int32)
+    marks = torch.zeros(k * batch * width * width, device=boxes.device, dtype=torch.int32)
+    marks.index_put_((index.flatten(),), signs[:, None, None].expand_as(index).flatten(), accumulate=True)
+    canvas = marks.view(k * batch, width, width).cumsum(1).cumsum(2)[:, :side, :side] > 0
+    return _fold(canvas, pad, n).split(batch)
 
 
 def _fold(canvas: torch.Tensor, pad: int, n: int) -> torch.Tensor:
