@@ -298,17 +298,20 @@ def _paint(
     lo, hi = _span(cells, boxes, torch.tensor(steps, dtype=boxes.dtype, device=boxes.device))
     first = (lo - _EPS).floor().long().clamp(1 - pad, n + pad - 2) + pad  # [M, 2, K]
     last = (hi + _EPS).floor().long().clamp(1 - pad, n + pad - 2) + pad + 1  # exclusive
-    width, k = side + 1, len(steps)
-    # A difference image per step: +1/−1 at each rectangle's corners, summed up; every step's at once.
-    image = (torch.arange(k, device=boxes.device) * batch + cells[:, :1]) * width * width  # [M, K]
-    corners = ((first[:, 0], first[:, 1], 1), (first[:, 0], last[:, 1], -1), (last[:, 0], first[:, 1], -1),
-               (last[:, 0], last[:, 1], 1))  # fmt: skip
-    index = torch.stack([image + r * width + c for r, c, _ in corners])  # [4, M, K]
-    signs = torch.tensor([sign for *_, sign in corners], device=boxes.device, dtype=torch.int32)
-    marks = torch.zeros(k * batch * width * width, device=boxes.device, dtype=torch.int32)
-    marks.index_put_((index.flatten(),), signs[:, None, None].expand_as(index).flatten(), accumulate=True)
-    canvas = marks.view(k * batch, width, width).cumsum(1).cumsum(2)[:, :side, :side] > 0
-    return _fold(canvas, pad, n).split(batch)
+    width = side + 1
+    # A difference image per step: +1/−1 at each rectangle's corners (all four at once), summed up;
+    # one image per step (a batch's images of every step at once run slower), folded all at once.
+    image = cells[:, 0, None] * (width * width)  # [M, 1]
+    signs = torch.tensor([1, -1, -1, 1], device=boxes.device, dtype=torch.int32).repeat_interleave(len(cells))
+    canvases = []
+    for i in range(len(steps)):
+        f, e = first[:, :, i], last[:, :, i]
+        rows = torch.stack((f[:, 0], f[:, 0], e[:, 0], e[:, 0]))  # [4, M]: the corners' rows and columns
+        cols = torch.stack((f[:, 1], e[:, 1], f[:, 1], e[:, 1]))
+        marks = torch.zeros(batch * width * width, device=boxes.device, dtype=torch.int32)
+        marks.index_add_(0, (image.T + rows * width + cols).flatten(), signs)
+        canvases.append(marks.view(batch, width, width).cumsum(1).cumsum(2)[:, :side, :side] > 0)
+    return _fold(torch.cat(canvases), pad, n).split(batch)
 
 
 def _fold(canvas: torch.Tensor, pad: int, n: int) -> torch.Tensor:
