@@ -88,6 +88,8 @@ def test_planner_parts_counts_each_part_under_its_caller(tmp_path):
         assert parts["search"]["calls_per_decision"] == 1.0
         top = sum(v["ms_per_decision"] for k, v in parts.items() if " > " not in k)
         assert top <= run[key]["ms_per_decision"]
+    ops = run["one_robot"]["ops_per_decision"]  # counted per chain too, the whole decision under ""
+    assert ops[""] >= ops["shield"] + ops["search"] and ops["shield"] >= ops["shield > bounds"] > 0
     assert "| shield › bounds |" in (tmp_path / "planner_parts.md").read_text()
     assert predictive.search_headings is before  # the timers are gone afterwards
 

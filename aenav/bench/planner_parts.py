@@ -9,7 +9,9 @@ of 1024, while the functions of :data:`PARTS` are wrapped in timers. A part's ti
 the chain of parts that called it (the search's step rule apart from the shield's), so a row includes
 the rows of its chain below it, and "rest" is what none of them covers. The timers add two clock
 reads per call, so the total is a little above :mod:`aenav.bench.inference`'s figures: this table says
-where the time goes, that one how much there is.
+where the time goes, that one how much there is. It also counts the tensor ops that each part dispatches
+for one robot (an untimed pass, :class:`OpCount`): a small-op decision's time follows them, and unlike a
+time, a busy machine does not change them.
 """
 
 from __future__ import annotations
@@ -21,6 +23,8 @@ import time
 from collections import defaultdict
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+
+from torch.utils._python_dispatch import TorchDispatchMode
 
 from aenav.bench.common import bench_args, machine, write_results
 from aenav.evaluation.metrics import BATCH_BUDGET_S, timed_calls
@@ -131,6 +135,33 @@ def profile(policy, config: NavConfig, batch: int, calls: int, budget_s: float =
     return {"decisions": decisions, "ms_per_decision": float(seconds.mean() * 1e3), "parts": rows}
 
 
+class OpCount(TorchDispatchMode):
+    """The tensor ops dispatched within a decision, per chain of parts of ``tally`` (``()``: the whole
+    decision): what one robot's time follows, as a count that a busy machine does not change."""
+
+    def __init__(self, tally: Tally) -> None:
+        super().__init__()
+        self.tally = tally
+        self.ops: dict[tuple[str, ...], int] = defaultdict(int)
+
+    def __torch_dispatch__(self, func, types, args=(), kwargs=None):
+        if self.tally.active:
+            stack = self.tally.stack
+            for i in range(len(stack) + 1):
+                self.ops[tuple(stack[:i])] += 1
+        return func(*args, **(kwargs or {}))
+
+
+def count_ops(policy, config: NavConfig, calls: int) -> dict[str, float]:
+    """Tensor ops per decision of one robot, per chain of parts ("": the whole decision), over ``calls``
+    decisions of the episodes that :func:`profile` times (an untimed pass: counting slows every op)."""
+    tally = Tally()
+    counter = OpCount(tally)
+    with timing(tally), counter:
+        timed_calls(policy, NavTask(config, seed=0), config, 1, calls, warmup=5, on_timed=counter.ops.clear)
+    return {" > ".join(chain): n / calls for chain, n in sorted(counter.ops.items())}
+
+
 def _table(one: dict, many: dict, batch: int) -> list[str]:
     """The parts as a tree, each chain under its caller, with a "rest" row under each part that has parts."""
     chains = {*one["parts"], *many["parts"]}
@@ -138,21 +169,26 @@ def _table(one: dict, many: dict, batch: int) -> list[str]:
     def ms(run: dict, chain: tuple[str, ...]) -> float:
         return run["parts"].get(" > ".join(chain), {}).get("ms_per_decision", 0.0) if chain else run["ms_per_decision"]
 
-    def row(label: str, a: float, b: float, calls: str) -> str:
+    def ops(chain: tuple[str, ...]) -> float:
+        return one["ops_per_decision"].get(" > ".join(chain), 0.0)
+
+    def row(label: str, a: float, b: float, calls: str, count: float) -> str:
         share_a, share_b = 100 * a / one["ms_per_decision"], 100 * b / many["ms_per_decision"]
-        return f"| {label} | {a:.3f} | {share_a:.0f}% | {calls} | {b * 1e3 / batch:.1f} | {share_b:.0f}% |"
+        per_robot = b * 1e3 / batch
+        return f"| {label} | {a:.3f} | {share_a:.0f}% | {calls} | {count:.0f} | {per_robot:.1f} | {share_b:.0f}% |"
 
     def emit(chain: tuple[str, ...]) -> list[str]:
         key = " > ".join(chain)
         calls = f"{one['parts'][key]['calls_per_decision']:.1f}" if key in one["parts"] else "1" if not chain else "0"
-        out = [row(" › ".join(chain) or "decision", ms(one, chain), ms(many, chain), calls)]
+        out = [row(" › ".join(chain) or "decision", ms(one, chain), ms(many, chain), calls, ops(chain))]
         children = sorted(tuple(c.split(" > ")) for c in chains if tuple(c.split(" > "))[:-1] == chain)
         for child in children:
             out += emit(child)
         if children:
             rest_a = ms(one, chain) - sum(ms(one, c) for c in children)
             rest_b = ms(many, chain) - sum(ms(many, c) for c in children)
-            out.append(row(" › ".join((*chain, "rest")), rest_a, rest_b, ""))
+            rest_ops = ops(chain) - sum(ops(c) for c in children)
+            out.append(row(" › ".join((*chain, "rest")), rest_a, rest_b, "", rest_ops))
         return out
 
     return emit(())
@@ -184,6 +220,7 @@ def main(argv: list[str] | None = None) -> None:
     for label, policy, moving in runs:
         config = NavConfig(moving=moving)
         one = profile(policy, config, 1, calls)
+        one["ops_per_decision"] = count_ops(policy, config, max(calls // 10, 5))
         many = profile(policy, config, args.batch, max(calls // 10, 3), budget_s=BATCH_BUDGET_S)
         results[label] = {"moving": moving, "one_robot": one, f"batch_{args.batch}": many}
         per_robot = many["ms_per_decision"] * 1e3 / args.batch
@@ -194,9 +231,9 @@ def main(argv: list[str] | None = None) -> None:
             "",
             f"One robot: mean of {one['decisions']} decisions; B = {args.batch}: mean of {many['decisions']}.",
             "",
-            f"| part | one robot (ms per decision) | share | calls per decision | B = {args.batch} (µs per robot) "
-            "| share |",
-            "| --- | ---: | ---: | ---: | ---: | ---: |",
+            f"| part | one robot (ms per decision) | share | calls per decision | tensor ops per decision "
+            f"| B = {args.batch} (µs per robot) | share |",
+            "| --- | ---: | ---: | ---: | ---: | ---: | ---: |",
             *_table(one, many, args.batch),
             "",
         ]
@@ -208,7 +245,8 @@ def main(argv: list[str] | None = None) -> None:
         "",
         "Inclusive wall time of each part, counted under the parts that called it (`shield › bounds`: the "
         "bounds that the shield asks for; a row includes the rows of its chain below it, and `› rest` is what "
-        "none of them covers).",
+        "none of them covers). Tensor ops: those dispatched per one-robot decision, counted in an untimed "
+        "pass of the same episodes (one robot's time follows them, and a busy machine does not change them).",
         "",
     ]
     json_path, md_path = write_results("planner_parts", {"command": command, "machine": facts, "runs": results},
