@@ -66,9 +66,6 @@ class Tally:
         self.calls.clear()
 
     def wrap(self, label: str, fn: Callable) -> Callable:
-        if label == ROOT[0]:
-            return self._root(fn)
-
         @functools.wraps(fn)
         def timed(*args, **kwargs):
             if not self.active:
@@ -85,7 +82,9 @@ class Tally:
 
         return timed
 
-    def _root(self, fn: Callable) -> Callable:
+    def root(self, fn: Callable) -> Callable:
+        """``fn`` (:data:`ROOT`) marking a decision: the parts are counted only while it runs."""
+
         @functools.wraps(fn)
         def decision(*args, **kwargs):
             self.active = True
@@ -103,13 +102,14 @@ def timing(tally: Tally) -> Iterator[None]:
     function imported by name lives on in its importer's namespace too), restored on exit."""
     patched: list[tuple[object, str, object]] = []
     try:
-        for label, module_name, qualname in (ROOT, *PARTS):
+        for part in (ROOT, *PARTS):
+            label, module_name, qualname = part
             owner: object = importlib.import_module(module_name)
             *path, name = qualname.split(".")
             for attr in path:
                 owner = getattr(owner, attr)
             original = owner.__dict__[name]
-            timed = tally.wrap(label, original)
+            timed = tally.root(original) if part == ROOT else tally.wrap(label, original)
             homes = [owner] if path else [m for k, m in list(sys.modules.items())
                                           if k.startswith("aenav") and getattr(m, name, None) is original]  # fmt: skip
             for home in homes:

@@ -20,7 +20,7 @@ from aenav.planners.predictive import TrackedPlanner, subset_cost
 from aenav.planners.search import search_headings
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.task.config import check_real
-from aenav.task.window import window_around
+from aenav.task.window import paste_around, window_around
 
 WEIGHT = 1.0
 """Metres of cost-to-go per unit of forecast probability, chosen on training-like episodes, never the
@@ -86,7 +86,7 @@ class ForecastPlanner(TrackedPlanner):
         reach = reach_in_cells(self.horizon, self.step_size, cell)
         centre = (position / cell).floor().long().clamp(0, n - 1).flip(-1)  # (row, column), as the bounds'
         window = self.forecaster.probabilities_around(self._frames(part), part.seen, centre, reach)
-        return paste_windows(window, centre, n)
+        return paste_around(window, centre, reach, n)
 
     def _plan(self, history: GridHistory, moving: torch.Tensor, grid: torch.Tensor, position: torch.Tensor,
               target: torch.Tensor, fields: torch.Tensor | None) -> torch.Tensor:  # fmt: skip
@@ -126,15 +126,3 @@ class ForecastPlanner(TrackedPlanner):
                                         branching=self.branching, beam=self.beam, penalty=sub_penalty)  # fmt: skip
         better = deeper > survived[rows]
         heading[rows[better]] = again[better]
-
-
-def paste_windows(window: torch.Tensor, centre: torch.Tensor, n: int) -> torch.Tensor:
-    """``[B, C, N, N]``: each window ``[B, C, S, S]`` at its cell ``centre`` ``[B, 2]`` (row, column), 0 elsewhere."""
-    side = window.shape[-1]
-    radius = side // 2
-    out = window.new_zeros(window.shape[0], n + 2 * radius, n + 2 * radius, window.shape[1])
-    steps = torch.arange(side, device=window.device)
-    rows, cols = (centre[:, i, None] + steps for i in (0, 1))  # in the grid padded by radius
-    batch = torch.arange(window.shape[0], device=window.device)[:, None, None]
-    out[batch, rows[:, :, None], cols[:, None, :]] = window.permute(0, 2, 3, 1)
-    return out[:, radius : radius + n, radius : radius + n].permute(0, 3, 1, 2).contiguous()

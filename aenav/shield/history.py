@@ -11,7 +11,7 @@ import torch
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import LEVELS, PRIOR_LEVELS, Tracks, summed, track
 from aenav.task.config import check_int
-from aenav.task.window import window_around
+from aenav.task.window import paste_around, window_around
 
 
 class GridHistory:
@@ -170,7 +170,8 @@ class GridHistory:
             least = self.track_radius if track_radius is None else track_radius
             sources = near <= max(tracked_radius(reach, max(steps)), least or 0)
             prior = self._prior(n) if self.carry else None
-        call = (list(self.frames), centre, tuple(steps), reach, exempt_own_cell, sources, prior)
+        levels = (self.levels, self.prior_levels)
+        call = (list(self.frames), centre, tuple(steps), reach, exempt_own_cell, sources, prior, levels)
         peer = self._peers_call(call)
         if peer is not None:
             tracks = peer["tracks"]
@@ -179,7 +180,7 @@ class GridHistory:
             if peer["out"] is not None:
                 within = near <= reach
                 out = [b & within for b in peer["out"][: len(steps)]]
-                self._made = {"call": call, "levels": (self.levels, self.prior_levels), "tracks": tracks, "out": out}
+                self._made = {"call": call, "tracks": tracks, "out": out}
                 return out
         if sources is not None and tracks is None:
             tracks = track(self.frames, sources=sources, levels=self.levels, prior=prior,
@@ -189,7 +190,7 @@ class GridHistory:
             if self.carry:
                 self._tracks, self._tracks_at = tracks, self._seen.clone()
             out = [a & b for a, b in zip(out, tracks.bound(tuple(steps)), strict=True)]
-        self._made = {"call": call, "levels": (self.levels, self.prior_levels), "tracks": tracks, "out": out}
+        self._made = {"call": call, "tracks": tracks, "out": out}
         return out
 
     def _reachable_around(self, centre: torch.Tensor, steps: tuple[int, ...], cell_size: float, reach: int,
@@ -204,7 +205,7 @@ class GridHistory:
         bounds = torch.cat(reachable(list(windows), tuple(steps), origin=centre - size // 2, grid_size=n))
         if exempt_own_cell:
             bounds[: len(centre), size // 2, size // 2] = False
-        return list(_paste(bounds, centre.repeat(len(steps), 1), reach, n).split(len(centre)))
+        return list(paste_around(bounds, centre.repeat(len(steps), 1), reach, n).split(len(centre)))
 
     def _peers_call(self, call: tuple) -> dict | None:
         """What the :attr:`peer`'s last :meth:`bounds_around` made that this ``call`` may take (the same
@@ -214,9 +215,11 @@ class GridHistory:
         made = self.peer._made if self.peer is not None else None
         if made is None:
             return None
-        frames, centre, steps, reach, exempt, sources, prior = call
-        their_frames, their_centre, their_steps, their_reach, their_exempt, their_sources, their_prior = made["call"]
-        same = made["levels"] == (self.levels, self.prior_levels) and len(frames) == len(their_frames)
+        frames, centre, steps, reach, exempt, sources, prior, levels = call
+        their_frames, their_centre, their_steps, their_reach, their_exempt, their_sources, their_prior, their_levels = (
+            made["call"]
+        )
+        same = levels == their_levels and len(frames) == len(their_frames)
         same = same and all(a.shape == b.shape and torch.equal(a, b) for a, b in zip(frames, their_frames, strict=True))
         if not same:
             return None
@@ -257,17 +260,3 @@ def tracked_radius(reach: int, steps: int) -> int:
     """Cells around a robot whose obstacles :meth:`GridHistory.bounds_around` tracks for bounds ``steps``
     steps ahead within ``reach`` cells: those that can be within reach by then, and one more."""
     return reach + steps + 1
-
-
-def _paste(window: torch.Tensor, centre: torch.Tensor, radius: int, n: int) -> torch.Tensor:
-    """An ``[B, N, N]`` grid holding the ``radius`` cells around each window's centre
-    (window cell S//2 sits on map cell ``centre``), False elsewhere."""
-    batch, half = window.shape[0], window.shape[-1] // 2
-    offsets = torch.arange(-radius, radius + 1, device=window.device)
-    part = window[:, half - radius : half + radius + 1, half - radius : half + radius + 1]
-    rows = centre[:, 0, None] + offsets + radius  # in a grid padded by radius on every side
-    cols = centre[:, 1, None] + offsets + radius
-    padded = torch.zeros(batch, n + 2 * radius, n + 2 * radius, dtype=torch.bool, device=window.device)
-    flat = (rows[:, :, None] * (n + 2 * radius) + cols[:, None, :]).flatten(1)
-    padded.view(batch, -1).scatter_(1, flat, part.flatten(1))
-    return padded[:, radius : radius + n, radius : radius + n]

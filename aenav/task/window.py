@@ -36,6 +36,21 @@ def window_around(
     return window.reshape(*(batch_shape if grid_index is None else grid_index.shape), size, size)
 
 
+def paste_around(window: torch.Tensor, centre: torch.Tensor, radius: int, n: int) -> torch.Tensor:
+    """``[B, ..., N, N]``: the ``radius`` cells around each window's centre (window cell S//2 of
+    ``window`` ``[B, ..., S, S]`` sits on map cell ``centre`` ``[B, 2]``, row and column), zero (False)
+    elsewhere: the way back from a window to the map, any dtype."""
+    batch, half = window.shape[0], window.shape[-1] // 2
+    part = window[..., half - radius : half + radius + 1, half - radius : half + radius + 1]
+    lead, side = part.shape[1:-2], n + 2 * radius
+    steps = torch.arange(2 * radius + 1, device=window.device)
+    rows, cols = centre[:, 0, None] + steps, centre[:, 1, None] + steps  # in a grid padded by radius
+    flat = (rows[:, :, None] * side + cols[:, None, :]).flatten(1).view(batch, *(1,) * len(lead), -1)
+    padded = window.new_zeros(batch, *lead, side * side)
+    padded.scatter_(-1, flat.expand(batch, *lead, -1), part.flatten(-2))
+    return padded.view(batch, *lead, side, side)[..., radius : radius + n, radius : radius + n]
+
+
 def egocentric_patch(grid: torch.Tensor, position: torch.Tensor, patch_size: int, cell_size: float) -> torch.Tensor:
     """The ``ego`` encoder's input: cells beyond the border count as occupied (leaving the map
     ends an episode just as a collision does)."""
