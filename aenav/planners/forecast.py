@@ -20,7 +20,7 @@ from aenav.planners.predictive import TrackedPlanner, subset_cost
 from aenav.planners.search import search_headings
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.task.config import check_real
-from aenav.task.window import paste_around, window_around
+from aenav.task.window import paste_around, value_at
 
 WEIGHT = 1.0
 """Metres of cost-to-go per unit of forecast probability, chosen on training-like episodes, never the
@@ -103,11 +103,10 @@ class ForecastPlanner(TrackedPlanner):
         if self.weight == 0:
             return bound
         ahead = self._ahead
-        last = ahead.shape[1] - 1
+        steps = ahead.shape[1]
 
         def penalty(depth: int, points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
-            later = ahead[:, min(depth + 1, last)]
-            own = window_around(later, points, 1, cell, outside=1.0, grid_index=rows).flatten(1)[:, 0]
+            own = value_at(ahead, points, cell, outside=1.0, grid_index=rows * steps + min(depth + 1, steps - 1))
             out = self.weight * own * moving[rows]
             return out if bound is None else out + bound(depth, points, rows)
 

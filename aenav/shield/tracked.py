@@ -156,14 +156,17 @@ def track(
         tables = [summed(f) for f in grids[:-1]]
     elif len(tables) != len(frames) - 1:
         raise ValueError(f"tables must hold one table per frame but the newest, got {len(tables)} for {len(frames)}")
-    tables = torch.stack(list(tables))
+    past = _Past(torch.stack(list(tables)), n, hull.dtype)
+    here, base = cells[:, 1:, None].to(hull.dtype), past.base(cells)  # per source, once for every level
     done_source, done_boxes = [need.eq(0).nonzero().squeeze(1)], [hull[need.eq(0)]]
+    active = None
     for level in range(int(need.max()) if need.numel() else 0):
-        active = (need > level).nonzero().squeeze(1)
-        source, boxes = _split(hull[active], level % 2)
-        source = active[source]
-        keep = _consistent(cells[source], boxes, tables, n, speed)
-        source, boxes = source[keep], boxes[keep]
+        if level in (0, levels, prior_levels):  # the sources still refined change only where some need ends
+            active = (need > level).nonzero().squeeze(1)
+            children_of = active.repeat_interleave(16)
+        boxes = _split(hull[active], level % 2)
+        keep = _consistent(here[children_of], base[children_of], boxes, past, speed)
+        source, boxes = children_of[keep], boxes[keep]
         hull = _hull(hull, source, boxes)
         last = need[source] == level + 1  # sources refined for the last time: their boxes paint the bound
         done_source.append(source[last])
@@ -221,29 +224,29 @@ _QUARTERS = torch.tensor([[(c >> 2 * d) & 3 for d in range(2)] for c in range(16
 """The 16 children of a split: which quarter of the place and of the velocity each takes."""
 
 
-def _split(hull: torch.Tensor, axis: int) -> tuple[torch.Tensor, torch.Tensor]:
-    """Each hull's 16 children along ``axis`` (0: rows, 1: columns): its place and its velocity
-    intervals there cut in quarters (a quarter, not a half: a set that straddles the middle still
-    shrinks); ``source`` ``[16M]`` says whose child each is."""
+def _split(hull: torch.Tensor, axis: int) -> torch.Tensor:
+    """``[16M, 8]``: each hull's 16 children along ``axis`` (0: rows, 1: columns), its place and its
+    velocity intervals there cut in quarters (a quarter, not a half: a set that straddles the middle
+    still shrinks), hull by hull (child ``i`` is hull ``i // 16``'s)."""
     part = hull[:, 4 * axis : 4 * axis + 4]  # [M, 4]: place lo, hi, velocity lo, hi
     lo, width = part[:, 0::2], (part[:, 1::2] - part[:, 0::2]) / 4  # [M, 2] each
-    quarter = _QUARTERS.to(hull.device, hull.dtype)  # [16, 2]
-    child_lo = lo[:, None] + quarter * width[:, None]  # [M, 16, 2]
+    child_lo = lo[:, None] + _QUARTERS.to(hull.device, hull.dtype) * width[:, None]  # [M, 16, 2]
     children = hull[:, None].repeat(1, 16, 1)
-    children[..., 4 * axis + 0 : 4 * axis + 4 : 2] = child_lo
-    children[..., 4 * axis + 1 : 4 * axis + 4 : 2] = child_lo + width[:, None]
-    source = torch.arange(hull.shape[0], device=hull.device).repeat_interleave(16)
-    return source, children.flatten(0, 1)
+    children[..., 4 * axis : 4 * axis + 4] = torch.stack((child_lo, child_lo + width[:, None]), -1).flatten(2)
+    return children.flatten(0, 1)
 
 
 def _hull(hull: torch.Tensor, source: torch.Tensor, boxes: torch.Tensor) -> torch.Tensor:
     """Each source's smallest box holding its kept children (a source with none keeps its hull: a
-    true obstacle always keeps one, so that happens only where float slack decides)."""
-    index = source[:, None].expand(-1, 4)
-    out = hull.clone()
-    out[:, 0::2] = hull[:, 0::2].scatter_reduce(0, index, boxes[:, 0::2], "amin", include_self=False)
-    out[:, 1::2] = hull[:, 1::2].scatter_reduce(0, index, boxes[:, 1::2], "amax", include_self=False)
-    return out
+    true obstacle always keeps one, so that happens only where float slack decides). One ``amin``
+    for every face: the high faces negated (exactly), their ``amax`` an ``amin``."""
+    sign = _FACES.to(hull.device, hull.dtype)
+    index = source[:, None].expand(-1, 8)
+    return (hull * sign).scatter_reduce(0, index, boxes * sign, "amin", include_self=False).mul_(sign)
+
+
+_FACES = torch.tensor([1.0, -1.0] * 4)
+"""A box's low faces (kept) and high faces (negated), in its layout."""
 
 
 def summed(grid: torch.Tensor) -> torch.Tensor:
@@ -264,28 +267,43 @@ def _span(cells: torch.Tensor, boxes: torch.Tensor, coef: torch.Tensor) -> tuple
     return lo, hi
 
 
-def _consistent(cells: torch.Tensor, boxes: torch.Tensor, tables: torch.Tensor, n: int, speed: float) -> torch.Tensor:
+class _Past:
+    """The older frames' summed tables, laid out for :func:`_consistent`'s reads, and what every
+    level's test of them shares (made once per :func:`track`)."""
+
+    def __init__(self, tables: torch.Tensor, n: int, dtype: torch.dtype) -> None:
+        history = tables.shape[0]
+        self.n, self.side = n, n + 1
+        back = torch.arange(1, history + 1, device=tables.device, dtype=dtype)  # steps back, j
+        self.coef = -back  # [J]
+        self.frame = (history - back.long()) * tables.shape[1]  # [J]: where frame j back's tables start
+        self.flat = tables.reshape(-1)
+        self.slack = torch.tensor([-_EPS, _EPS], device=tables.device, dtype=dtype)[:, None]  # low, high
+        self.one_past = torch.tensor([0, 1], device=tables.device)[:, None]  # a range's first cell; one past its last
+
+    def base(self, cells: torch.Tensor) -> torch.Tensor:
+        """``[M, J]``: where the table of the frame j back of each cell's robot starts in :attr:`flat`."""
+        return (self.frame + cells[:, :1]) * (self.side * self.side)
+
+
+def _consistent(here: torch.Tensor, base: torch.Tensor, boxes: torch.Tensor, past: _Past, speed: float
+                ) -> torch.Tensor:  # fmt: skip
     """``[M]`` bool: the boxes whose obstacle is possible: at most ``speed`` fast, and seen in every
-    older frame (while no reflection can lie between it and now)."""
-    vel_lo, vel_hi = boxes[:, [2, 6]], boxes[:, [3, 7]]  # [M, 2] (rows, columns)
-    slowest = torch.where((vel_lo <= 0) & (vel_hi >= 0), 0.0, torch.minimum(vel_lo.abs(), vel_hi.abs()))
+    older frame (while no reflection can lie between it and now). ``here`` ``[M, 2, 1]``: each box's
+    source cell; ``base`` ``[M, J]``: :meth:`_Past.base` of it. Both axes, both faces and every frame
+    at once, the four corner reads of each summed table in one gather."""
+    n, side = past.n, past.side
+    box = boxes.view(-1, 2, 4)  # [M, axis, (place lo, place hi, velocity lo, velocity hi)]
+    vel = box[..., 2:]
+    slowest = vel[..., 0].clamp(min=0) - vel[..., 1].clamp(max=0)  # 0 where the range holds 0
     fast_enough = slowest.square().sum(1) <= speed * speed + _EPS
-    history = tables.shape[0]
-    j = torch.arange(1, history + 1, device=boxes.device, dtype=boxes.dtype)  # steps back
-    lo, hi = _span(cells, boxes, -j)
-    inside = ((lo > _EPS) & (hi < n - _EPS)).all(1).cummin(1).values  # [M, J]: no reflection can lie between
-    first = (lo - _EPS).floor().long().clamp(0, n - 1)
-    last = (hi + _EPS).floor().long().clamp(0, n - 1)
-    frame = (history - j.long()).expand(cells.shape[0], -1)  # [M, J]: the table of the frame j steps back
-    side = n + 1
-    base = (frame * tables.shape[1] + cells[:, :1]) * side * side  # [M, J]
-    flat = tables.reshape(-1)
-
-    def at(r: torch.Tensor, c: torch.Tensor) -> torch.Tensor:
-        return flat[base + r * side + c]
-
-    r0, c0, r1, c1 = first[:, 0], first[:, 1], last[:, 0] + 1, last[:, 1] + 1
-    seen = (at(r1, c1) - at(r0, c1) - at(r1, c0) + at(r0, c0)) > 0
+    # The lowest and highest unreflected positions j steps back: place lo − v hi·j, place hi − v lo·j.
+    span = (here + box[..., :2])[..., None] + vel.flip(-1)[..., None] * past.coef  # [M, axis, face, J]
+    inside = ((span[:, :, 0] > _EPS) & (span[:, :, 1] < n - _EPS)).all(1).cummin(1).values  # [M, J]
+    edge = (span + past.slack).floor().long().clamp(0, n - 1) + past.one_past  # [M, axis, face, J]: cells
+    corner = base[:, None, None] + edge[:, 0, :, None] * side + edge[:, 1, None, :]  # [M, row face, col face, J]
+    at = past.flat[corner]
+    seen = (at[:, 1, 1] - at[:, 0, 1] - at[:, 1, 0] + at[:, 0, 0]) > 0
     return fast_enough & (seen | ~inside).all(1)
 
 

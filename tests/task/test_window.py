@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import torch
 
-from aenav.task.window import paste_around, window_around
+from aenav.task.window import paste_around, value_at, window_around
 
 
 def test_windows_read_the_named_grids_without_copies():
@@ -16,6 +16,37 @@ def test_windows_read_the_named_grids_without_copies():
     points = torch.rand(7, 2, generator=gen) * 1.2
     shared = window_around(grids, points, 5, 0.1, outside=1.0, grid_index=index)
     assert torch.equal(shared, window_around(grids[index], points, 5, 0.1, outside=1.0))
+
+
+@pytest.mark.parametrize("size", [1, 3, 4, 7])
+def test_a_window_holds_the_cells_around_the_point_and_outside_beyond_the_border(size):
+    """Cell (r, c) of a window is map cell (i + r − S//2, j + c − S//2) of the point's cell (i, j), row ↔ y;
+    beyond the border it reads ``outside``: against a cell-by-cell reading, at corners and off the map."""
+    gen = torch.Generator().manual_seed(5)
+    grid = torch.rand(3, 6, 6, generator=gen)
+    points = torch.tensor([[0.05, 0.05], [0.59, 0.31], [0.33, 0.58]])  # cell size 0.1: a corner, an edge, inside
+    window = window_around(grid, points, size, 0.1, outside=-1.0)
+    for b, (x, y) in enumerate(points.tolist()):
+        i, j = int(y // 0.1), int(x // 0.1)
+        for r in range(size):
+            for c in range(size):
+                row, col = i + r - size // 2, j + c - size // 2
+                expected = grid[b, row, col] if 0 <= row < 6 and 0 <= col < 6 else -1.0
+                assert window[b, r, c] == expected
+
+
+def test_a_cell_value_is_the_one_cell_window_of_the_named_grid():
+    """``value_at``: the 1×1 ``window_around`` of grid ``grid_index[p]`` of a stack of grids (leading
+    dimensions flattened), ``outside`` beyond the border, without copying the stack."""
+    gen = torch.Generator().manual_seed(3)
+    stack = torch.rand(4, 3, 10, 10, generator=gen)  # [B, steps, N, N]
+    points = torch.cat((torch.rand(20, 2, generator=gen) * 1.0, torch.tensor([[-0.01, 0.5], [0.5, 1.0], [1.2, -3.0]])))
+    rows = torch.randint(4, (len(points),), generator=gen)
+    for step in range(3):
+        got = value_at(stack, points, 0.1, outside=7.0, grid_index=rows * 3 + step)
+        want = window_around(stack[:, step], points, 1, 0.1, outside=7.0, grid_index=rows)[:, 0, 0]
+        assert torch.equal(got, want)
+    assert (got[-3:] == 7.0).all()
 
 
 @pytest.mark.parametrize("dtype", [torch.bool, torch.float32])
