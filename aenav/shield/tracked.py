@@ -278,8 +278,6 @@ class _Past:
         self.coef = -back  # [J]
         self.frame = (history - back.long()) * tables.shape[1]  # [J]: where frame j back's tables start
         self.flat = tables.reshape(-1)
-        self.slack = torch.tensor([-_EPS, _EPS], device=tables.device, dtype=dtype)[:, None]  # low, high
-        self.one_past = torch.tensor([0, 1], device=tables.device)[:, None]  # a range's first cell; one past its last
 
     def base(self, cells: torch.Tensor) -> torch.Tensor:
         """``[M, J]``: where the table of the frame j back of each cell's robot starts in :attr:`flat`."""
@@ -298,10 +296,13 @@ def _consistent(here: torch.Tensor, base: torch.Tensor, boxes: torch.Tensor, pas
     slowest = vel[..., 0].clamp(min=0) - vel[..., 1].clamp(max=0)  # 0 where the range holds 0
     fast_enough = slowest.square().sum(1) <= speed * speed + _EPS
     # The lowest and highest unreflected positions j steps back: place lo − v hi·j, place hi − v lo·j.
-    span = (here + box[..., :2])[..., None] + vel.flip(-1)[..., None] * past.coef  # [M, axis, face, J]
-    inside = ((span[:, :, 0] > _EPS) & (span[:, :, 1] < n - _EPS)).all(1).cummin(1).values  # [M, J]
-    edge = (span + past.slack).floor().long().clamp(0, n - 1) + past.one_past  # [M, axis, face, J]: cells
-    corner = base[:, None, None] + edge[:, 0, :, None] * side + edge[:, 1, None, :]  # [M, row face, col face, J]
+    lo = (here + box[..., 0:1]) + box[..., 3:4] * past.coef  # [M, axis, J]
+    hi = (here + box[..., 1:2]) + box[..., 2:3] * past.coef
+    inside = ((lo > _EPS) & (hi < n - _EPS)).all(1).cummin(1).values  # [M, J]: no reflection can lie between
+    first = (lo - _EPS).floor().long().clamp(0, n - 1)
+    last = (hi + _EPS).floor().long().clamp(0, n - 1) + 1  # one past the range's last cell
+    rows = torch.stack((first[:, 0], last[:, 0]), 1) * side + base[:, None]  # [M, face, J]
+    corner = rows[:, :, None] + torch.stack((first[:, 1], last[:, 1]), 1)[:, None]  # [M, row face, column face, J]
     at = past.flat[corner]
     seen = (at[:, 1, 1] - at[:, 0, 1] - at[:, 1, 0] + at[:, 0, 0]) > 0
     return fast_enough & (seen | ~inside).all(1)

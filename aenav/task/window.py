@@ -3,8 +3,6 @@ encoder sees) and the neighbourhood that the potential field reads come from her
 
 from __future__ import annotations
 
-import functools
-
 import torch
 
 
@@ -23,27 +21,19 @@ def window_around(
     ``[P]``, point ``p`` of ``position`` ``[P, 2]`` reads ``grid[grid_index[p]]`` (no copies of grids)."""
     batch_shape = grid.shape[:-2]
     n = grid.shape[-1]
+    flat_grid = grid.reshape(-1, n * n)
     cell = torch.floor(position.reshape(-1, 2) / cell_size).long()  # (j, i), may lie outside the map
-    cells = cell[:, None] + _offsets(size, grid.device)  # [B, S², 2]: every cell of the window, row by row
-    inside = ((cells >= 0) & (cells < n)).all(-1)
-    cells = cells.clamp(0, n - 1)
-    index = cells[..., 1] * n + cells[..., 0]
+    offsets = torch.arange(size, device=grid.device) - size // 2
+    rows = cell[:, 1, None] + offsets  # [B, S]
+    cols = cell[:, 0, None] + offsets
+    inside = ((rows >= 0) & (rows < n))[:, :, None] & ((cols >= 0) & (cols < n))[:, None, :]
+    index = rows.clamp(0, n - 1)[:, :, None] * n + cols.clamp(0, n - 1)[:, None, :]
     if grid_index is None:
-        values = grid.reshape(-1, n * n).gather(1, index)
+        values = flat_grid.gather(1, index.flatten(1)).view(-1, size, size)
     else:
-        values = grid.reshape(-1)[grid_index[:, None] * (n * n) + index]
+        values = flat_grid.reshape(-1)[grid_index[:, None] * (n * n) + index.flatten(1)].view(-1, size, size)
     window = torch.where(inside, values, torch.full((), outside, dtype=grid.dtype, device=grid.device))
     return window.reshape(*(batch_shape if grid_index is None else grid_index.shape), size, size)
-
-
-@functools.cache
-def _offsets(size: int, device: torch.device) -> torch.Tensor:
-    """``[S², 2]``: each window cell's (column, row) offset from the centre cell, row by row (one
-    index per cell, so that a window is one gather: its ops, not its cells, are a small window's cost)."""
-    with torch.inference_mode(False):  # a normal tensor, whichever mode the first caller runs in
-        steps = torch.arange(size) - size // 2
-        rows, cols = torch.meshgrid(steps, steps, indexing="ij")
-        return torch.stack((cols.flatten(), rows.flatten()), -1).to(device)
 
 
 def value_at(grid: torch.Tensor, position: torch.Tensor, cell_size: float, *, outside: float,
