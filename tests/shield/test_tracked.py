@@ -13,7 +13,7 @@ from aenav.shield import SafetyShield
 from aenav.shield.filter import TRACK_STEPS
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import reachable
-from aenav.shield.tracked import summed, track, tracked
+from aenav.shield.tracked import _EPS, _consistent, _Past, summed, track, tracked
 from aenav.task import NavConfig, NavTask
 from aenav.task.obstacles import move_obstacles, rasterise
 from tests.helpers import moving_grids
@@ -52,6 +52,41 @@ def test_a_longer_history_pins_a_fast_obstacle_down(velocity):
     longer = tracked(grids[1:9], (3,))[0]
     assert (grids[11] > 0.5)[~longer].sum() == 0
     assert longer.sum() < three.sum()
+
+
+def test_the_consistency_test_reads_each_older_frame_where_the_box_puts_its_obstacle():
+    """A box is kept iff it is under the speed limit and, for every frame j steps back while no
+    reflection can lie between, some cell of where it puts the obstacle then is occupied: the batched
+    test (summed tables, one gather of every corner) against that rule read off the frames box by box,
+    in the same float arithmetic."""
+    gen = torch.Generator().manual_seed(4)
+    n, history = 12, 5
+    frames = torch.rand(history + 1, 2, n, n, generator=gen) < 0.3  # oldest first, 2 robots
+    cells = frames[-1].nonzero()
+    m = len(cells)
+    place = torch.rand(m, 2, 1, generator=gen) * torch.tensor([1.0, 0.9])[None, :, None]  # some wide, some narrow
+    place = torch.cat((place, place + torch.rand(m, 2, 1, generator=gen) * 0.2), -1)
+    vel = torch.rand(m, 2, 1, generator=gen) * 2.4 - 1.2
+    vel = torch.cat((vel, vel + torch.rand(m, 2, 1, generator=gen) * 0.5), -1)
+    boxes = torch.cat((place, vel), -1).flatten(1)  # [M, 8]: per axis place lo, hi, velocity lo, hi
+    past = _Past(torch.stack([summed(f) for f in frames[:-1]]), n, boxes.dtype)
+    kept = _consistent(cells[:, 1:, None].to(boxes.dtype), past.base(cells), boxes, past, 1.0)
+    for k in range(m):
+        b, here = cells[k, 0], cells[k, 1:].to(boxes.dtype)
+        box = boxes[k].view(2, 4)
+        lo_v, hi_v = box[:, 2], box[:, 3]
+        slowest = torch.where((lo_v <= 0) & (hi_v >= 0), 0.0, torch.minimum(lo_v.abs(), hi_v.abs()))
+        ok = bool(slowest.square().sum() <= 1.0 + _EPS)
+        for j in range(1, history + 1):
+            back = torch.tensor(-float(j))
+            lo, hi = (here + box[:, 0]) + box[:, 3] * back, (here + box[:, 1]) + box[:, 2] * back
+            if not bool(((lo > _EPS) & (hi < n - _EPS)).all()):
+                break  # a reflection may lie between: this frame and the older ones say nothing
+            first = (lo - _EPS).floor().long().clamp(0, n - 1)
+            last = (hi + _EPS).floor().long().clamp(0, n - 1)
+            ok &= bool(frames[history - j, b, first[0] : last[0] + 1, first[1] : last[1] + 1].any())
+        assert bool(kept[k]) == ok, f"box {k}"
+    assert 0 < int(kept.sum()) < m  # the rule keeps some boxes and drops others here
 
 
 def test_frames_all_occupied_allow_every_motion_under_the_speed_limit():
