@@ -69,12 +69,13 @@ final predictive_frame 2 experiment=predictive_td3
 LIST
 }
 
-forecast() {  # issue 15's learned forecast of the obstacles for the tracked planner (levers/forecast_arch's frames_mixed_speeds)
+forecast() {  # issue 15's learned forecast of the obstacles for the tracked planner: levers/forecast_arch's frames_mixed_speeds,
+  # trained 6,000 updates, not its 1,500 (a lower held-out loss at every step and speed: forecast_arch/eval.md)
   for seed in 0 1 2; do
     local dir="$OUT/final/forecast/seed$seed"
     [ -f "$dir/metrics.json" ] && { echo "done already: $dir"; continue; }
     mkdir -p "$OUT/final/forecast"
-    { $PY -m aenav.forecast.train forecast.seed="$seed" forecast.speed_mix=4 forecast.updates=1500 logger=none \
+    { $PY -m aenav.forecast.train forecast.seed="$seed" forecast.speed_mix=4 forecast.updates=6000 logger=none \
         progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1 && rm -f "$dir.log" "$dir/train.log"; } \
       || echo "failed: $dir (see $dir.log)" &
     [ "$(jobs -r | wc -l)" -lt "${LANES:-2}" ] || wait -n

@@ -42,6 +42,8 @@ ROWS = {
 }
 """Row -> overrides of ``conf/forecast/default.yaml`` (``frames``: the committed architecture)."""
 COMMITTED = Path("sota_runs/navigation/forecast/seed0")
+FINAL = Path("sota_runs/navigation/final/forecast/seed0")
+"""The final reports' forecaster: ``frames_mixed_speeds`` trained 6,000 updates (``run.sh forecast``)."""
 
 
 def train(row: str) -> None:
@@ -70,10 +72,13 @@ def numbers(run: Path) -> dict:
 
 def table() -> None:
     torch.set_num_threads(1)
-    runs = {"committed (6,000 updates)": COMMITTED, **{row: OUT / row for row in ROWS}}
+    runs = {"committed (6,000 updates)": COMMITTED, **{row: OUT / row for row in ROWS},
+            "final seed 0 (`frames_mixed_speeds`, 6,000 updates)": FINAL}  # fmt: skip
     rows = []
     for name, run in runs.items():
-        overrides = "(committed)" if run == COMMITTED else " ".join(f"`{o}`" for o in ROWS[name]) or "(none)"
+        overrides = " ".join(f"`{o}`" for o in ROWS.get(name, [])) or "(none)"
+        named = {COMMITTED: "(committed)", FINAL: "`forecast.speed_mix=4` `forecast.updates=6000`"}
+        overrides = named.get(run, overrides)
         rows.append({"row": name, "overrides": overrides, **numbers(run)})
     command = "python sota_runs/navigation/levers/forecast_arch/run.py" + "".join(f" {a}" for a in sys.argv[1:])
     (OUT / "eval.json").write_text(json.dumps({"command": command, "rows": rows}, indent=1) + "\n")
