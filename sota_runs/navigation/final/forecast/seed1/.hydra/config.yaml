@@ -16,7 +16,7 @@ forecast:
   sequences: 64
   sequence_steps: 60
   refresh_every: 100
-  updates: 1500
+  updates: 6000
   batch_size: 32
   lr: 0.001
   lr_final: 0.0003

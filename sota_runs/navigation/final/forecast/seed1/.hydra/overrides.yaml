@@ -1,5 +1,5 @@
 - forecast.seed=1
 - forecast.speed_mix=4
-- forecast.updates=1500
+- forecast.updates=6000
 - logger=none
 - progress=false

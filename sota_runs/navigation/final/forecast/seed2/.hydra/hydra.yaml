@@ -115,13 +115,13 @@ hydra:
     task:
     - forecast.seed=2
     - forecast.speed_mix=4
-    - forecast.updates=1500
+    - forecast.updates=6000
     - logger=none
     - progress=false
   job:
     name: train
     chdir: null
-    override_dirname: forecast.seed=2,forecast.speed_mix=4,forecast.updates=1500,logger=none,progress=false
+    override_dirname: forecast.seed=2,forecast.speed_mix=4,forecast.updates=6000,logger=none,progress=false
     id: ???
     num: ???
     config_name: train_forecast
