@@ -171,6 +171,25 @@ class Policy:
                 raise ValueError(f"{name} must be [{batch}, 2] (x, y in metres), got shape {tuple(value.shape)}")
             if not value.is_floating_point():
                 raise ValueError(f"{name} must be a floating-point tensor, got {value.dtype}")
+        if grid.dtype != torch.bool and not grid.is_floating_point() and grid.dtype != torch.uint8:
+            raise ValueError(f"grid must be float, bool or uint8 (0/1), got {grid.dtype}")
+        grid = grid.to(self.device, torch.float32)
+        # The values in one test, read once (a one-robot call is a few hundred small ops): NaN fails
+        # every comparison and ±inf the map's, so "in [0, L]" holds iff the point is finite and on the
+        # map; within [0, 1], Σg² = Σg exactly iff every value is 0 or 1 (sums of ones are exact in
+        # float32 below 2^24 cells), with reductions only (no full-size temporaries).
+        low, high = torch.aminmax(grid)
+        flat = grid.reshape(-1)
+        ok = (low >= 0) & (high <= 1) & (torch.dot(flat, flat) == flat.sum())
+        for value in (position, target):
+            ok &= ((value >= 0) & (value <= self.map_size)).all()
+        if not ok:
+            self._explain(low, high, position, target)
+        return grid, position.to(self.device, torch.float32), target.to(self.device, torch.float32)
+
+    def _explain(self, low: torch.Tensor, high: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> None:
+        """Raise the error that names what :meth:`_checked`'s one test of the values found wrong."""
+        for name, value in (("position", position), ("target", target)):
             if not torch.isfinite(value).all():
                 raise ValueError(f"{name} contains NaN or inf")
             outside = ((value < 0) | (value > self.map_size)).any(-1)
@@ -179,18 +198,9 @@ class Policy:
                 raise ValueError(
                     f"{name} must lie in the map [0, {self.map_size:g}]² (metres); row {row} is {value[row].tolist()}"
                 )
-        if grid.dtype != torch.bool and not grid.is_floating_point() and grid.dtype != torch.uint8:
-            raise ValueError(f"grid must be float, bool or uint8 (0/1), got {grid.dtype}")
-        grid = grid.to(self.device, torch.float32)
-        # Reductions only (no full-size temporaries): within [0, 1], Σg² = Σg exactly iff every
-        # value is 0 or 1 (sums of ones are exact in float32 below 2^24 cells).
-        low, high = torch.aminmax(grid)
         if torch.isnan(low) or torch.isnan(high):
             raise ValueError("grid contains NaN")
-        flat = grid.reshape(-1)
-        if low < 0 or high > 1 or torch.dot(flat, flat) != flat.sum():
-            raise ValueError("grid must hold only 0 (free) and 1 (occupied)")
-        return grid, position.to(self.device, torch.float32), target.to(self.device, torch.float32)
+        raise ValueError("grid must hold only 0 (free) and 1 (occupied)")
 
 
 def save_policy(

@@ -13,7 +13,7 @@ import math
 
 import torch
 
-from aenav.task.window import window_around
+from aenav.task.window import cell_offsets, window_around
 
 
 def window_size(step_size: float, cell_size: float) -> int:
@@ -39,33 +39,33 @@ def segment_hits_grid(
     tests segment s against ``grid[grid_index[s]]``, so that many candidate segments share
     one grid without copies of it (a safety filter's lookahead).
     """
-    n = grid.shape[-1]
+    n, batch = grid.shape[-1], start.shape[0]
     p = start.double()
     q = end.double()
     lo = torch.minimum(p, q)
     hi = torch.maximum(p, q)
-    offsets = torch.arange(window, device=grid.device)
     first = torch.floor(lo / cell_size).long() - 1  # [B, 2]: first column (x), first row (y)
-    index = first[:, :, None] + offsets  # [B, 2, W]: candidate columns and rows
-    edge_lo = index.double() * cell_size - tolerance
-    edge_hi = (index + 1).double() * cell_size + tolerance
+    index = first[:, :, None] + cell_offsets(window, 0, grid.device)  # [B, 2, W]: candidate columns and rows
+    edges = _edges(index, cell_size, tolerance)  # [B, 2, W, (low, high)]
+    inside = index.clamp(0, n - 1)
     # Overlap on x (columns) and on y (rows), inside the grid (cells outside it are free): per axis
     # first, so that only the occupancy lookup and one mask span the W×W window.
-    usable = (lo[:, :, None] <= edge_hi) & (hi[:, :, None] >= edge_lo) & (index >= 0) & (index < n)  # [B, 2, W]
-    rows, cols = index[:, 1].clamp(0, n - 1) * n, index[:, 0].clamp(0, n - 1)
+    usable = (lo[:, :, None] <= edges[..., 1]) & (hi[:, :, None] >= edges[..., 0]) & (inside == index)  # [B, 2, W]
+    rows, cols = inside[:, 1] * n, inside[:, 0]
     if grid_index is None:
         flat = rows[:, :, None] + cols[:, None, :]
-        occupied = grid.reshape(grid.shape[0], -1).gather(1, flat.reshape(flat.shape[0], -1)).view(flat.shape)
+        occupied = grid.reshape(batch, -1).gather(1, flat.reshape(batch, -1)).view(flat.shape)
     else:
         occupied = grid.reshape(-1)[(rows + grid_index[:, None] * (n * n))[:, :, None] + cols[:, None, :]]
     candidate = (occupied > 0.5) & (usable[:, 1, :, None] & usable[:, 0, None, :])
     # Overlap on the segment's normal, for the occupied cells that overlap the segment's box only.
     seg, r, c = candidate.nonzero().unbind(1)
+    if seg.numel() == 0:  # no occupied cell near any segment (a free neighbourhood: most one-robot steps)
+        return torch.zeros(batch, dtype=torch.bool, device=grid.device)
+    square = edges[seg[:, None], _ZERO_ONE.to(grid.device), torch.stack((c, r), 1)]  # [S, (x, y), (low, high)]
     p = p[seg]
-    rows = torch.stack((edge_lo[seg, 1, r], edge_hi[seg, 1, r]), -1)
-    cols = torch.stack((edge_lo[seg, 0, c], edge_hi[seg, 0, c]), -1)
-    hit = _crosses(p, q[seg] - p, rows, cols)
-    return torch.zeros(start.shape[0], dtype=torch.bool, device=grid.device).index_put_((seg[hit],), hit[hit])
+    hit = _crosses(p, q[seg] - p, square)
+    return torch.zeros(batch, dtype=torch.bool, device=grid.device).index_fill_(0, seg[hit], True)
 
 
 def fan_hits_grid(
@@ -92,35 +92,40 @@ def fan_hits_grid(
     both = torch.cat((origin[:, None], ends), 1).double()
     first = torch.floor((both.amin(1) - tolerance) / cell_size).long() - 1 - origin_cell + reach  # [B, 2]
     last = torch.floor((both.amax(1) + tolerance) / cell_size).long() + 1 - origin_cell + reach
-    offsets = torch.arange(side, device=grid.device)
+    offsets = cell_offsets(side, 0, grid.device)
     box = (offsets >= first[:, :, None]) & (offsets <= last[:, :, None])  # [B, 2, S]: columns, rows
     near = window_around(grid, origin, side, cell_size, outside=0.0) > 0.5  # beyond the map: free
     robot, r, c = (near & box[:, 1, :, None] & box[:, 0, None, :]).nonzero().unbind(1)
     # The squares' low and high x (columns) and y (rows), [P, K, 2], as segment_hits_grid computes them.
-    cols, rows = (_edges(origin_cell[robot, axis] + cell - reach, cell_size, tolerance).expand(-1, count, 2)
-                  for axis, cell in ((0, c), (1, r)))  # fmt: skip
+    cells = torch.stack((c, r), 1) + (origin_cell[robot] - reach)  # [P, (x, y)]
+    square = _edges(cells, cell_size, tolerance)[:, None].expand(-1, count, 2, 2)  # [P, K, (x, y), (low, high)]
     p = origin.double()[robot][:, None].expand(-1, count, 2)  # [P, K, 2]
     q = ends.double()[robot]
     lo, hi = torch.minimum(p, q), torch.maximum(p, q)
-    overlap = (lo[..., 0] <= cols[..., 1]) & (hi[..., 0] >= cols[..., 0])
-    overlap &= (lo[..., 1] <= rows[..., 1]) & (hi[..., 1] >= rows[..., 0])
-    hit = overlap & _crosses(p, q - p, rows, cols)
+    overlap = ((lo <= square[..., 1]) & (hi >= square[..., 0])).all(-1)
+    hit = overlap & _crosses(p, q - p, square)
     return torch.zeros(batch, count, device=grid.device).index_add_(0, robot, hit.float()) > 0
 
 
 def _edges(cells: torch.Tensor, cell_size: float, tolerance: float) -> torch.Tensor:
-    """``[P, 1, 2]``: the low and high edge of each of ``cells`` (indices), inflated by ``tolerance``."""
-    low, high = cells.double() * cell_size - tolerance, (cells + 1).double() * cell_size + tolerance
-    return torch.stack((low, high), -1)[:, None]
+    """``[..., 2]``: the low and high edge of each of ``cells`` (indices), inflated by ``tolerance``
+    (``cells · size − tolerance``, ``(cells + 1) · size + tolerance``, in float64)."""
+    ends = (cells[..., None] + _ZERO_ONE.to(cells.device)).double() * cell_size
+    return ends + _LOW_HIGH_SIGN.to(cells.device) * tolerance
 
 
-def _crosses(p: torch.Tensor, d: torch.Tensor, rows: torch.Tensor, cols: torch.Tensor) -> torch.Tensor:
+def _crosses(p: torch.Tensor, d: torch.Tensor, square: torch.Tensor) -> torch.Tensor:
     """Overlap on the segment's normal: the line through ``p`` along ``d`` (``[..., 2]``) has the
-    square (low and high y ``rows``, x ``cols``, ``[..., 2]``) on neither side strictly.
+    square (``square[..., axis, (low, high)]``: x, then y) on neither side strictly.
     s(c) = dx·(c_y − p_y) − dy·(c_x − p_x) is a row term minus a column term, so its min / max over
     the four corners come from per-row and per-column extremes."""
-    row_terms = d[..., 0, None] * (rows - p[..., 1, None])
-    col_terms = d[..., 1, None] * (cols - p[..., 0, None])
-    s_min = row_terms.amin(-1) - col_terms.amax(-1)
-    s_max = row_terms.amax(-1) - col_terms.amin(-1)
+    terms = (square - p[..., None]) * d.flip(-1)[..., None]  # [..., (dy·(x − p_x), dx·(y − p_y)), 2]
+    low, high = torch.aminmax(terms, dim=-1)
+    s_min = low[..., 1] - high[..., 0]
+    s_max = high[..., 1] - low[..., 0]
     return (s_min <= 0) & (s_max >= 0)
+
+
+_ZERO_ONE = torch.tensor([0, 1])
+"""The axes (x, y) of a square's edges, and the offsets of its low and high edge from its cell index."""
+_LOW_HIGH_SIGN = torch.tensor([-1.0, 1.0], dtype=torch.float64)

@@ -23,17 +23,30 @@ def window_around(
     n = grid.shape[-1]
     flat_grid = grid.reshape(-1, n * n)
     cell = torch.floor(position.reshape(-1, 2) / cell_size).long()  # (j, i), may lie outside the map
-    offsets = torch.arange(size, device=grid.device) - size // 2
-    rows = cell[:, 1, None] + offsets  # [B, S]
-    cols = cell[:, 0, None] + offsets
-    inside = ((rows >= 0) & (rows < n))[:, :, None] & ((cols >= 0) & (cols < n))[:, None, :]
-    index = rows.clamp(0, n - 1)[:, :, None] * n + cols.clamp(0, n - 1)[:, None, :]
+    lines = cell.flip(-1)[:, :, None] + cell_offsets(size, -(size // 2), grid.device)  # [B, (rows, columns), S]
+    clamped = lines.clamp(0, n - 1)
+    on_map = clamped == lines
+    inside = on_map[:, 0, :, None] & on_map[:, 1, None, :]
+    index = clamped[:, 0, :, None] * n + clamped[:, 1, None, :]
     if grid_index is None:
         values = flat_grid.gather(1, index.flatten(1)).view(-1, size, size)
     else:
         values = flat_grid.reshape(-1)[grid_index[:, None] * (n * n) + index.flatten(1)].view(-1, size, size)
     window = torch.where(inside, values, torch.full((), outside, dtype=grid.dtype, device=grid.device))
     return window.reshape(*(batch_shape if grid_index is None else grid_index.shape), size, size)
+
+
+def cell_offsets(size: int, start: int, device: torch.device) -> torch.Tensor:
+    """``arange(start, start + size)``, made once per size, start and device: the cell offsets of a
+    window or a segment's neighbourhood (a one-robot decision reads a few dozen of them, each a few
+    dozen small ops). Shared: never write to it."""
+    key = (size, start, device)
+    if key not in _OFFSETS:
+        _OFFSETS[key] = torch.arange(start, start + size, device=device)
+    return _OFFSETS[key]
+
+
+_OFFSETS: dict[tuple[int, int, torch.device], torch.Tensor] = {}
 
 
 def value_at(grid: torch.Tensor, position: torch.Tensor, cell_size: float, *, outside: float,
