@@ -64,7 +64,7 @@ def segment_hits_grid(
         return torch.zeros(batch, dtype=torch.bool, device=grid.device)
     square = edges[seg[:, None], _ZERO_ONE.to(grid.device), torch.stack((c, r), 1)]  # [S, (x, y), (low, high)]
     p = p[seg]
-    hit = _crosses(p, q[seg] - p, square)
+    hit = _crosses(p, q[seg] - p, square[:, 1], square[:, 0])
     return torch.zeros(batch, dtype=torch.bool, device=grid.device).index_fill_(0, seg[hit], True)
 
 
@@ -97,13 +97,14 @@ def fan_hits_grid(
     near = window_around(grid, origin, side, cell_size, outside=0.0) > 0.5  # beyond the map: free
     robot, r, c = (near & box[:, 1, :, None] & box[:, 0, None, :]).nonzero().unbind(1)
     # The squares' low and high x (columns) and y (rows), [P, K, 2], as segment_hits_grid computes them.
-    cells = torch.stack((c, r), 1) + (origin_cell[robot] - reach)  # [P, (x, y)]
-    square = _edges(cells, cell_size, tolerance)[:, None].expand(-1, count, 2, 2)  # [P, K, (x, y), (low, high)]
+    cols, rows = (_edges(origin_cell[robot, axis] + cell - reach, cell_size, tolerance)[:, None].expand(-1, count, 2)
+                  for axis, cell in ((0, c), (1, r)))  # fmt: skip
     p = origin.double()[robot][:, None].expand(-1, count, 2)  # [P, K, 2]
     q = ends.double()[robot]
     lo, hi = torch.minimum(p, q), torch.maximum(p, q)
-    overlap = ((lo <= square[..., 1]) & (hi >= square[..., 0])).all(-1)
-    hit = overlap & _crosses(p, q - p, square)
+    overlap = (lo[..., 0] <= cols[..., 1]) & (hi[..., 0] >= cols[..., 0])
+    overlap &= (lo[..., 1] <= rows[..., 1]) & (hi[..., 1] >= rows[..., 0])
+    hit = overlap & _crosses(p, q - p, rows, cols)
     return torch.zeros(batch, count, device=grid.device).index_add_(0, robot, hit.float()) > 0
 
 
@@ -114,15 +115,15 @@ def _edges(cells: torch.Tensor, cell_size: float, tolerance: float) -> torch.Ten
     return ends + _LOW_HIGH_SIGN.to(cells.device) * tolerance
 
 
-def _crosses(p: torch.Tensor, d: torch.Tensor, square: torch.Tensor) -> torch.Tensor:
+def _crosses(p: torch.Tensor, d: torch.Tensor, rows: torch.Tensor, cols: torch.Tensor) -> torch.Tensor:
     """Overlap on the segment's normal: the line through ``p`` along ``d`` (``[..., 2]``) has the
-    square (``square[..., axis, (low, high)]``: x, then y) on neither side strictly.
+    square (low and high y ``rows``, x ``cols``, ``[..., 2]``) on neither side strictly.
     s(c) = dx·(c_y − p_y) − dy·(c_x − p_x) is a row term minus a column term, so its min / max over
     the four corners come from per-row and per-column extremes."""
-    terms = (square - p[..., None]) * d.flip(-1)[..., None]  # [..., (dy·(x − p_x), dx·(y − p_y)), 2]
-    low, high = torch.aminmax(terms, dim=-1)
-    s_min = low[..., 1] - high[..., 0]
-    s_max = high[..., 1] - low[..., 0]
+    row_terms = d[..., 0, None] * (rows - p[..., 1, None])
+    col_terms = d[..., 1, None] * (cols - p[..., 0, None])
+    s_min = row_terms.amin(-1) - col_terms.amax(-1)
+    s_max = row_terms.amax(-1) - col_terms.amin(-1)
     return (s_min <= 0) & (s_max >= 0)
 
 
