@@ -23,7 +23,7 @@ from aenav.shield.reachable import velocity_signs
 from aenav.task import NavTask
 from aenav.task.config import check_real
 from aenav.task.core import rules_for
-from aenav.task.window import window_around
+from aenav.task.window import sum_around, window_around, window_sums
 
 HORIZON = 3
 """Steps of the space-time search (and of the bounds that ``obs.bounds`` shows)."""
@@ -128,9 +128,15 @@ class PredictivePlanner:
         if self.risk == 0:
             return None
 
+        sums: dict[int, torch.Tensor] = {}  # each bound's 3×3 sums, made once for all the nodes that read it
+
         def penalty(depth: int, points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
-            later = blocked[min(depth + 1, len(blocked) - 1)]
-            near = window_around(later, points, 3, cell, outside=1.0, grid_index=rows).flatten(1).mean(1)
+            step = min(depth + 1, len(blocked) - 1)
+            if step not in sums:
+                sums[step] = window_sums(blocked[step], outside=1.0)
+            # The 3×3 window's mean, as a sum of 0/1 over 9 (exactly the mean's value). A node more than
+            # one cell beyond the border reads the ring's value, but it has left the map: the search drops it.
+            near = sum_around(sums[step], points, cell, grid_index=rows) / 9
             return self.risk * near * moving[rows]
 
         return penalty

@@ -63,6 +63,27 @@ def value_at(grid: torch.Tensor, position: torch.Tensor, cell_size: float, *, ou
     return torch.where(inside, values, torch.full((), outside, dtype=grid.dtype, device=grid.device))
 
 
+def window_sums(grid: torch.Tensor, *, outside: float) -> torch.Tensor:
+    """``[B, N + 2, N + 2]``: the sum of the 3×3 cells around every cell of ``grid`` ``[B, N, N]``
+    and of the ring just beyond its border (entry ``[b, i + 1, j + 1]``: centre cell (i, j), i, j in
+    -1..N), cells beyond the border reading ``outside``; :func:`sum_around` reads it. Made once for a
+    grid that many points read (a search's nodes): one pooling, not a window per point. Exact where
+    the values are small integers (0/1 grids), whatever order the pooling adds them in."""
+    padded = torch.nn.functional.pad(grid[:, None], (2, 2, 2, 2), value=outside)
+    return torch.nn.functional.avg_pool2d(padded, 3, stride=1, divisor_override=1)[:, 0]
+
+
+def sum_around(sums: torch.Tensor, position: torch.Tensor, cell_size: float, *, grid_index: torch.Tensor
+               ) -> torch.Tensor:  # fmt: skip
+    """``[P]``: the 3×3 sum of :func:`window_sums` ``sums`` around the cell of each point ``position``
+    ``[P, 2]`` (metres) in grid ``grid_index[p]``, the value of ``window_around(grid, position, 3, ...)``
+    summed, for every point whose cell lies at most one cell beyond the map (any farther is clamped
+    to that ring: a caller's step there has left the map)."""
+    side = sums.shape[-1]
+    cell = (torch.floor(position / cell_size).long() + 1).clamp(0, side - 1)  # (j, i) + 1
+    return sums.reshape(-1)[(grid_index * side + cell[:, 1]) * side + cell[:, 0]]
+
+
 def paste_around(window: torch.Tensor, centre: torch.Tensor, radius: int, n: int) -> torch.Tensor:
     """``[B, ..., N, N]``: the ``radius`` cells around each window's centre (window cell S//2 of
     ``window`` ``[B, ..., S, S]`` sits on map cell ``centre`` ``[B, 2]``, row and column), zero (False)

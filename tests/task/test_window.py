@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import torch
 
-from aenav.task.window import paste_around, value_at, window_around
+from aenav.task.window import paste_around, sum_around, value_at, window_around, window_sums
 
 
 def test_windows_read_the_named_grids_without_copies():
@@ -61,3 +61,22 @@ def test_a_window_pasted_back_holds_the_map_within_its_radius(dtype):
     cells = torch.arange(10)
     near = (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :]) <= 2
     assert pasted.dtype == dtype and torch.equal(pasted, grid * near[:, None].to(dtype))
+
+
+def test_window_sums_read_the_3x3_window_of_each_point_on_the_map_and_one_cell_beyond():
+    """``sum_around(window_sums(...))``: the sum of ``window_around``'s 3×3 window of grid ``grid_index[p]``,
+    ``outside`` beyond the border, for points inside the map and in the ring of cells just beyond it;
+    its ninth is the window's mean bit for bit on 0/1 grids (what the predictive planner's risk reads)."""
+    gen = torch.Generator().manual_seed(6)
+    grids = (torch.rand(3, 8, 8, generator=gen) < 0.4).float()
+    points = torch.cat(
+        (
+            torch.rand(200, 2, generator=gen) * 1.0 - 0.1,  # cell size 0.1: cells -1..8 on each axis
+            torch.tensor([[0.0, 0.0], [0.8, 0.8], [-0.1, 0.35], [0.8, -0.05], [0.7999, 0.0]]),
+        )
+    )
+    rows = torch.randint(3, (len(points),), generator=gen)
+    window = window_around(grids, points, 3, 0.1, outside=1.0, grid_index=rows).flatten(1)
+    got = sum_around(window_sums(grids, outside=1.0), points, 0.1, grid_index=rows)
+    assert torch.equal(got, window.sum(1))
+    assert torch.equal(got / 9, window.mean(1))
