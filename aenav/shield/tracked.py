@@ -256,14 +256,12 @@ def summed(grid: torch.Tensor) -> torch.Tensor:
     return torch.nn.functional.pad(table, (1, 0, 1, 0))
 
 
-def _span(cells: torch.Tensor, boxes: torch.Tensor, coef: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-    """``[M, 2, C]`` each: the lowest and highest unreflected position, per axis, that a box allows
-    ``coef`` ``[C]`` steps from now (negative: back)."""
+def _span(cells: torch.Tensor, boxes: torch.Tensor, steps: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """``[M, 2, K]`` each: the lowest and highest unreflected position, per axis, that a box allows
+    ``steps`` ``[K]`` (≥ 0) steps from now (:func:`_consistent` reads the steps back itself)."""
     here = cells[:, 1:, None].to(boxes.dtype)
-    vel_lo, vel_hi = boxes[:, [2, 6], None], boxes[:, [3, 7], None]
-    ahead = coef >= 0
-    lo = here + boxes[:, [0, 4], None] + torch.where(ahead, vel_lo, vel_hi) * coef
-    hi = here + boxes[:, [1, 5], None] + torch.where(ahead, vel_hi, vel_lo) * coef
+    lo = here + boxes[:, [0, 4], None] + boxes[:, [2, 6], None] * steps
+    hi = here + boxes[:, [1, 5], None] + boxes[:, [3, 7], None] * steps
     return lo, hi
 
 

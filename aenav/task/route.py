@@ -9,7 +9,7 @@ import torch
 
 from aenav.task.collision import fan_hits_grid, segment_hits_grid, window_size
 from aenav.task.octile import cell_centre, cell_of, descend
-from aenav.task.window import window_around
+from aenav.task.window import cell_offsets, window_around
 
 LOOKAHEAD = 12
 """Path cells ahead among which the farthest visible one is the waypoint."""
@@ -90,7 +90,7 @@ def route_distance(field: torch.Tensor, position: torch.Tensor, target: torch.Te
     straight-line distance where no route is known (outside the map, or unreachable)."""
     n = field.shape[-1]
     window = window_around(field, position, 3, cell_size, outside=math.inf)  # [B, 3, 3]
-    offsets = torch.arange(3, device=field.device) - 1
+    offsets = cell_offsets(3, -1, field.device)
     cell = torch.floor(position / cell_size)  # (j, i)
     centre_x = (cell[:, 0, None, None] + offsets[None, None, :] + 0.5) * cell_size
     centre_y = (cell[:, 1, None, None] + offsets[None, :, None] + 0.5) * cell_size
