@@ -39,6 +39,7 @@ class GridHistory:
         that a call's bounds need). Wider costs more sources, but a carried hull then follows an
         obstacle from further away, so its bound is narrower by the time the obstacle comes near."""
         self.prior_levels = PRIOR_LEVELS  # the refinements of a carried hull (a lever may change it)
+        self.paint_levels = 1  # the last levels whose kept boxes paint the bound (:func:`track`; a lever may set 2)
         self.frames: list[torch.Tensor] = []
         self.moving: torch.Tensor | None = None
         self._changed: torch.Tensor | None = None
@@ -138,7 +139,7 @@ class GridHistory:
     def subset(self, rows: torch.Tensor) -> GridHistory:
         """The memory of the robots ``rows`` alone (a view for planning part of the batch)."""
         part = GridHistory(self.settle, self.depth, self.levels, self.carry, self.track_radius)
-        part.prior_levels = self.prior_levels
+        part.prior_levels, part.paint_levels = self.prior_levels, self.paint_levels
         part.frames = [f[rows] for f in self.frames]
         if self.moving is not None:
             part.moving, part._changed = self.moving[rows], self._changed[rows]
@@ -170,7 +171,7 @@ class GridHistory:
             least = self.track_radius if track_radius is None else track_radius
             sources = near <= max(tracked_radius(reach, max(steps)), least or 0)
             prior = self._prior(n) if self.carry else None
-        levels = (self.levels, self.prior_levels)
+        levels = (self.levels, self.prior_levels, self.paint_levels)
         call = (list(self.frames), centre, tuple(steps), reach, exempt_own_cell, sources, prior, levels)
         peer = self._peers_call(call)
         if peer is not None:
@@ -184,7 +185,8 @@ class GridHistory:
                 return out
         if sources is not None and tracks is None:
             tracks = track(self.frames, sources=sources, levels=self.levels, prior=prior,
-                           prior_levels=self.prior_levels, tables=self._summed())  # fmt: skip
+                           prior_levels=self.prior_levels, tables=self._summed(),
+                           paint_levels=self.paint_levels)  # fmt: skip
         out = self._reachable_around(centre, steps, cell_size, reach, exempt_own_cell)
         if tracks is not None:
             if self.carry:
