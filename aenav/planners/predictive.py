@@ -41,7 +41,8 @@ class PredictivePlanner:
 
     def __init__(self, horizon: int = HORIZON, branching: int = 8, beam: int = 16, settle: int = 5,
                  map_size: float = 4.0, step_size: float = 0.1, risk: float = 0.0,
-                 depth: int = 3, carry: bool = False, track_radius: int | None = None) -> None:  # fmt: skip
+                 depth: int = 3, carry: bool = False, track_radius: int | None = None,
+                 track_bins: int | None = None) -> None:  # fmt: skip
         check_search(horizon=horizon, branching=branching, beam=beam)
         check_real("risk", risk, positive=False)
         self.horizon, self.branching, self.beam = horizon, branching, beam
@@ -49,10 +50,11 @@ class PredictivePlanner:
         """Weight (metres) of a node's risk in the search's ranking on moving maps: the share of the
         3×3 cells around it where an obstacle can be one step later (0: none, the committed planner)."""
         self.map_size, self.step_size = map_size, step_size
-        self.history = GridHistory(settle, depth, carry=carry, track_radius=track_radius)
+        self.history = GridHistory(settle, depth, carry=carry, track_radius=track_radius, bins=track_bins)
         """``depth`` grids remembered (3: the committed planner; more also tests motion hypotheses against
         the older ones, :mod:`aenav.shield.tracked`, carried from grid to grid with ``carry``, for the
-        obstacles within ``track_radius`` cells)."""
+        obstacles within ``track_radius`` cells, kept per velocity bin with ``track_bins``:
+        :mod:`aenav.shield.binned`)."""
         self._fields = FieldCache()
         self.searched: list[torch.Tensor] = []
         """What the last plan searched against, step ``k`` of the horizon each ``[R, N, N]`` (float 0/1,

@@ -8,6 +8,7 @@ import math
 
 import torch
 
+from aenav.shield.binned import track_binned
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import LEVELS, PRIOR_LEVELS, Tracks, summed, track
 from aenav.task.config import check_int
@@ -22,7 +23,7 @@ class GridHistory:
     a moving map for a still one.)"""
 
     def __init__(self, settle: int = 1, depth: int = 3, levels: int = LEVELS, carry: bool = False,
-                 track_radius: int | None = None) -> None:  # fmt: skip
+                 track_radius: int | None = None, bins: int | None = None) -> None:  # fmt: skip
         check_int("settle", settle, minimum=1)
         check_int("depth", depth, minimum=3)
         check_int("levels", levels, minimum=0)
@@ -30,6 +31,8 @@ class GridHistory:
             raise ValueError(f"carry must be a bool, got {carry!r}")
         if track_radius is not None:
             check_int("track_radius", track_radius, minimum=0)
+        if bins is not None:
+            check_int("bins", bins, minimum=1)
         self.settle, self.depth, self.levels, self.carry = settle, depth, levels, carry
         """``levels``: the refinements of the longer history's motion hypotheses (:func:`track`);
         ``carry``: each grid's hypotheses start from the last grid's, moved a step on (``prior``), where
@@ -38,8 +41,10 @@ class GridHistory:
         """Cells around each robot whose obstacles the longer history tracks, at least (None: those
         that a call's bounds need). Wider costs more sources, but a carried hull then follows an
         obstacle from further away, so its bound is narrower by the time the obstacle comes near."""
+        self.bins = bins
+        """The longer history's hypotheses kept per velocity bin, ``bins`` per cell per step and axis, and
+        carried box by box (:mod:`aenav.shield.binned`); None: one hull per source (:func:`track`)."""
         self.prior_levels = PRIOR_LEVELS  # the refinements of a carried hull (a lever may change it)
-        self.paint_levels = 1  # the last levels whose kept boxes paint the bound (:func:`track`; a lever may set 2)
         self.frames: list[torch.Tensor] = []
         self.moving: torch.Tensor | None = None
         self._changed: torch.Tensor | None = None
@@ -138,8 +143,8 @@ class GridHistory:
 
     def subset(self, rows: torch.Tensor) -> GridHistory:
         """The memory of the robots ``rows`` alone (a view for planning part of the batch)."""
-        part = GridHistory(self.settle, self.depth, self.levels, self.carry, self.track_radius)
-        part.prior_levels, part.paint_levels = self.prior_levels, self.paint_levels
+        part = GridHistory(self.settle, self.depth, self.levels, self.carry, self.track_radius, self.bins)
+        part.prior_levels = self.prior_levels
         part.frames = [f[rows] for f in self.frames]
         if self.moving is not None:
             part.moving, part._changed = self.moving[rows], self._changed[rows]
@@ -171,7 +176,7 @@ class GridHistory:
             least = self.track_radius if track_radius is None else track_radius
             sources = near <= max(tracked_radius(reach, max(steps)), least or 0)
             prior = self._prior(n) if self.carry else None
-        levels = (self.levels, self.prior_levels, self.paint_levels)
+        levels = (self.levels, self.prior_levels, self.bins)
         call = (list(self.frames), centre, tuple(steps), reach, exempt_own_cell, sources, prior, levels)
         peer = self._peers_call(call)
         if peer is not None:
@@ -184,9 +189,13 @@ class GridHistory:
                 self._made = {"call": call, "tracks": tracks, "out": out}
                 return out
         if sources is not None and tracks is None:
-            tracks = track(self.frames, sources=sources, levels=self.levels, prior=prior,
-                           prior_levels=self.prior_levels, tables=self._summed(),
-                           paint_levels=self.paint_levels)  # fmt: skip
+            if self.bins is None:
+                tracks = track(self.frames, sources=sources, levels=self.levels, prior=prior,
+                               prior_levels=self.prior_levels, tables=self._summed())  # fmt: skip
+            else:
+                tracks = track_binned(self.frames, sources=sources, levels=self.levels, prior=prior,
+                                      prior_levels=self.prior_levels, tables=self._summed(),
+                                      bins=self.bins)  # fmt: skip
         out = self._reachable_around(centre, steps, cell_size, reach, exempt_own_cell)
         if tracks is not None:
             if self.carry:

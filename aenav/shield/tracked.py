@@ -78,44 +78,28 @@ class Tracks:
     its last refinement (for the bound) and their hull (carried to the next grid: ``prior``)."""
 
     def __init__(self, cells: torch.Tensor, hull: torch.Tensor, source: torch.Tensor, boxes: torch.Tensor,
-                 batch: int, n: int, carried: torch.Tensor | None = None,
-                 before: tuple[torch.Tensor, torch.Tensor] | None = None) -> None:  # fmt: skip
+                 batch: int, n: int, carried: torch.Tensor | None = None) -> None:  # fmt: skip
         self.cells, self.hull = cells, hull
         """``[M, 3]`` (batch, row, column) and ``[M, 8]``: the sources and their hulls."""
         self.carried = torch.zeros(len(cells), dtype=torch.bool, device=cells.device) if carried is None else carried
         """``[M]`` bool: the sources that started from a carried hull (``prior``), not from scratch."""
         self.source, self.boxes = source, boxes
         """``[K]`` (index into :attr:`cells`) and ``[K, 8]``: the boxes that the bound is painted from."""
-        self.before = before
-        """``(source, boxes)`` as above, of each source's level before its last (its last where it had
-        one level only), or None (:func:`track`'s ``paint_levels`` 1). A level splits one axis, so its
-        kept boxes are fine along that axis and as wide as the hull along the other; the last two
-        levels split both, and each union covers every obstacle of its sources, so the bound is the
-        intersection of their two paintings."""
         self.batch, self.n = batch, n
 
     def bound(self, steps: tuple[int, ...]) -> tuple[torch.Tensor, ...]:
         """Per ``k`` of ``steps``, ``[B, N, N]`` bool: where the sources' obstacles may be ``k`` steps on."""
         _check_steps(steps)
-        out = _paint(self.cells[self.source], self.boxes, steps, self.batch, self.n)
-        if self.before is None:
-            return out
-        source, boxes = self.before
-        earlier = _paint(self.cells[source], boxes, steps, self.batch, self.n)
-        return tuple(a & b for a, b in zip(out, earlier, strict=True))
+        return _paint(self.cells[self.source], self.boxes, steps, self.batch, self.n)
 
     def same_as(self, other: Tracks) -> bool:
         """Whether ``other`` holds the very same tracks (so whatever is made from either is the same)."""
         if self is other:
             return True
         fields = ("cells", "hull", "carried", "source", "boxes")
-        if (self.before is None) != (other.before is None):
-            return False
-        pairs = [(getattr(self, f), getattr(other, f)) for f in fields]
-        if self.before is not None:
-            pairs += list(zip(self.before, other.before, strict=True))
         return (self.batch, self.n) == (other.batch, other.n) and all(
-            a.shape == b.shape and torch.equal(a, b) for a, b in pairs
+            getattr(self, f).shape == getattr(other, f).shape and torch.equal(getattr(self, f), getattr(other, f))
+            for f in fields
         )
 
     def rows(self, mask: torch.Tensor, *, renumber: bool = True) -> Tracks:
@@ -126,14 +110,8 @@ class Tracks:
         if renumber:
             cells, batch = cells.clone(), int(mask.sum())
             cells[:, 0] = (mask.long().cumsum(0) - 1)[cells[:, 0]]
-        number = keep.long().cumsum(0) - 1
-        before = None
-        if self.before is not None:
-            source, boxes = self.before
-            kept_before = mask[self.cells[source, 0]]
-            before = (number[source[kept_before]], boxes[kept_before])
-        return Tracks(cells, self.hull[keep], number[self.source[kept]], self.boxes[kept], batch, self.n,
-                      self.carried[keep], before)  # fmt: skip
+        source = (keep.long().cumsum(0) - 1)[self.source[kept]]
+        return Tracks(cells, self.hull[keep], source, self.boxes[kept], batch, self.n, self.carried[keep])
 
 
 def track(
@@ -145,7 +123,6 @@ def track(
     prior: Tracks | None = None,
     prior_levels: int = PRIOR_LEVELS,
     tables: Sequence[torch.Tensor] | None = None,
-    paint_levels: int = 1,
 ) -> Tracks:
     """The motion hypotheses of :func:`tracked`, kept. With ``prior``, the tracks of the grid before
     the newest (the same robots; a robot left out of it starts afresh), a source whose obstacles were
@@ -153,17 +130,13 @@ def track(
     times; the others, as without one, ``levels`` times. Sound either way: a carried hull holds every
     obstacle that it held, moved one step on; a source that one of the cells around it may have fed
     untracked (a cell outside the last sources) or through a reflection starts afresh. ``tables``:
-    :func:`summed` of each frame but the newest, where the caller keeps them from call to call.
-    ``paint_levels`` (1 or 2): the bound is painted from the last level's kept boxes (1), or is the
-    intersection of the last two levels' paintings (2, :attr:`Tracks.before`): narrower, as sound."""
+    :func:`summed` of each frame but the newest, where the caller keeps them from call to call."""
     if not frames:
         raise ValueError("tracked needs at least one grid")
     if not (isinstance(speed, int | float) and not isinstance(speed, bool) and 0 < speed <= 1):
         raise ValueError(f"speed must be a number in (0, 1] cells per step, got {speed!r}")
     check_int("levels", levels, minimum=0)
     check_int("prior_levels", prior_levels, minimum=0)
-    if paint_levels not in (1, 2) or isinstance(paint_levels, bool):
-        raise ValueError(f"paint_levels must be 1 or 2, got {paint_levels!r}")
     grids = torch.stack([f > 0.5 for f in frames])  # [H, B, N, N]
     now = grids[-1]
     batch, n = now.shape[0], now.shape[-1]
@@ -185,9 +158,7 @@ def track(
         raise ValueError(f"tables must hold one table per frame but the newest, got {len(tables)} for {len(frames)}")
     past = _Past(torch.stack(list(tables)), n, hull.dtype)
     here, base = cells[:, 1:, None].to(hull.dtype), past.base(cells)  # per source, once for every level
-    unrefined = need.eq(0).nonzero().squeeze(1)
-    done_source, done_boxes = [unrefined], [hull[unrefined]]
-    before_source, before_boxes = [unrefined], [hull[unrefined]]  # paint_levels == 2 only
+    done_source, done_boxes = [need.eq(0).nonzero().squeeze(1)], [hull[need.eq(0)]]
     active = None
     for level in range(int(need.max()) if need.numel() else 0):
         if level in (0, levels, prior_levels):  # the sources still refined change only where some need ends
@@ -200,12 +171,7 @@ def track(
         last = need[source] == level + 1  # sources refined for the last time: their boxes paint the bound
         done_source.append(source[last])
         done_boxes.append(boxes[last])
-        if paint_levels == 2:  # and the level before (the last, where it is the only one)
-            one_before = (need[source] == level + 2) | (last & (need[source] == 1))
-            before_source.append(source[one_before])
-            before_boxes.append(boxes[one_before])
-    before = (torch.cat(before_source), torch.cat(before_boxes)) if paint_levels == 2 else None
-    return Tracks(cells, hull, torch.cat(done_source), torch.cat(done_boxes), batch, n, warm, before)
+    return Tracks(cells, hull, torch.cat(done_source), torch.cat(done_boxes), batch, n, warm)
 
 
 def _check_steps(steps: tuple[int, ...]) -> None:
@@ -222,16 +188,7 @@ def _carried(cells: torch.Tensor, before: torch.Tensor, prior: Tracks, n: int) -
     """``[M, 8]`` and ``[M]`` bool: each source's hull of the carried boxes that reach its cell, and
     whether it may use it: every occupied cell around it in the grid ``before`` was a source of
     ``prior``, none of whose obstacles may have reflected since, and some carried box reaches it."""
-    around = cells[:, None, 1:] + _AROUND.to(cells.device)  # [M, 9, 2]
-    inside = ((around >= 0) & (around < n)).all(-1)
-    around = around.clamp(0, n - 1)
-    flat = (cells[:, :1] * n + around[..., 0]) * n + around[..., 1]  # [M, 9]
-    index = torch.full((before.numel(),), -1, dtype=torch.long, device=cells.device)
-    prior_flat = (prior.cells[:, 0] * n + prior.cells[:, 1]) * n + prior.cells[:, 2]
-    index[prior_flat] = torch.arange(prior.cells.shape[0], device=cells.device)
-    index = index[flat]
-    known = inside & (index >= 0)
-    unknown = (inside & before.reshape(-1)[flat] & ~known).any(1)
+    around, index, known, unknown = _neighbours(cells, before, prior, n)
     hulls = torch.cat([prior.hull, prior.hull.new_zeros(1, 8)])  # a last row for the cells it never tracked
     box = hulls[index]  # [M, 9, 8]
     place_lo, place_hi, vel_lo, vel_hi = (box[..., [i, i + 4]] for i in range(4))  # [M, 9, 2] each
@@ -245,6 +202,24 @@ def _carried(cells: torch.Tensor, before: torch.Tensor, prior: Tracks, n: int) -
     highs = [torch.where(reaches[..., None], x, -far).amax(1) for x in (hi.clamp(0, 1), vel_hi)]
     out = torch.stack([lows[0], highs[0], lows[1], highs[1]], -1)  # [M, 2 axes, 4]
     return out.flatten(1), ~unknown & ~reflected & reaches.any(1)
+
+
+def _neighbours(cells: torch.Tensor, before: torch.Tensor, prior: Tracks, n: int
+                ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]:  # fmt: skip
+    """What a carry needs of each source's 3×3 cells in the grid ``before``: the cells ``[M, 9, 2]``
+    (clamped to the map), the index of ``prior``'s source there ``[M, 9]`` (−1: none), whether it
+    is one ``[M, 9]``, and whether an occupied cell there was none of ``prior``'s sources ``[M]``."""
+    around = cells[:, None, 1:] + _AROUND.to(cells.device)  # [M, 9, 2]
+    inside = ((around >= 0) & (around < n)).all(-1)
+    around = around.clamp(0, n - 1)
+    flat = (cells[:, :1] * n + around[..., 0]) * n + around[..., 1]  # [M, 9]
+    index = torch.full((before.numel(),), -1, dtype=torch.long, device=cells.device)
+    prior_flat = (prior.cells[:, 0] * n + prior.cells[:, 1]) * n + prior.cells[:, 2]
+    index[prior_flat] = torch.arange(prior.cells.shape[0], device=cells.device)
+    index = index[flat]
+    known = inside & (index >= 0)
+    unknown = (inside & before.reshape(-1)[flat] & ~known).any(1)
+    return around, index, known, unknown
 
 
 def _first_boxes(m: int, speed: float, device: torch.device) -> torch.Tensor:

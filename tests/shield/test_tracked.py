@@ -348,31 +348,3 @@ def test_a_peer_that_saw_other_grids_is_not_taken():
             bounds.append(history.bounds_around(position, (1, 2), cell_size=0.1, reach=3))
         assert all(torch.equal(x, y) for x, y in zip(bounds[1], bounds[2], strict=True))
     assert with_peer._tracks is not peer._tracks
-
-
-@pytest.mark.parametrize("v_max", [0.5, 1.0])
-def test_a_bound_painted_from_two_levels_stays_sound_and_inside_the_one_level_bound(v_max):
-    """``paint_levels=2`` intersects the last two levels' paintings: every obstacle still inside, from
-    the first grid on (carried hulls and sources afresh alike), and never a cell the last level alone leaves out."""
-    grids = _grids(v_max, batch=12, steps=30)
-    position = torch.rand(12, 2, generator=torch.Generator().manual_seed(1)) * 4
-    near = _near(position, 4)
-    one, two = GridHistory(depth=8, carry=True), GridHistory(depth=8, carry=True)
-    one.prior_levels = two.prior_levels = 4
-    two.paint_levels = 2
-    narrower = 0
-    for t, grid in enumerate(grids[:-3]):
-        bounds = []
-        for history in (one, two):
-            history.update(grid)
-            bounds.append(history.bounds_around(position, (1, 2, 3), cell_size=0.1, reach=4, exempt_own_cell=False))
-        for k, (wide, narrow) in enumerate(zip(*bounds, strict=True), 1):
-            assert not ((grids[t + k] > 0.5) & near & ~narrow).any(), f"an obstacle left the {k}-step bound at t={t}"
-            assert not (narrow & ~wide).any()
-            narrower += int((wide & ~narrow).sum())
-    assert narrower > 0
-
-
-def test_a_bad_paint_levels_names_it():
-    with pytest.raises(ValueError, match="paint_levels must be 1 or 2, got 3"):
-        track([torch.zeros(1, 8, 8)] * 2, paint_levels=3)

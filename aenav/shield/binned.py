@@ -1,0 +1,171 @@
+"""The tracked bound with a source's hypotheses kept per velocity bin, carried box by box.
+
+:mod:`aenav.shield.tracked` keeps one box per source, the hull of its kept hypotheses. What the
+frames allow is a thin diagonal in (place, velocity): a fast obstacle's place and speed trade off
+against each other. Its hull spans the whole cell and a wide range of speeds (levers/information/),
+and the hull, not the diagonal, is what is carried to the next grid, so the frames beyond the history
+add little. Here a source keeps one box per velocity bin (``bins`` per cell per step and axis: the
+hull of its kept hypotheses whose velocity lies in that bin), and each box is carried to the next grid
+on its own: moved a step on and cut into the cells it reaches. A source of the new grid starts from
+the pieces that reach its cell, refined ``prior_levels`` times, so the diagonal is kept, and it narrows
+grid by grid as the exact set does. Sound for the same reasons as :func:`~aenav.shield.tracked.track`:
+every piece holds every obstacle its box held, moved one step on; the cells a source may have been fed
+from untracked, or through a reflection, start afresh (``tests/shield/test_binned.py``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import torch
+
+from aenav.shield.tracked import (
+    _EPS,
+    LEVELS,
+    PRIOR_LEVELS,
+    Tracks,
+    _consistent,
+    _first_boxes,
+    _neighbours,
+    _Past,
+    _split,
+    summed,
+)
+from aenav.task.config import check_int
+
+BINS = 8
+"""Velocity bins per cell per step and axis (8: a quarter of a cell per step wide at the task's speed limit)."""
+
+_SIGN = torch.tensor([1.0, -1.0] * 4)
+"""A box's low faces (kept) and high faces (negated): one ``amin`` takes a hull's every face."""
+
+
+class BinnedTracks(Tracks):
+    """:class:`Tracks` whose hypotheses are boxes per source and velocity bin: :attr:`hull` ``[U, 8]``
+    holds them, :attr:`unit` ``[U]`` their sources; the bound is painted from them."""
+
+    def __init__(self, cells: torch.Tensor, unit: torch.Tensor, boxes: torch.Tensor, batch: int, n: int,
+                 carried: torch.Tensor, bins: int) -> None:  # fmt: skip
+        super().__init__(cells, boxes, unit, boxes, batch, n, carried)
+        self.unit, self.bins = unit, bins
+
+    def same_as(self, other: Tracks) -> bool:
+        return isinstance(other, BinnedTracks) and self.bins == other.bins and super().same_as(other)
+
+    def rows(self, mask: torch.Tensor, *, renumber: bool = True) -> BinnedTracks:
+        keep = mask[self.cells[:, 0]]
+        cells, batch = self.cells[keep], self.batch
+        if renumber:
+            cells, batch = cells.clone(), int(mask.sum())
+            cells[:, 0] = (mask.long().cumsum(0) - 1)[cells[:, 0]]
+        kept = keep[self.unit]
+        unit = (keep.long().cumsum(0) - 1)[self.unit[kept]]
+        return BinnedTracks(cells, unit, self.hull[kept], batch, self.n, self.carried[keep], self.bins)
+
+
+def track_binned(
+    frames: Sequence[torch.Tensor],
+    *,
+    sources: torch.Tensor | None = None,
+    speed: float = 1.0,
+    levels: int = LEVELS,
+    prior: Tracks | None = None,
+    prior_levels: int = PRIOR_LEVELS,
+    tables: Sequence[torch.Tensor] | None = None,
+    bins: int = BINS,
+) -> BinnedTracks:
+    """:func:`~aenav.shield.tracked.track`, a source's hypotheses kept per velocity bin (module doc).
+    A ``prior`` that is not :class:`BinnedTracks` of the same ``bins`` is not carried."""
+    if not frames:
+        raise ValueError("tracked needs at least one grid")
+    if not (isinstance(speed, int | float) and not isinstance(speed, bool) and 0 < speed <= 1):
+        raise ValueError(f"speed must be a number in (0, 1] cells per step, got {speed!r}")
+    check_int("levels", levels, minimum=0)
+    check_int("prior_levels", prior_levels, minimum=0)
+    check_int("bins", bins, minimum=1)
+    grids = torch.stack([f > 0.5 for f in frames])  # [H, B, N, N]
+    now = grids[-1]
+    batch, n, device = now.shape[0], now.shape[-1], now.device
+    cells = (now if sources is None else now & sources).nonzero()  # [M, 3]: batch, row, column
+    m = cells.shape[0]
+    unit, boxes = torch.arange(m, device=device), _first_boxes(m, speed, device)
+    warm = torch.zeros(m, dtype=torch.bool, device=device)
+    if grids.shape[0] == 1:
+        return BinnedTracks(cells, unit, boxes, batch, n, warm, bins)
+    if isinstance(prior, BinnedTracks) and prior.bins == bins:
+        if prior.batch != batch or prior.n != n:
+            raise ValueError(f"prior tracks {prior.batch}×{prior.n}² for grids {batch}×{n}²")
+        warm, piece_unit, pieces = _carried_pieces(cells, grids[-2], prior, n)
+        cold = (~warm).nonzero().squeeze(1)
+        unit, boxes = _merge(torch.cat([piece_unit, cold]), torch.cat([pieces, boxes[cold]]), bins, speed)
+    if tables is None:
+        tables = [summed(f) for f in grids[:-1]]
+    elif len(tables) != len(frames) - 1:
+        raise ValueError(f"tables must hold one table per frame but the newest, got {len(tables)} for {len(frames)}")
+    past = _Past(torch.stack(list(tables)), n, boxes.dtype)
+    need = torch.where(warm, prior_levels, levels)
+    for level in range(int(need.max()) if m else 0):
+        active = need[unit] > level
+        source, box = unit[active], boxes[active]
+        children_of = source.repeat_interleave(16)
+        children = _split(box, level % 2)
+        keep = _consistent(cells[children_of, 1:, None].to(box.dtype), past.base(cells[children_of]), children,
+                           past, speed)  # fmt: skip
+        kept = children_of[keep]
+        # A source none of whose children passes (float slack alone decides that) keeps its boxes.
+        has = torch.zeros(m, dtype=torch.bool, device=device)
+        has[kept] = True
+        lost = ~has[source]
+        unit, boxes = _merge(torch.cat([kept, source[lost], unit[~active]]),
+                             torch.cat([children[keep], box[lost], boxes[~active]]), bins, speed)  # fmt: skip
+    return BinnedTracks(cells, unit, boxes, batch, n, warm, bins)
+
+
+def _merge(unit: torch.Tensor, boxes: torch.Tensor, bins: int, speed: float) -> tuple[torch.Tensor, torch.Tensor]:
+    """One box per source and velocity bin (of each box's middle velocity, per axis): the hull of its boxes."""
+    middle = (boxes[:, [2, 6]] + boxes[:, [3, 7]]) / 2  # [K, 2] velocities, rows and columns
+    bin_ = ((middle / speed + 1) * (bins / 2)).floor().long().clamp(0, bins - 1)
+    key = (unit * bins + bin_[:, 0]) * bins + bin_[:, 1]
+    keys, which = torch.unique(key, return_inverse=True)
+    sign = _SIGN.to(boxes.device, boxes.dtype)
+    far = torch.full((len(keys), 8), torch.inf, device=boxes.device, dtype=boxes.dtype)
+    hull = far.scatter_reduce(0, which[:, None].expand(-1, 8), boxes * sign, "amin").mul_(sign)
+    return keys // (bins * bins), hull
+
+
+_REACH = torch.tensor([[dr, dc] for dr in range(3) for dc in range(3)])
+"""The cells a moved box can reach, from the cell of its lowest corner (it is under two cells wide)."""
+
+
+def _carried_pieces(cells: torch.Tensor, before: torch.Tensor, prior: BinnedTracks, n: int
+                    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:  # fmt: skip
+    """Whether each source may start from the carried boxes ``[M]`` (every occupied cell around it in
+    the grid ``before`` was a source of ``prior``, none of whose boxes may have reflected since, and some
+    box reaches it), and the pieces for those that may: each box of ``prior`` moved a step on and cut
+    into the cells it reaches, as their sources ``[P]`` and boxes ``[P, 8]``."""
+    _, index, known, unknown = _neighbours(cells, before, prior, n)
+    box = prior.hull.view(-1, 2, 4)  # [U, axis, (place lo, hi, velocity lo, hi)]
+    here = prior.cells[prior.unit, 1:].to(box.dtype)  # [U, 2]
+    lo = here + box[..., 0] + box[..., 2] - _EPS  # where the box puts its obstacle now, had it not reflected
+    hi = here + box[..., 1] + box[..., 3] + _EPS
+    reflects = torch.zeros(len(prior.cells), dtype=torch.bool, device=cells.device)
+    reflects[prior.unit[((lo <= 0) | (hi >= n)).any(1)]] = True
+    reflected = (known & reflects[index.clamp(min=0)]).any(1)
+    at = lo.floor().long()[:, None] + _REACH.to(cells.device)  # [U, 9, 2]
+    reached = (at <= hi.floor().long()[:, None]).all(-1) & ((at >= 0) & (at < n)).all(-1)
+    spot = torch.full((before.numel(),), -1, dtype=torch.long, device=cells.device)
+    spot[(cells[:, 0] * n + cells[:, 1]) * n + cells[:, 2]] = torch.arange(len(cells), device=cells.device)
+    batch = prior.cells[prior.unit, 0]
+    source = spot[(batch[:, None] * n + at[..., 0].clamp(0, n - 1)) * n + at[..., 1].clamp(0, n - 1)]  # [U, 9]
+    reached &= source >= 0
+    reaches = torch.zeros(len(cells), dtype=torch.bool, device=cells.device)
+    reaches[source[reached]] = True
+    warm = ~unknown & ~reflected & reaches
+    which, slot = reached.nonzero().unbind(1)
+    pieces = box[which].clone()
+    corner = at[which, slot].to(box.dtype)
+    pieces[..., 0] = (lo[which] - corner).clamp(0, 1)
+    pieces[..., 1] = (hi[which] - corner).clamp(0, 1)
+    source = source[which, slot]
+    use = warm[source]
+    return warm, source[use], pieces[use].flatten(1)
