@@ -58,3 +58,23 @@ def moving_grids(v_max: float, batch: int, steps: int, seed: int) -> list[torch.
         state, _ = task.step(state, torch.zeros(batch))
         grids.append(state.grid)
     return grids
+
+
+def one_obstacle_grids(velocity: tuple[float, float], steps: int = 12) -> list[torch.Tensor]:
+    """The 40×40 grids of one obstacle from (2.03, 1.57) m at ``velocity`` (m/s), reflections included."""
+    from aenav.task.obstacles import move_obstacles, rasterise
+
+    centre, v = torch.tensor([[[2.03, 1.57]]]), torch.tensor([[velocity]])
+    active = torch.ones(1, 1, dtype=torch.bool)
+    grids = []
+    for _ in range(steps):
+        grids.append(rasterise(centre, active, 40, 0.1))
+        centre, v = move_obstacles(centre, v, 0.1, 4.0)
+    return grids
+
+
+def cells_near(position: torch.Tensor, reach: int, n: int = 40) -> torch.Tensor:
+    """``[B, n, n]`` bool: the cells within ``reach`` cells (Chebyshev) of each robot's cell (0.1 m cells)."""
+    centre = (position / 0.1).floor().long().clamp(0, n - 1).flip(-1)
+    cells = torch.arange(n)
+    return (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :]) <= reach

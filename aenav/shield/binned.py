@@ -8,9 +8,10 @@ add little. Here a source keeps one box per velocity bin (``bins`` per cell per 
 hull of its kept hypotheses whose velocity lies in that bin), and each box is carried to the next grid
 on its own: moved a step on and cut into the cells it reaches. A source of the new grid starts from
 the pieces that reach its cell, refined ``prior_levels`` times, so the diagonal is kept, and it narrows
-grid by grid as the exact set does. Sound for the same reasons as :func:`~aenav.shield.tracked.track`:
+grid by grid, down to the bins' width. Sound for the same reasons as :func:`~aenav.shield.tracked.track`:
 every piece holds every obstacle its box held, moved one step on; the cells a source may have been fed
-from untracked, or through a reflection, start afresh (``tests/shield/test_binned.py``).
+from untracked, or through a reflection, start afresh (``tests/shield/``). Reached through
+:func:`~aenav.shield.tracked.track`'s ``bins``.
 """
 
 from __future__ import annotations
@@ -21,8 +22,6 @@ import torch
 
 from aenav.shield.tracked import (
     _EPS,
-    LEVELS,
-    PRIOR_LEVELS,
     Tracks,
     _consistent,
     _first_boxes,
@@ -31,10 +30,10 @@ from aenav.shield.tracked import (
     _split,
     summed,
 )
-from aenav.task.config import check_int
 
 BINS = 8
-"""Velocity bins per cell per step and axis (8: a quarter of a cell per step wide at the task's speed limit)."""
+"""Velocity bins per cell per step and axis that :class:`~aenav.planners.TrackedPlanner` is measured with
+(``levers/tracked_bins/``; 8: a quarter of a cell per step wide at the task's speed limit)."""
 
 _SIGN = torch.tensor([1.0, -1.0] * 4)
 """A box's low faces (kept) and high faces (negated): one ``amin`` takes a hull's every face."""
@@ -53,36 +52,18 @@ class BinnedTracks(Tracks):
         return isinstance(other, BinnedTracks) and self.bins == other.bins and super().same_as(other)
 
     def rows(self, mask: torch.Tensor, *, renumber: bool = True) -> BinnedTracks:
-        keep = mask[self.cells[:, 0]]
-        cells, batch = self.cells[keep], self.batch
-        if renumber:
-            cells, batch = cells.clone(), int(mask.sum())
-            cells[:, 0] = (mask.long().cumsum(0) - 1)[cells[:, 0]]
+        keep, cells, batch, number = self._kept_cells(mask, renumber)
         kept = keep[self.unit]
-        unit = (keep.long().cumsum(0) - 1)[self.unit[kept]]
-        return BinnedTracks(cells, unit, self.hull[kept], batch, self.n, self.carried[keep], self.bins)
+        return BinnedTracks(cells, number[self.unit[kept]], self.hull[kept], batch, self.n, self.carried[keep],
+                            self.bins)  # fmt: skip
 
 
-def track_binned(
-    frames: Sequence[torch.Tensor],
-    *,
-    sources: torch.Tensor | None = None,
-    speed: float = 1.0,
-    levels: int = LEVELS,
-    prior: Tracks | None = None,
-    prior_levels: int = PRIOR_LEVELS,
-    tables: Sequence[torch.Tensor] | None = None,
-    bins: int = BINS,
-) -> BinnedTracks:
-    """:func:`~aenav.shield.tracked.track`, a source's hypotheses kept per velocity bin (module doc).
-    A ``prior`` that is not :class:`BinnedTracks` of the same ``bins`` is not carried."""
-    if not frames:
-        raise ValueError("tracked needs at least one grid")
-    if not (isinstance(speed, int | float) and not isinstance(speed, bool) and 0 < speed <= 1):
-        raise ValueError(f"speed must be a number in (0, 1] cells per step, got {speed!r}")
-    check_int("levels", levels, minimum=0)
-    check_int("prior_levels", prior_levels, minimum=0)
-    check_int("bins", bins, minimum=1)
+def track_binned(frames: Sequence[torch.Tensor], sources: torch.Tensor | None, speed: float, levels: int,
+                 prior: Tracks | None, prior_levels: int, tables: Sequence[torch.Tensor] | None,
+                 bins: int) -> BinnedTracks:  # fmt: skip
+    """:func:`~aenav.shield.tracked.track` with ``bins`` (which checks the arguments and calls this): a
+    source's hypotheses kept per velocity bin (module doc). A ``prior`` that is not
+    :class:`BinnedTracks` of the same ``bins`` is not carried."""
     grids = torch.stack([f > 0.5 for f in frames])  # [H, B, N, N]
     now = grids[-1]
     batch, n, device = now.shape[0], now.shape[-1], now.device

@@ -105,13 +105,20 @@ class Tracks:
     def rows(self, mask: torch.Tensor, *, renumber: bool = True) -> Tracks:
         """The tracks of the robots of ``mask`` ``[B]`` alone: a batch of them, numbered as ``x[mask]``
         would be, or (``renumber=False``) the same batch, the other robots untracked."""
-        keep, kept = mask[self.cells[:, 0]], mask[self.cells[self.source, 0]]
+        keep, cells, batch, number = self._kept_cells(mask, renumber)
+        kept = mask[self.cells[self.source, 0]]
+        return Tracks(cells, self.hull[keep], number[self.source[kept]], self.boxes[kept], batch, self.n,
+                      self.carried[keep])  # fmt: skip
+
+    def _kept_cells(self, mask: torch.Tensor, renumber: bool) -> tuple[torch.Tensor, torch.Tensor, int, torch.Tensor]:
+        """For :meth:`rows`: which sources are kept ``[M]``, their cells, the batch, and each kept
+        source's new index (by old index ``[M]``)."""
+        keep = mask[self.cells[:, 0]]
         cells, batch = self.cells[keep], self.batch
         if renumber:
             cells, batch = cells.clone(), int(mask.sum())
             cells[:, 0] = (mask.long().cumsum(0) - 1)[cells[:, 0]]
-        source = (keep.long().cumsum(0) - 1)[self.source[kept]]
-        return Tracks(cells, self.hull[keep], source, self.boxes[kept], batch, self.n, self.carried[keep])
+        return keep, cells, batch, keep.long().cumsum(0) - 1
 
 
 def track(
@@ -123,6 +130,7 @@ def track(
     prior: Tracks | None = None,
     prior_levels: int = PRIOR_LEVELS,
     tables: Sequence[torch.Tensor] | None = None,
+    bins: int | None = None,
 ) -> Tracks:
     """The motion hypotheses of :func:`tracked`, kept. With ``prior``, the tracks of the grid before
     the newest (the same robots; a robot left out of it starts afresh), a source whose obstacles were
@@ -130,13 +138,15 @@ def track(
     times; the others, as without one, ``levels`` times. Sound either way: a carried hull holds every
     obstacle that it held, moved one step on; a source that one of the cells around it may have fed
     untracked (a cell outside the last sources) or through a reflection starts afresh. ``tables``:
-    :func:`summed` of each frame but the newest, where the caller keeps them from call to call."""
-    if not frames:
-        raise ValueError("tracked needs at least one grid")
-    if not (isinstance(speed, int | float) and not isinstance(speed, bool) and 0 < speed <= 1):
-        raise ValueError(f"speed must be a number in (0, 1] cells per step, got {speed!r}")
-    check_int("levels", levels, minimum=0)
-    check_int("prior_levels", prior_levels, minimum=0)
+    :func:`summed` of each frame but the newest, where the caller keeps them from call to call.
+    ``bins``: keep each source's hypotheses per velocity bin, ``bins`` per cell per step and axis,
+    carried box by box (:mod:`aenav.shield.binned`); None: one hull per source."""
+    check_track(frames, speed, levels, prior_levels)
+    if bins is not None:
+        from aenav.shield.binned import track_binned  # it builds on this module
+
+        check_int("bins", bins, minimum=1)
+        return track_binned(frames, sources, speed, levels, prior, prior_levels, tables, bins)
     grids = torch.stack([f > 0.5 for f in frames])  # [H, B, N, N]
     now = grids[-1]
     batch, n = now.shape[0], now.shape[-1]
@@ -172,6 +182,16 @@ def track(
         done_source.append(source[last])
         done_boxes.append(boxes[last])
     return Tracks(cells, hull, torch.cat(done_source), torch.cat(done_boxes), batch, n, warm)
+
+
+def check_track(frames: Sequence[torch.Tensor], speed: float, levels: int, prior_levels: int) -> None:
+    """The arguments every tracker takes: some grids, a speed limit in (0, 1] cells per step, levels."""
+    if not frames:
+        raise ValueError("tracked needs at least one grid")
+    if not (isinstance(speed, int | float) and not isinstance(speed, bool) and 0 < speed <= 1):
+        raise ValueError(f"speed must be a number in (0, 1] cells per step, got {speed!r}")
+    check_int("levels", levels, minimum=0)
+    check_int("prior_levels", prior_levels, minimum=0)
 
 
 def _check_steps(steps: tuple[int, ...]) -> None:

@@ -15,8 +15,7 @@ from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import _EPS, _consistent, _Past, summed, track, tracked
 from aenav.task import NavConfig, NavTask
-from aenav.task.obstacles import move_obstacles, rasterise
-from tests.helpers import moving_grids
+from tests.helpers import cells_near, moving_grids, one_obstacle_grids
 
 
 def _grids(v_max: float, batch: int = 24, steps: int = 24) -> list[torch.Tensor]:
@@ -35,19 +34,9 @@ def test_every_obstacle_stays_inside_the_bound(v_max, depth):
             assert not ((grids[t + k] > 0.5) & ~bound).any(), f"an obstacle left the {k}-step bound at t={t}"
 
 
-def _one_obstacle(velocity: tuple[float, float], steps: int = 12) -> list[torch.Tensor]:
-    centre, v = torch.tensor([[[2.03, 1.57]]]), torch.tensor([[velocity]])
-    active = torch.ones(1, 1, dtype=torch.bool)
-    grids = []
-    for _ in range(steps):
-        grids.append(rasterise(centre, active, 40, 0.1))
-        centre, v = move_obstacles(centre, v, 0.1, 4.0)
-    return grids
-
-
 @pytest.mark.parametrize("velocity", [(0.83, -0.41), (0.3, 0.6)])
 def test_a_longer_history_pins_a_fast_obstacle_down(velocity):
-    grids = _one_obstacle(velocity)
+    grids = one_obstacle_grids(velocity)
     three = reachable(grids[6:9], 3)
     longer = tracked(grids[1:9], (3,))[0]
     assert (grids[11] > 0.5)[~longer].sum() == 0
@@ -150,12 +139,6 @@ def test_the_planner_and_the_shield_take_a_depth():
             state, _ = task.step(state, heading)
 
 
-def _near(position: torch.Tensor, reach: int, n: int = 40) -> torch.Tensor:
-    centre = (position / 0.1).floor().long().clamp(0, n - 1).flip(-1)
-    cells = torch.arange(n)
-    return (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :]) <= reach
-
-
 def test_a_wider_track_radius_changes_only_what_is_carried():
     """Speeds are under a cell per step, so obstacles beyond the radius that a call needs cannot reach
     its bounds: without carry a wider radius leaves them as they are; with it, they stay sound."""
@@ -165,7 +148,7 @@ def test_a_wider_track_radius_changes_only_what_is_carried():
     position = torch.rand(8, 2, generator=torch.Generator().manual_seed(1)) * 4
     histories = {(carry, radius): GridHistory(depth=8, carry=carry, track_radius=radius)
                  for carry in (False, True) for radius in (None, 12)}  # fmt: skip
-    near = _near(position, 4)
+    near = cells_near(position, 4)
     for t, grid in enumerate(grids[:-3]):
         bounds = {}
         for key, history in histories.items():
@@ -200,24 +183,25 @@ def test_the_shield_at_the_planners_track_radius_bounds_the_first_step_as_the_pl
     for t in range(14):
         heading = shield.act(state.grid, state.position, state.target)
         if t >= 3:  # four grids: the tracked bound begins
-            close = _near(state.position, 2) & planner.history.moving[:, None, None]
+            close = cells_near(state.position, 2) & planner.history.moving[:, None, None]
             assert torch.equal(seen["near"] & close, planner.searched[0].bool() & close), f"t={t}"
         state, _ = task.step(state, heading)
 
 
+@pytest.mark.parametrize("bins", [None, 8])
 @pytest.mark.parametrize("v_max", [0.5, 1.0])
-def test_hypotheses_carried_from_grid_to_grid_stay_sound(v_max):
+def test_hypotheses_carried_from_grid_to_grid_stay_sound(v_max, bins):
     """The history carries each source's hull to the next grid (reflections and robots' restarts
     included: robots 1 and 4 start other episodes halfway), and refines most sources twice, not
-    eight times."""
+    eight times. So do boxes per velocity bin (``bins``, :mod:`aenav.shield.binned`)."""
     first, other = _grids(v_max, batch=12, steps=30), moving_grids(v_max, batch=12, steps=30, seed=9)
     restarted = torch.tensor([1, 4])
     seen = [g.clone() for g in first]
     for t in range(15, len(seen)):
         seen[t][restarted] = other[t - 15][restarted]
-    history = GridHistory(depth=8, carry=True)
+    history = GridHistory(depth=8, carry=True, bins=bins)
     position = torch.rand(12, 2, generator=torch.Generator().manual_seed(0)) * 4
-    near, carried = _near(position, 4), []
+    near, carried = cells_near(position, 4), []
     for t, grid in enumerate(seen[:-3]):
         if t == 15:
             history.restart(restarted)
@@ -233,11 +217,13 @@ def test_hypotheses_carried_from_grid_to_grid_stay_sound(v_max):
     assert min(carried[6:]) > 0.5  # robots that stand still keep nearly every source's hull
 
 
-def test_a_carried_hull_holds_the_obstacle_through_a_reflection():
-    grids = _one_obstacle((0.9, 0.35), steps=30)  # reaches the border and comes back
+@pytest.mark.parametrize("bins", [None, 8])
+def test_a_carried_hull_holds_the_obstacle_through_a_reflection(bins):
+    """One hull per source, or boxes per velocity bin (:mod:`aenav.shield.binned`), carried alike."""
+    grids = one_obstacle_grids((0.9, 0.35), steps=30)  # reaches the border and comes back
     tracks = None
     for t in range(8, len(grids) - 1):
-        tracks = track(grids[t - 7 : t + 1], prior=tracks)
+        tracks = track(grids[t - 7 : t + 1], prior=tracks, bins=bins)
         (bound,) = tracks.bound((1,))
         assert (grids[t + 1] > 0.5)[~bound].sum() == 0, f"the obstacle left the carried bound at t={t}"
 

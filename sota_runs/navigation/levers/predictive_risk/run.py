@@ -88,6 +88,27 @@ def run_side_by_side(run_row, keys: list[tuple], jobs: int, each) -> None:
             each(key, future.result())
 
 
+def run_resumable(out: Path, command: str, title: str, order: list[tuple], run_row, jobs: int, *, note: str,
+                  shield: str, forecast: str) -> None:  # fmt: skip
+    """Every ``(name, speed)`` of ``order`` by ``run_row``, ``jobs`` at a time, written to ``out``'s
+    ``eval.{json,md}`` after each row. The rows of an earlier run there (same episodes and forecaster)
+    are kept with their own seconds, and only the rest is measured."""
+    done: dict[tuple, dict] = {}
+    if (out / "eval.json").exists():
+        kept = json.loads((out / "eval.json").read_text())
+        if kept.get("episodes") == EPISODES and kept.get("forecast") == forecast:
+            done = {(r["planner"], r["speed"]): r for r in kept["rows"] if (r["planner"], r["speed"]) in order}
+    started = time.time()
+
+    def each(key: tuple, row: dict) -> None:
+        done[key] = row
+        rows = [done[key] for key in order if key in done]
+        result = {"command": command, "episodes": EPISODES, "forecast": forecast, "rows": rows}
+        write_lever(out, title, result, timed_table(command, time.time() - started, rows, note, shield=shield))
+
+    run_side_by_side(run_row, [key for key in order if key not in done], jobs, each)
+
+
 COMMITTED_SHIELD = "the shield is the committed one (three grids), the same help for every planner"
 
 

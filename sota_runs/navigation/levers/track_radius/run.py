@@ -17,9 +17,7 @@ rows at a time. A run that stops keeps its rows in ``eval.json`` and the next on
 
 from __future__ import annotations
 
-import json
 import sys
-import time
 from pathlib import Path
 
 import torch
@@ -36,7 +34,7 @@ SHIELD = (
     "are in `levers/shield_tracked/`"
 )
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import EPISODES, parse_jobs, run_side_by_side, timed_row, timed_table, write_lever  # noqa: E402
+from predictive_risk.run import parse_jobs, run_resumable, timed_row  # noqa: E402
 
 
 def _tracked(radius: int | None):
@@ -78,24 +76,9 @@ def main() -> None:
     out = Path(__file__).parent
     command = "python sota_runs/navigation/levers/track_radius/run.py"
     order = [(name, speed) for speed in SPEEDS for name in ROWS]
-    done: dict[tuple[str, float], dict] = {}
-    if (out / "eval.json").exists():  # an earlier run's rows, kept (with their own seconds)
-        kept = json.loads((out / "eval.json").read_text())
-        if kept.get("episodes") == EPISODES and kept.get("forecast") == FORECAST:
-            done = {
-                (row["planner"], row["speed"]): row for row in kept["rows"] if (row["planner"], row["speed"]) in order
-            }
-    started = time.time()
     note = f"Forecaster `{FORECAST}/forecast.pt`; {jobs} row(s) at a time. "
-
-    def each(key: tuple, row: dict) -> None:
-        done[key] = row
-        rows = [done[key] for key in order if key in done]
-        result = {"command": command, "episodes": EPISODES, "forecast": FORECAST, "rows": rows}
-        table = timed_table(command, time.time() - started, rows, note, shield=SHIELD)
-        write_lever(out, "Which obstacles the tracked bound follows", result, table)
-
-    run_side_by_side(run_row, [key for key in order if key not in done], jobs, each)
+    title = "Which obstacles the tracked bound follows"
+    run_resumable(out, command, title, order, run_row, jobs, note=note, shield=SHIELD, forecast=FORECAST)
     print(f"wrote {out / 'eval.md'}", file=sys.stderr)
 
 
