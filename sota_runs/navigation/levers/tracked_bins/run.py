@@ -8,6 +8,10 @@ grid on its own, so that what the frames beyond the history said is kept (``Trac
 ``ForecastPlanner.load(..., track_bins=8)``). Both bounds are sound (``tests/shield/``).
 
     python sota_runs/navigation/levers/tracked_bins/run.py [--jobs 2]   # -> tracked_bins/eval.{md,json}
+    python sota_runs/navigation/levers/tracked_bins/run.py --latency    # -> tracked_bins/latency.{md,json}
+
+``--latency``: each bare row's ``aenav.evaluation.metrics.latency`` at 1 m/s (one thread, 200 one-robot
+calls), run alone on the machine.
 
 Tuned on training-like episodes: env seeds 7 and 8, never the evaluation suites' seeds nor the MovingAI
 maps; every row on the same episodes, one thread per row, ``--jobs`` rows at a time. A run that stops
@@ -18,14 +22,17 @@ planner tracks.
 
 from __future__ import annotations
 
+import json
 import sys
 from pathlib import Path
 
 import torch
 
+from aenav.evaluation.metrics import latency
 from aenav.planners import TrackedPlanner
 from aenav.planners.forecast import ForecastPlanner
 from aenav.shield import SafetyShield
+from aenav.task import NavConfig
 
 SPEEDS = (0.5, 1.0)
 BINS = 8
@@ -46,16 +53,44 @@ ROWS = {  # name: (planner, velocity bins or None, shielded)
 }
 
 
+def make(kind: str, bins: int | None) -> TrackedPlanner:
+    """A row's planner: the tracked one, or ``forecast`` (seed 0), with ``bins`` velocity bins (None: one hull)."""
+    return TrackedPlanner(track_bins=bins) if kind == "tracked" else ForecastPlanner.load(FORECAST, track_bins=bins)
+
+
 def run_row(name: str, speed: float) -> dict:
     """One row, in a worker of its own (one thread)."""
     torch.set_num_threads(1)
     kind, bins, shielded = ROWS[name]
-    planner = TrackedPlanner(track_bins=bins) if kind == "tracked" else ForecastPlanner.load(FORECAST, track_bins=bins)
+    planner = make(kind, bins)
     policy = SafetyShield(planner) if shielded else planner
     return timed_row(name.removesuffix("+shield"), policy, False, speed) | {"planner": name}
 
 
+def timings() -> None:
+    """``--latency``: the bare rows' latency at 1 m/s, one thread."""
+    torch.set_num_threads(1)
+    out, rows = Path(__file__).parent, {}
+    for name, (kind, bins, shielded) in ROWS.items():
+        if not shielded:
+            rows[name] = latency(make(kind, bins), NavConfig(moving=True), calls=200)
+            print(name, rows[name], flush=True)
+    command = "python sota_runs/navigation/levers/tracked_bins/run.py --latency"
+    (out / "latency.json").write_text(json.dumps({"command": command, "rows": rows}, indent=1))
+    lines = ["# Latency of the tracked bound per velocity bin", "",
+             f"`{command}` (torch {torch.__version__}, one thread; `aenav.evaluation.metrics.latency` at 1 m/s, "
+             "200 one-robot calls; nothing else running on this shared 2-core machine).", "",
+             "| planner | one robot p50 (ms) | one robot p99 (ms) | per robot at B = 1024 (µs) |",
+             "| --- | ---: | ---: | ---: |",
+             *(f"| {name} | {v['one_robot_p50_ms']:.2f} | {v['one_robot_p99_ms']:.2f} | "
+               f"{v['per_robot_at_1024_us']:.0f} |" for name, v in rows.items())]  # fmt: skip
+    (out / "latency.md").write_text("\n".join(lines) + "\n")
+
+
 def main() -> None:
+    if "--latency" in sys.argv[1:]:
+        timings()
+        return
     jobs = parse_jobs(__doc__)
     out = Path(__file__).parent
     command = "python sota_runs/navigation/levers/tracked_bins/run.py"
