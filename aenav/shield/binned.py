@@ -129,9 +129,9 @@ def _carried_pieces(cells: torch.Tensor, before: torch.Tensor, prior: BinnedTrac
     here = prior.cells[prior.unit, 1:].to(box.dtype)  # [U, 2]
     lo = here + box[..., 0] + box[..., 2] - _EPS  # where the box puts its obstacle now, had it not reflected
     hi = here + box[..., 1] + box[..., 3] + _EPS
-    reflects = torch.zeros(len(prior.cells), dtype=torch.bool, device=cells.device)
+    reflects = torch.zeros(len(prior.cells) + 1, dtype=torch.bool, device=cells.device)  # a last one for index −1
     reflects[prior.unit[((lo <= 0) | (hi >= n)).any(1)]] = True
-    reflected = (known & reflects[index.clamp(min=0)]).any(1)
+    reflected = (known & reflects[index]).any(1)
     at = lo.floor().long()[:, None] + _REACH.to(cells.device)  # [U, 9, 2]
     reached = (at <= hi.floor().long()[:, None]).all(-1) & ((at >= 0) & (at < n)).all(-1)
     spot = torch.full((before.numel(),), -1, dtype=torch.long, device=cells.device)

@@ -32,6 +32,15 @@ def test_boxes_per_velocity_bin_paint_a_narrower_bound_than_one_hull(v_max):
     assert cells["binned"] < cells["hull"]
 
 
+def test_a_prior_that_tracked_nothing_starts_every_source_afresh():
+    grids = moving_grids(1.0, batch=2, steps=6, seed=3)
+    nothing = track(grids[:4], sources=torch.zeros(2, 40, 40, dtype=torch.bool), bins=8)
+    tracks = track(grids[1:5], prior=nothing, bins=8)
+    assert tracks.cells.shape[0] > 0 and not tracks.carried.any()
+    fresh = track(grids[1:5], bins=8)
+    assert all(a.equal(b) for a, b in zip(tracks.bound((1, 2)), fresh.bound((1, 2)), strict=True))
+
+
 def test_a_prior_of_one_hull_per_source_is_not_carried():
     grids = moving_grids(1.0, batch=2, steps=6, seed=3)
     tracks = track(grids[1:5], prior=track(grids[:4]), bins=8)
