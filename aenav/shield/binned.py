@@ -10,8 +10,7 @@ on its own: moved a step on and cut into the cells it reaches. A source of the n
 the pieces that reach its cell, refined ``prior_levels`` times, so the diagonal is kept, and it narrows
 grid by grid, down to the bins' width. Sound for the same reasons as :func:`~aenav.shield.tracked.track`:
 every piece holds every obstacle its box held, moved one step on; the cells a source may have been fed
-from untracked, or through a reflection, start afresh (``tests/shield/``). Reached through
-:func:`~aenav.shield.tracked.track`'s ``bins``.
+from untracked, or through a reflection, start afresh (``tests/shield/``).
 """
 
 from __future__ import annotations
@@ -22,14 +21,18 @@ import torch
 
 from aenav.shield.tracked import (
     _EPS,
+    LEVELS,
+    PRIOR_LEVELS,
     Tracks,
     _consistent,
     _first_boxes,
     _neighbours,
     _Past,
     _split,
+    check_track,
     summed,
 )
+from aenav.task.config import check_int
 
 BINS = 8
 """Velocity bins per cell per step and axis that :class:`~aenav.planners.TrackedPlanner` is measured with
@@ -58,12 +61,13 @@ class BinnedTracks(Tracks):
                             self.bins)  # fmt: skip
 
 
-def track_binned(frames: Sequence[torch.Tensor], sources: torch.Tensor | None, speed: float, levels: int,
-                 prior: Tracks | None, prior_levels: int, tables: Sequence[torch.Tensor] | None,
-                 bins: int) -> BinnedTracks:  # fmt: skip
-    """:func:`~aenav.shield.tracked.track` with ``bins`` (which checks the arguments and calls this): a
-    source's hypotheses kept per velocity bin (module doc). A ``prior`` that is not
-    :class:`BinnedTracks` of the same ``bins`` is not carried."""
+def track_binned(frames: Sequence[torch.Tensor], *, sources: torch.Tensor | None = None, speed: float = 1.0,
+                 levels: int = LEVELS, prior: Tracks | None = None, prior_levels: int = PRIOR_LEVELS,
+                 tables: Sequence[torch.Tensor] | None = None, bins: int = BINS) -> BinnedTracks:  # fmt: skip
+    """:func:`~aenav.shield.tracked.track`, a source's hypotheses kept per velocity bin (module doc).
+    A ``prior`` that is not :class:`BinnedTracks` of the same ``bins`` is not carried."""
+    check_track(frames, speed, levels, prior_levels)
+    check_int("bins", bins, minimum=1)
     grids = torch.stack([f > 0.5 for f in frames])  # [H, B, N, N]
     now = grids[-1]
     batch, n, device = now.shape[0], now.shape[-1], now.device

@@ -8,6 +8,7 @@ import math
 
 import torch
 
+from aenav.shield.binned import track_binned
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import LEVELS, PRIOR_LEVELS, Tracks, summed, track
 from aenav.task.config import check_int
@@ -188,8 +189,9 @@ class GridHistory:
                 self._made = {"call": call, "tracks": tracks, "out": out}
                 return out
         if sources is not None and tracks is None:
-            tracks = track(self.frames, sources=sources, levels=self.levels, prior=prior,
-                           prior_levels=self.prior_levels, tables=self._summed(), bins=self.bins)  # fmt: skip
+            tracker, binned = (track, {}) if self.bins is None else (track_binned, {"bins": self.bins})
+            tracks = tracker(self.frames, sources=sources, levels=self.levels, prior=prior,
+                             prior_levels=self.prior_levels, tables=self._summed(), **binned)  # fmt: skip
         out = self._reachable_around(centre, steps, cell_size, reach, exempt_own_cell)
         if tracks is not None:
             if self.carry:

@@ -130,7 +130,6 @@ def track(
     prior: Tracks | None = None,
     prior_levels: int = PRIOR_LEVELS,
     tables: Sequence[torch.Tensor] | None = None,
-    bins: int | None = None,
 ) -> Tracks:
     """The motion hypotheses of :func:`tracked`, kept. With ``prior``, the tracks of the grid before
     the newest (the same robots; a robot left out of it starts afresh), a source whose obstacles were
@@ -139,14 +138,8 @@ def track(
     obstacle that it held, moved one step on; a source that one of the cells around it may have fed
     untracked (a cell outside the last sources) or through a reflection starts afresh. ``tables``:
     :func:`summed` of each frame but the newest, where the caller keeps them from call to call.
-    ``bins``: keep each source's hypotheses per velocity bin, ``bins`` per cell per step and axis,
-    carried box by box (:mod:`aenav.shield.binned`); None: one hull per source."""
+    :func:`aenav.shield.binned.track_binned` keeps each source's hypotheses per velocity bin instead."""
     check_track(frames, speed, levels, prior_levels)
-    if bins is not None:
-        from aenav.shield.binned import track_binned  # it builds on this module
-
-        check_int("bins", bins, minimum=1)
-        return track_binned(frames, sources, speed, levels, prior, prior_levels, tables, bins)
     grids = torch.stack([f > 0.5 for f in frames])  # [H, B, N, N]
     now = grids[-1]
     batch, n = now.shape[0], now.shape[-1]

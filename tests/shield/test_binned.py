@@ -8,7 +8,7 @@ import torch
 
 from aenav.evaluation.rollout import rollout
 from aenav.planners import TrackedPlanner
-from aenav.shield.binned import BinnedTracks
+from aenav.shield.binned import BinnedTracks, track_binned
 from aenav.shield.history import GridHistory
 from aenav.shield.tracked import track
 from aenav.task import NavConfig, NavTask
@@ -34,16 +34,16 @@ def test_boxes_per_velocity_bin_paint_a_narrower_bound_than_one_hull(v_max):
 
 def test_a_prior_that_tracked_nothing_starts_every_source_afresh():
     grids = moving_grids(1.0, batch=2, steps=6, seed=3)
-    nothing = track(grids[:4], sources=torch.zeros(2, 40, 40, dtype=torch.bool), bins=8)
-    tracks = track(grids[1:5], prior=nothing, bins=8)
+    nothing = track_binned(grids[:4], sources=torch.zeros(2, 40, 40, dtype=torch.bool))
+    tracks = track_binned(grids[1:5], prior=nothing)
     assert tracks.cells.shape[0] > 0 and not tracks.carried.any()
-    fresh = track(grids[1:5], bins=8)
+    fresh = track_binned(grids[1:5])
     assert all(a.equal(b) for a, b in zip(tracks.bound((1, 2)), fresh.bound((1, 2)), strict=True))
 
 
 def test_a_prior_of_one_hull_per_source_is_not_carried():
     grids = moving_grids(1.0, batch=2, steps=6, seed=3)
-    tracks = track(grids[1:5], prior=track(grids[:4]), bins=8)
+    tracks = track_binned(grids[1:5], prior=track(grids[:4]))
     assert tracks.cells.shape[0] > 0 and not tracks.carried.any()
 
 
@@ -51,7 +51,7 @@ def test_the_rows_of_binned_tracks_are_the_tracks_of_those_robots():
     grids = moving_grids(1.0, batch=4, steps=10, seed=3)
     tracks = None
     for t in range(3, 9):
-        tracks = track(grids[t - 3 : t + 1], prior=tracks, bins=8)
+        tracks = track_binned(grids[t - 3 : t + 1], prior=tracks)
     mask = torch.tensor([True, False, True, False])
     part = tracks.rows(mask)
     assert isinstance(part, BinnedTracks) and part.batch == 2
@@ -63,7 +63,7 @@ def test_a_bad_bins_names_it(bins):
     with pytest.raises(ValueError, match="bins"):
         GridHistory(depth=8, bins=bins)
     with pytest.raises(ValueError, match="bins"):
-        track(moving_grids(1.0, batch=1, steps=2, seed=3), bins=bins)
+        track_binned(moving_grids(1.0, batch=1, steps=2, seed=3), bins=bins)
 
 
 def test_a_binned_planner_decides_each_robots_episode_on_its_own():

@@ -10,6 +10,7 @@ from aenav.evaluation.rollout import rollout
 from aenav.planners import PredictivePlanner, StraightLine, TrackedPlanner
 from aenav.planners.predictive import HORIZON
 from aenav.shield import SafetyShield
+from aenav.shield.binned import track_binned
 from aenav.shield.filter import TRACK_STEPS
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import reachable
@@ -223,7 +224,7 @@ def test_a_carried_hull_holds_the_obstacle_through_a_reflection(bins):
     grids = one_obstacle_grids((0.9, 0.35), steps=30)  # reaches the border and comes back
     tracks = None
     for t in range(8, len(grids) - 1):
-        tracks = track(grids[t - 7 : t + 1], prior=tracks, bins=bins)
+        tracks = (track if bins is None else track_binned)(grids[t - 7 : t + 1], prior=tracks)
         (bound,) = tracks.bound((1,))
         assert (grids[t + 1] > 0.5)[~bound].sum() == 0, f"the obstacle left the carried bound at t={t}"
 
