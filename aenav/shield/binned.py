@@ -21,6 +21,7 @@ import torch
 
 from aenav.shield.tracked import (
     _EPS,
+    _FACES,
     LEVELS,
     PRIOR_LEVELS,
     Tracks,
@@ -30,16 +31,12 @@ from aenav.shield.tracked import (
     _Past,
     _split,
     check_track,
-    summed,
 )
 from aenav.task.config import check_int
 
 BINS = 8
 """Velocity bins per cell per step and axis that :class:`~aenav.planners.TrackedPlanner` is measured with
 (``levers/tracked_bins/``; 8: a quarter of a cell per step wide at the task's speed limit)."""
-
-_SIGN = torch.tensor([1.0, -1.0] * 4)
-"""A box's low faces (kept) and high faces (negated): one ``amin`` takes a hull's every face."""
 
 
 class BinnedTracks(Tracks):
@@ -66,7 +63,7 @@ def track_binned(frames: Sequence[torch.Tensor], *, sources: torch.Tensor | None
                  tables: Sequence[torch.Tensor] | None = None, bins: int = BINS) -> BinnedTracks:  # fmt: skip
     """:func:`~aenav.shield.tracked.track`, a source's hypotheses kept per velocity bin (module doc).
     A ``prior`` that is not :class:`BinnedTracks` of the same ``bins`` is not carried."""
-    check_track(frames, speed, levels, prior_levels)
+    check_track(frames, speed, levels, prior_levels, prior, tables)
     check_int("bins", bins, minimum=1)
     grids = torch.stack([f > 0.5 for f in frames])  # [H, B, N, N]
     now = grids[-1]
@@ -78,16 +75,10 @@ def track_binned(frames: Sequence[torch.Tensor], *, sources: torch.Tensor | None
     if grids.shape[0] == 1:
         return BinnedTracks(cells, unit, boxes, batch, n, warm, bins)
     if isinstance(prior, BinnedTracks) and prior.bins == bins:
-        if prior.batch != batch or prior.n != n:
-            raise ValueError(f"prior tracks {prior.batch}×{prior.n}² for grids {batch}×{n}²")
         warm, piece_unit, pieces = _carried_pieces(cells, grids[-2], prior, n)
         cold = (~warm).nonzero().squeeze(1)
         unit, boxes = _merge(torch.cat([piece_unit, cold]), torch.cat([pieces, boxes[cold]]), bins, speed)
-    if tables is None:
-        tables = [summed(f) for f in grids[:-1]]
-    elif len(tables) != len(frames) - 1:
-        raise ValueError(f"tables must hold one table per frame but the newest, got {len(tables)} for {len(frames)}")
-    past = _Past(torch.stack(list(tables)), n, boxes.dtype)
+    past = _Past.of(grids, tables, boxes.dtype)
     need = torch.where(warm, prior_levels, levels)
     for level in range(int(need.max()) if m else 0):
         active = need[unit] > level
@@ -112,7 +103,7 @@ def _merge(unit: torch.Tensor, boxes: torch.Tensor, bins: int, speed: float) -> 
     bin_ = ((middle / speed + 1) * (bins / 2)).floor().long().clamp(0, bins - 1)
     key = (unit * bins + bin_[:, 0]) * bins + bin_[:, 1]
     keys, which = torch.unique(key, return_inverse=True)
-    sign = _SIGN.to(boxes.device, boxes.dtype)
+    sign = _FACES.to(boxes.device, boxes.dtype)  # one amin takes every face, the high ones negated
     far = torch.full((len(keys), 8), torch.inf, device=boxes.device, dtype=boxes.dtype)
     hull = far.scatter_reduce(0, which[:, None].expand(-1, 8), boxes * sign, "amin").mul_(sign)
     return keys // (bins * bins), hull

@@ -5,6 +5,7 @@ grid's motion by the same rule."""
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import torch
 
@@ -189,9 +190,9 @@ class GridHistory:
                 self._made = {"call": call, "tracks": tracks, "out": out}
                 return out
         if sources is not None and tracks is None:
-            tracker, binned = (track, {}) if self.bins is None else (track_binned, {"bins": self.bins})
+            tracker = track if self.bins is None else partial(track_binned, bins=self.bins)
             tracks = tracker(self.frames, sources=sources, levels=self.levels, prior=prior,
-                             prior_levels=self.prior_levels, tables=self._summed(), **binned)  # fmt: skip
+                             prior_levels=self.prior_levels, tables=self._summed())  # fmt: skip
         out = self._reachable_around(centre, steps, cell_size, reach, exempt_own_cell)
         if tracks is not None:
             if self.carry:

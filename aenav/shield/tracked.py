@@ -139,7 +139,7 @@ def track(
     untracked (a cell outside the last sources) or through a reflection starts afresh. ``tables``:
     :func:`summed` of each frame but the newest, where the caller keeps them from call to call.
     :func:`aenav.shield.binned.track_binned` keeps each source's hypotheses per velocity bin instead."""
-    check_track(frames, speed, levels, prior_levels)
+    check_track(frames, speed, levels, prior_levels, prior, tables)
     grids = torch.stack([f > 0.5 for f in frames])  # [H, B, N, N]
     now = grids[-1]
     batch, n = now.shape[0], now.shape[-1]
@@ -151,15 +151,9 @@ def track(
     need = torch.full((cells.shape[0],), levels, device=now.device)
     warm = torch.zeros(cells.shape[0], dtype=torch.bool, device=now.device)
     if prior is not None:
-        if prior.batch != batch or prior.n != n:
-            raise ValueError(f"prior tracks {prior.batch}×{prior.n}² for grids {batch}×{n}²")
         box, warm = _carried(cells, grids[-2], prior, n)
         hull, need = torch.where(warm[:, None], box, hull), torch.where(warm, prior_levels, need)
-    if tables is None:
-        tables = [summed(f) for f in grids[:-1]]
-    elif len(tables) != len(frames) - 1:
-        raise ValueError(f"tables must hold one table per frame but the newest, got {len(tables)} for {len(frames)}")
-    past = _Past(torch.stack(list(tables)), n, hull.dtype)
+    past = _Past.of(grids, tables, hull.dtype)
     here, base = cells[:, 1:, None].to(hull.dtype), past.base(cells)  # per source, once for every level
     done_source, done_boxes = [need.eq(0).nonzero().squeeze(1)], [hull[need.eq(0)]]
     active = None
@@ -177,14 +171,21 @@ def track(
     return Tracks(cells, hull, torch.cat(done_source), torch.cat(done_boxes), batch, n, warm)
 
 
-def check_track(frames: Sequence[torch.Tensor], speed: float, levels: int, prior_levels: int) -> None:
-    """The arguments every tracker takes: some grids, a speed limit in (0, 1] cells per step, levels."""
+def check_track(frames: Sequence[torch.Tensor], speed: float, levels: int, prior_levels: int,
+                prior: Tracks | None, tables: Sequence[torch.Tensor] | None) -> None:  # fmt: skip
+    """The arguments every tracker takes: some grids, a speed limit in (0, 1] cells per step, levels,
+    a prior of the same robots and map, one summed table per frame but the newest."""
     if not frames:
         raise ValueError("tracked needs at least one grid")
     if not (isinstance(speed, int | float) and not isinstance(speed, bool) and 0 < speed <= 1):
         raise ValueError(f"speed must be a number in (0, 1] cells per step, got {speed!r}")
     check_int("levels", levels, minimum=0)
     check_int("prior_levels", prior_levels, minimum=0)
+    batch, n = frames[-1].shape[0], frames[-1].shape[-1]
+    if prior is not None and (prior.batch != batch or prior.n != n):
+        raise ValueError(f"prior tracks {prior.batch}×{prior.n}² for grids {batch}×{n}²")
+    if tables is not None and len(tables) != len(frames) - 1:
+        raise ValueError(f"tables must hold one table per frame but the newest, got {len(tables)} for {len(frames)}")
 
 
 def _check_steps(steps: tuple[int, ...]) -> None:
@@ -298,6 +299,12 @@ class _Past:
         self.coef = -back  # [J]
         self.frame = (history - back.long()) * tables.shape[1]  # [J]: where frame j back's tables start
         self.flat = tables.reshape(-1)
+
+    @classmethod
+    def of(cls, grids: torch.Tensor, tables: Sequence[torch.Tensor] | None, dtype: torch.dtype) -> _Past:
+        """From the tracker's ``grids`` ``[H, B, N, N]``, with the caller's ``tables`` where it keeps them."""
+        tables = [summed(f) for f in grids[:-1]] if tables is None else tables
+        return cls(torch.stack(list(tables)), grids.shape[-1], dtype)
 
     def base(self, cells: torch.Tensor) -> torch.Tensor:
         """``[M, J]``: where the table of the frame j back of each cell's robot starts in :attr:`flat`."""
