@@ -21,7 +21,7 @@ from aenav.planners.search import check_search, euclidean_cost, field_cost, sear
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import velocity_signs
 from aenav.task import NavTask
-from aenav.task.config import check_real
+from aenav.task.config import check_int, check_real
 from aenav.task.core import rules_for
 from aenav.task.window import sum_around, window_around, window_sums
 
@@ -45,6 +45,8 @@ class PredictivePlanner:
                  track_bins: int | None = None) -> None:  # fmt: skip
         check_search(horizon=horizon, branching=branching, beam=beam)
         check_real("risk", risk, positive=False)
+        if track_bins is not None:
+            check_int("track_bins", track_bins, minimum=1)
         self.horizon, self.branching, self.beam = horizon, branching, beam
         self.risk = float(risk)
         """Weight (metres) of a node's risk in the search's ranking on moving maps: the share of the

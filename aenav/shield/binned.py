@@ -8,9 +8,12 @@ add little. Here a source keeps one box per velocity bin (``bins`` per cell per 
 hull of its kept hypotheses whose velocity lies in that bin), and each box is carried to the next grid
 on its own: moved a step on and cut into the cells it reaches. A source of the new grid starts from
 the pieces that reach its cell, refined ``prior_levels`` times, so the diagonal is kept, and it narrows
-grid by grid, down to the bins' width. Sound for the same reasons as :func:`~aenav.shield.tracked.track`:
-every piece holds every obstacle its box held, moved one step on; the cells a source may have been fed
-from untracked, or through a reflection, start afresh (``tests/shield/``).
+grid by grid, down to the bins' width. A source from scratch keeps one hull until its last level, as
+:func:`~aenav.shield.tracked.track` does: the carried pieces are what the bins are for, and binning its
+eight levels as well cost twice the time for no success measured (``levers/tracked_bins/``). Sound for
+the same reasons as :func:`~aenav.shield.tracked.track`: every piece holds every obstacle its box held,
+moved one step on; the cells a source may have been fed from untracked, or through a reflection, start
+afresh (``tests/shield/``).
 """
 
 from __future__ import annotations
@@ -79,28 +82,33 @@ def track_binned(frames: Sequence[torch.Tensor], *, sources: torch.Tensor | None
         cold = (~warm).nonzero().squeeze(1)
         unit, boxes = _merge(torch.cat([piece_unit, cold]), torch.cat([pieces, boxes[cold]]), bins, speed)
     past = _Past.of(grids, tables, boxes.dtype)
+    here, base = cells[:, 1:, None].to(boxes.dtype), past.base(cells)  # per source, once for every level
     need = torch.where(warm, prior_levels, levels)
     for level in range(int(need.max()) if m else 0):
         active = need[unit] > level
         source, box = unit[active], boxes[active]
         children_of = source.repeat_interleave(16)
         children = _split(box, level % 2)
-        keep = _consistent(cells[children_of, 1:, None].to(box.dtype), past.base(cells[children_of]), children,
-                           past, speed)  # fmt: skip
+        keep = _consistent(here[children_of], base[children_of], children, past, speed)
         kept = children_of[keep]
         # A source none of whose children passes (float slack alone decides that) keeps its boxes.
         has = torch.zeros(m, dtype=torch.bool, device=device)
         has[kept] = True
         lost = ~has[source]
-        unit, boxes = _merge(torch.cat([kept, source[lost], unit[~active]]),
-                             torch.cat([children[keep], box[lost], boxes[~active]]), bins, speed)  # fmt: skip
+        unit = torch.cat([kept, source[lost], unit[~active]])
+        one = ~warm[unit] & (level + 1 < levels)  # a source from scratch: one hull but at its last level
+        unit, boxes = _merge(unit, torch.cat([children[keep], box[lost], boxes[~active]]), bins, speed, one)
     return BinnedTracks(cells, unit, boxes, batch, n, warm, bins)
 
 
-def _merge(unit: torch.Tensor, boxes: torch.Tensor, bins: int, speed: float) -> tuple[torch.Tensor, torch.Tensor]:
-    """One box per source and velocity bin (of each box's middle velocity, per axis): the hull of its boxes."""
+def _merge(unit: torch.Tensor, boxes: torch.Tensor, bins: int, speed: float, one: torch.Tensor | None = None
+           ) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+    """One box per source and velocity bin (of each box's middle velocity, per axis): the hull of its boxes;
+    the sources of the boxes ``one`` ``[K]`` marks, one box (the hull of all of theirs)."""
     middle = (boxes[:, [2, 6]] + boxes[:, [3, 7]]) / 2  # [K, 2] velocities, rows and columns
     bin_ = ((middle / speed + 1) * (bins / 2)).floor().long().clamp(0, bins - 1)
+    if one is not None:
+        bin_ = bin_.masked_fill(one[:, None], 0)
     key = (unit * bins + bin_[:, 0]) * bins + bin_[:, 1]
     keys, which = torch.unique(key, return_inverse=True)
     sign = _FACES.to(boxes.device, boxes.dtype)  # one amin takes every face, the high ones negated

@@ -56,7 +56,8 @@ class HeadingFilter:
 
     def __init__(self, *, candidates: int = 36, lookahead: bool = True, map_size: float = NavConfig.map_size,
                  step_size: float = NavConfig.step_size, depth: int = 3, carry: bool = False,
-                 track_radius: int | None = None, track_steps: int | None = None) -> None:  # fmt: skip
+                 track_radius: int | None = None, track_steps: int | None = None,
+                 track_bins: int | None = None) -> None:  # fmt: skip
         if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 2:
             raise ValueError(f"candidates must be an integer ≥ 2, got {candidates!r}")
         if not isinstance(lookahead, bool):
@@ -68,11 +69,14 @@ class HeadingFilter:
         self.offsets = self.offsets * (2 * math.pi / candidates)
         if track_steps is not None:
             check_int("track_steps", track_steps, minimum=1)
-        self.history = GridHistory(depth=depth, carry=carry, track_radius=track_radius)
+        if track_bins is not None:
+            check_int("track_bins", track_bins, minimum=1)
+        self.history = GridHistory(depth=depth, carry=carry, track_radius=track_radius, bins=track_bins)
         """``depth`` grids remembered: beyond three, the bound also tests motion hypotheses against
         the older ones (:mod:`aenav.shield.tracked`), carried from grid to grid with ``carry``, for the
         obstacles within ``track_radius`` cells (:class:`GridHistory`), and at least for those that a
-        search of ``track_steps`` steps tracks on the grid at hand."""
+        search of ``track_steps`` steps tracks on the grid at hand; kept per velocity bin with
+        ``track_bins`` (:mod:`aenav.shield.binned`)."""
         self.track_steps = track_steps
 
     def reset(self, batch_size: int | None = None) -> None:
@@ -158,9 +162,9 @@ class SafetyShield(HeadingFilter):
 
     def __init__(self, policy: HeadingPolicy, *, candidates: int = 36, lookahead: bool = True, depth: int = 8,
                  carry: bool = True, track_radius: int | None = None,
-                 track_steps: int | None = TRACK_STEPS) -> None:  # fmt: skip
+                 track_steps: int | None = TRACK_STEPS, track_bins: int | None = None) -> None:  # fmt: skip
         super().__init__(candidates=candidates, lookahead=lookahead, depth=depth, carry=carry,
-                         track_radius=track_radius, track_steps=track_steps,
+                         track_radius=track_radius, track_steps=track_steps, track_bins=track_bins,
                          map_size=getattr(policy, "map_size", NavConfig.map_size),
                          step_size=getattr(policy, "step_size", NavConfig.step_size))  # fmt: skip
         self.policy = policy

@@ -267,12 +267,19 @@ def test_a_bad_track_steps_names_it(value):
         SafetyShield(StraightLine(), track_steps=value)
 
 
-@pytest.mark.parametrize("v_max", [0.5, 1.0])
-def test_a_shield_takes_its_planners_tracks_and_bounds_and_steers_as_if_it_made_them(v_max, monkeypatch):
+@pytest.mark.parametrize("value", [0, -2, 1.5, True])
+def test_a_bad_track_bins_names_it(value):
+    for make in (lambda: SafetyShield(StraightLine(), track_bins=value), lambda: TrackedPlanner(track_bins=value)):
+        with pytest.raises(ValueError, match="track_bins"):
+            make()
+
+
+@pytest.mark.parametrize(("v_max", "bins"), [(0.5, None), (1.0, None), (1.0, 8)])
+def test_a_shield_takes_its_planners_tracks_and_bounds_and_steers_as_if_it_made_them(v_max, bins, monkeypatch):
     """Around a tracked planner the shield tracks the same obstacles in the same grids from the same
     cells, nearer than the planner looks, so it takes the planner's tracks and bounds (one ``track`` and
     one reachable bound per decision, not two) and every episode is the one it would be with its own:
-    robots that finish early (``keep``) included."""
+    robots that finish early (``keep``) included. So does a shield binned as its planner is."""
     taken = []
     peers = GridHistory._peers_call
 
@@ -285,7 +292,7 @@ def test_a_shield_takes_its_planners_tracks_and_bounds_and_steers_as_if_it_made_
     monkeypatch.setattr(GridHistory, "_peers_call", spy)
     episodes = {}
     for shared in (True, False):
-        shield = SafetyShield(TrackedPlanner())
+        shield = SafetyShield(TrackedPlanner(track_bins=bins), track_bins=bins)
         assert shield.history.peer is shield.policy.history
         if not shared:
             shield.history.peer = None
