@@ -22,6 +22,7 @@ from pathlib import Path
 
 import torch
 
+from aenav.evaluation.metrics import latency
 from aenav.evaluation.rollout import rollout
 from aenav.planners import PredictivePlanner
 from aenav.shield import SafetyShield
@@ -79,6 +80,25 @@ def write_lever(out: Path, title: str, result: dict, lines: list[str]) -> None:
     (out / "eval.md").write_text("\n".join([f"# {title}", "", *lines]) + "\n")
 
 
+def write_latency(out: Path, command: str, title: str, makers: dict) -> None:
+    """A lever's ``--latency``: each row's ``aenav.evaluation.metrics.latency`` at 1 m/s (``makers``: name to a
+    function making its policy; one thread, 200 one-robot calls), to ``out``'s ``latency.{json,md}``."""
+    torch.set_num_threads(1)
+    rows = {}
+    for name, make in makers.items():
+        rows[name] = latency(make(), NavConfig(moving=True), calls=200)
+        print(name, rows[name], flush=True)
+    (out / "latency.json").write_text(json.dumps({"command": command, "rows": rows}, indent=1))
+    lines = [f"# {title}", "",
+             f"`{command}` (torch {torch.__version__}, one thread; `aenav.evaluation.metrics.latency` at 1 m/s, "
+             "200 one-robot calls; nothing else running on this shared 2-core machine).", "",
+             "| planner | one robot p50 (ms) | one robot p99 (ms) | per robot at B = 1024 (µs) |",
+             "| --- | ---: | ---: | ---: |",
+             *(f"| {name} | {v['one_robot_p50_ms']:.2f} | {v['one_robot_p99_ms']:.2f} | "
+               f"{v['per_robot_at_1024_us']:.0f} |" for name, v in rows.items())]  # fmt: skip
+    (out / "latency.md").write_text("\n".join(lines) + "\n")
+
+
 def run_side_by_side(run_row, keys: list[tuple], jobs: int, each) -> None:
     """``run_row(*key)`` for every key, ``jobs`` processes at a time; ``each(key, row)`` in the keys' order,
     as soon as a row and those before it are in (a lever writes after each: a stopped run keeps them)."""
@@ -107,6 +127,21 @@ def run_resumable(out: Path, command: str, title: str, order: list[tuple], run_r
         write_lever(out, title, result, timed_table(command, time.time() - started, rows, note, shield=shield))
 
     run_side_by_side(run_row, [key for key in order if key not in done], jobs, each)
+
+
+def resumable_main(doc: str, script: str, title: str, order: list[tuple], run_row, *, shield: str, forecast: str,
+                   timings=None) -> None:  # fmt: skip
+    """The command line of a lever (``script``: its ``run.py``) whose rows of ``order`` :func:`run_resumable`
+    runs, ``--jobs`` at a time; ``--latency`` runs its ``timings`` instead, where it has them."""
+    if timings is not None and "--latency" in sys.argv[1:]:
+        timings()
+        return
+    jobs = parse_jobs(doc)
+    out = Path(script).resolve().parent
+    command = f"python {(out / 'run.py').relative_to(Path(__file__).resolve().parents[4])}"
+    note = f"Forecaster `{forecast}/forecast.pt`; {jobs} row(s) at a time. "
+    run_resumable(out, command, title, order, run_row, jobs, note=note, shield=shield, forecast=forecast)
+    print(f"wrote {out / 'eval.md'}", file=sys.stderr)
 
 
 COMMITTED_SHIELD = "the shield is the committed one (three grids), the same help for every planner"

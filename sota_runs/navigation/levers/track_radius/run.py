@@ -34,7 +34,7 @@ SHIELD = (
     "are in `levers/shield_tracked/`"
 )
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import parse_jobs, run_resumable, timed_row  # noqa: E402
+from predictive_risk.run import resumable_main, timed_row  # noqa: E402
 
 
 def _tracked(radius: int | None):
@@ -72,14 +72,9 @@ def run_row(name: str, speed: float) -> dict:
 
 
 def main() -> None:
-    jobs = parse_jobs(__doc__)
-    out = Path(__file__).parent
-    command = "python sota_runs/navigation/levers/track_radius/run.py"
     order = [(name, speed) for speed in SPEEDS for name in ROWS]
-    note = f"Forecaster `{FORECAST}/forecast.pt`; {jobs} row(s) at a time. "
     title = "Which obstacles the tracked bound follows"
-    run_resumable(out, command, title, order, run_row, jobs, note=note, shield=SHIELD, forecast=FORECAST)
-    print(f"wrote {out / 'eval.md'}", file=sys.stderr)
+    resumable_main(__doc__, __file__, title, order, run_row, shield=SHIELD, forecast=FORECAST)
 
 
 if __name__ == "__main__":

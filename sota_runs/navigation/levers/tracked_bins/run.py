@@ -22,24 +22,22 @@ planner tracks.
 
 from __future__ import annotations
 
-import json
 import sys
+from functools import partial
 from pathlib import Path
 
 import torch
 
-from aenav.evaluation.metrics import latency
 from aenav.planners import TrackedPlanner
 from aenav.planners.forecast import ForecastPlanner
 from aenav.shield import SafetyShield
-from aenav.task import NavConfig
 
 SPEEDS = (0.5, 1.0)
 BINS = 8
 FORECAST = "sota_runs/navigation/final/forecast/seed0"
 SHIELD = "the shield is the committed one (`SafetyShield()`: the tracked bound, one hull per source) for every row"
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import parse_jobs, run_resumable, timed_row  # noqa: E402
+from predictive_risk.run import resumable_main, timed_row, write_latency  # noqa: E402
 
 ROWS = {  # name: (planner, velocity bins or None, shielded)
     "predictive_tracked": ("tracked", None, False),
@@ -69,36 +67,15 @@ def run_row(name: str, speed: float) -> dict:
 
 def timings() -> None:
     """``--latency``: the bare rows' latency at 1 m/s, one thread."""
-    torch.set_num_threads(1)
-    out, rows = Path(__file__).parent, {}
-    for name, (kind, bins, shielded) in ROWS.items():
-        if not shielded:
-            rows[name] = latency(make(kind, bins), NavConfig(moving=True), calls=200)
-            print(name, rows[name], flush=True)
+    makers = {name: partial(make, kind, bins) for name, (kind, bins, shielded) in ROWS.items() if not shielded}
     command = "python sota_runs/navigation/levers/tracked_bins/run.py --latency"
-    (out / "latency.json").write_text(json.dumps({"command": command, "rows": rows}, indent=1))
-    lines = ["# Latency of the tracked bound per velocity bin", "",
-             f"`{command}` (torch {torch.__version__}, one thread; `aenav.evaluation.metrics.latency` at 1 m/s, "
-             "200 one-robot calls; nothing else running on this shared 2-core machine).", "",
-             "| planner | one robot p50 (ms) | one robot p99 (ms) | per robot at B = 1024 (µs) |",
-             "| --- | ---: | ---: | ---: |",
-             *(f"| {name} | {v['one_robot_p50_ms']:.2f} | {v['one_robot_p99_ms']:.2f} | "
-               f"{v['per_robot_at_1024_us']:.0f} |" for name, v in rows.items())]  # fmt: skip
-    (out / "latency.md").write_text("\n".join(lines) + "\n")
+    write_latency(Path(__file__).parent, command, "Latency of the tracked bound per velocity bin", makers)
 
 
 def main() -> None:
-    if "--latency" in sys.argv[1:]:
-        timings()
-        return
-    jobs = parse_jobs(__doc__)
-    out = Path(__file__).parent
-    command = "python sota_runs/navigation/levers/tracked_bins/run.py"
     order = [(name, speed) for speed in SPEEDS for name in ROWS]
-    note = f"Forecaster `{FORECAST}/forecast.pt`; {jobs} row(s) at a time. "
     title = "The tracked bound's hypotheses kept per velocity bin"
-    run_resumable(out, command, title, order, run_row, jobs, note=note, shield=SHIELD, forecast=FORECAST)
-    print(f"wrote {out / 'eval.md'}", file=sys.stderr)
+    resumable_main(__doc__, __file__, title, order, run_row, shield=SHIELD, forecast=FORECAST, timings=timings)
 
 
 if __name__ == "__main__":
