@@ -10,7 +10,8 @@ on its own: moved a step on and cut into the cells it reaches. A source of the n
 the pieces that reach its cell, refined ``prior_levels`` times, so the diagonal is kept, and it narrows
 grid by grid, down to the bins' width. A source from scratch keeps one hull until its last level, as
 :func:`~aenav.shield.tracked.track` does: the carried pieces are what the bins are for, and binning its
-eight levels as well cost twice the time for no success measured (``levers/tracked_bins/``). Sound for
+eight levels as well cost two to three times the time for no success measured (``levers/shield_bins/``
+against ``tracked_bins/``). Sound for
 the same reasons as :func:`~aenav.shield.tracked.track`: every piece holds every obstacle its box held,
 moved one step on; the cells a source may have been fed from untracked, or through a reflection, start
 afresh (``tests/shield/``).
