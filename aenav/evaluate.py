@@ -18,7 +18,9 @@ saves its results so far to ``--out``'s ``eval.partial.json`` after each policy'
 command run again resumes from it (another command is refused until the file is deleted), and the
 file is removed once ``eval.json`` is written. ``--redo '*+shield/moving_*'`` starts from ``--out``'s
 ``eval.json``, written by the same command, and runs again only the ``POLICY/SUITE`` entries that
-match (after a change that only they can see); the rest are kept as they are.
+match (after a change that only they can see); the rest are kept as they are. ``--track-bins 8``
+(or ``none``: one hull per source) sets the velocity bins of every shield and space-time planner's
+tracked bound (:mod:`aenav.shield.binned`), the names unchanged: the same evaluation under either bound.
 """
 
 from __future__ import annotations
@@ -48,6 +50,8 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--redo", default=None, metavar="POLICY/SUITE,...",
                         help="run again only these entries of --out's eval.json (fnmatch patterns)")  # fmt: skip
+    parser.add_argument("--track-bins", default=..., type=track_bins, metavar="N|none",
+                        help="velocity bins of every tracked bound (none: one hull)")  # fmt: skip
     argv = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(argv)
     for flag, value in (("--episodes", args.episodes), ("--latency-calls", args.latency_calls)):
@@ -64,7 +68,8 @@ def main(argv: list[str] | None = None) -> None:
         print(f"resuming from {partial} (the results it holds are not run again)", file=sys.stderr)
     try:
         results = evaluate(args.policy.split(","), args.suites.split(","), args.episodes, maps_dir=args.maps_dir,
-                           device=args.device, latency_calls=args.latency_calls, partial=partial)  # fmt: skip
+                           device=args.device, latency_calls=args.latency_calls, partial=partial,
+                           track_bins=args.track_bins)  # fmt: skip
     except (FileNotFoundError, ValueError) as err:  # a bad --policy, --suites or --maps-dir: say which, no traceback
         raise SystemExit(f"aenav evaluate: {err}") from err
     results["command"] = command
@@ -74,6 +79,15 @@ def main(argv: list[str] | None = None) -> None:
     partial.unlink(missing_ok=True)
     print(text)
     print(f"wrote {out / 'eval.json'} and {out / 'eval.md'}")
+
+
+def track_bins(value: str) -> int | None:
+    """``--track-bins``: a count of bins ≥ 1, or ``none`` for one hull per source."""
+    if value.lower() == "none":
+        return None
+    if not value.isdigit() or int(value) < 1:
+        raise argparse.ArgumentTypeError(f"a count ≥ 1 or none, got {value!r}")
+    return int(value)
 
 
 def without_redo(argv: list[str]) -> list[str]:
@@ -100,7 +114,7 @@ def start_redo(out: Path, command: str, args: argparse.Namespace) -> None:
                          f"not by {saved.get('command')!r}")  # fmt: skip
     policies, suites = args.policy.split(","), args.suites.split(",")
     settings = evaluation_settings(policies, suites, args.episodes, maps_dir=args.maps_dir, device=args.device,
-                                   latency_calls=args.latency_calls)  # fmt: skip
+                                   latency_calls=args.latency_calls, track_bins=args.track_bins)  # fmt: skip
     try:
         dropped = redo(saved, args.redo.split(","), out / "eval.partial.json", settings)
     except ValueError as err:

@@ -156,3 +156,27 @@ def test_latency_stops_timing_a_slow_batch_after_its_budget():
     batches.clear()
     latency(Counting(), NavConfig(), calls=200, batch=64, batch_budget_s=float("inf"))
     assert batches.count(64) == 2 + 20
+
+
+def test_track_bins_sets_every_tracked_bound_of_a_spec_and_keeps_the_names():
+    from aenav.evaluation.policies import load_policy
+
+    for bins in (8, None):
+        name, shield = load_policy("label=shield:predictive_tracked", track_bins=bins)
+        assert name == "label" and shield.history.bins == bins and shield.policy.history.bins == bins
+        assert load_policy("shield:astar", track_bins=bins)[0] == "astar+shield"  # not a space-time planner: kept
+    bins = load_policy("shield:predictive_tracked")[1].history.bins  # the default, whatever it is
+    assert load_policy("shield:predictive_tracked", track_bins=bins)[1].history.bins == bins
+
+
+def test_a_bad_track_bins_names_it_and_the_flag_is_part_of_the_evaluation(tmp_path, capsys):
+    args = ["--policy", "straight", "--suites", "static", "--episodes", "4", "--latency-calls", "5",
+            "--out", str(tmp_path)]  # fmt: skip
+    for bad in ("0", "x", "-1"):
+        with pytest.raises(SystemExit):
+            main([*args, "--track-bins", bad])
+        assert f"--track-bins: a count ≥ 1 or none, got {bad!r}" in capsys.readouterr().err
+    main([*args, "--track-bins", "none"])
+    assert json.loads((tmp_path / "eval.json").read_text())["command"].endswith("--track-bins none")
+    with pytest.raises(SystemExit, match="written by this command"):  # another bound is another evaluation
+        main([*args, "--track-bins", "8", "--redo", "*/static"])

@@ -6,6 +6,7 @@ from __future__ import annotations
 import fnmatch
 import json
 from pathlib import Path
+from types import EllipsisType
 
 from tqdm.auto import tqdm
 
@@ -21,17 +22,19 @@ COLUMNS = (*OUTCOMES, "unreachable", "path_ratio_median", "steps_mean")
 
 
 def evaluate(policies: list[str], suites: list[str], episodes: int, *, maps_dir=None, device="cpu",
-             progress: bool = True, latency_calls: int = 200, partial: Path | None = None) -> dict:  # fmt: skip
+             progress: bool = True, latency_calls: int = 200, partial: Path | None = None,
+             track_bins: int | EllipsisType | None = ...) -> dict:  # fmt: skip
     """Each policy on each suite, then its latency. With ``partial``, the results so far are saved
     there after each (policy, suite) and each latency, and what that file already holds is not run
     again: an evaluation of hours resumes where it was stopped. Every (policy, suite) is a function of
-    the policy and the suite's seeds alone, so a resumed evaluation gives the same rates as one run."""
+    the policy and the suite's seeds alone, so a resumed evaluation gives the same rates as one run.
+    ``track_bins``: as :func:`~aenav.evaluation.policies.load_policy`'s, for every policy."""
     settings = evaluation_settings(policies, suites, episodes, maps_dir=maps_dir, device=device,
-                                   latency_calls=latency_calls)  # fmt: skip
+                                   latency_calls=latency_calls, track_bins=track_bins)  # fmt: skip
     results: dict = {"episodes": episodes, "suites": {}, "latency": {}, "privileged": []}
     if partial is not None and Path(partial).exists():
         results = resumed(Path(partial), settings)
-    loaded = [load_policy(spec) for spec in policies]
+    loaded = [load_policy(spec, track_bins=track_bins) for spec in policies]
     results["privileged"] = [name for name, policy in loaded if is_privileged(policy)]
     grid_size = next((p.grid_size for _, p in loaded if hasattr(p, "grid_size")), 40)
     bar = tqdm(total=len(loaded) * len(make_suites(suites, grid_size=grid_size, maps_dir=maps_dir)),
@@ -58,11 +61,14 @@ def evaluate(policies: list[str], suites: list[str], episodes: int, *, maps_dir=
 
 
 def evaluation_settings(policies: list[str], suites: list[str], episodes: int, *, maps_dir=None, device="cpu",
-                        latency_calls: int = 200) -> dict:  # fmt: skip
+                        latency_calls: int = 200, track_bins: int | EllipsisType | None = ...) -> dict:  # fmt: skip
     """What makes two evaluations the same one (a partial file is resumed only by its own)."""
-    return {"policies": list(policies), "suites": list(suites), "episodes": episodes,
-            "maps_dir": None if maps_dir is None else str(maps_dir), "device": str(device),
-            "latency_calls": latency_calls}  # fmt: skip
+    settings = {"policies": list(policies), "suites": list(suites), "episodes": episodes,
+                "maps_dir": None if maps_dir is None else str(maps_dir), "device": str(device),
+                "latency_calls": latency_calls}  # fmt: skip
+    if track_bins is not ...:  # (absent by default: the partial files of older evaluations still resume)
+        settings["track_bins"] = track_bins
+    return settings
 
 
 def redo(finished: dict, patterns: list[str], partial: Path, settings: dict) -> list[str]:

@@ -6,8 +6,9 @@ The one loader behind ``aenav evaluate``, ``aenav plan``, the figures and the in
 from __future__ import annotations
 
 from pathlib import Path
+from types import EllipsisType
 
-from aenav.planners import BASELINES
+from aenav.planners import BASELINES, PredictivePlanner
 from aenav.planners.forecast import ForecastPlanner
 from aenav.policy import Policy
 from aenav.shield import SafetyShield
@@ -21,26 +22,31 @@ _SHIELDS = {SHIELD: {}, SHIELD_ONE_STEP: {"lookahead": False}, SHIELD_UNTRACKED:
 FORECAST = "forecast:"  # the tracked planner ranking by a learned forecast (aenav.planners.forecast)
 
 
-def load_policy(spec: str):
+def load_policy(spec: str, *, track_bins: int | EllipsisType | None = ...):
     """``(name, policy)`` for a baseline name or an ``agent.pt`` / run dir (named after its
     folder); ``shield:SPEC`` wraps it in :class:`~aenav.shield.SafetyShield` (named
     ``<name>+shield``; ``shield1:SPEC``, ``<name>+shield1``, without the lookahead;
     ``shield_untracked:SPEC``, ``<name>+shield_untracked``, with the three-grid bound alone);
     ``forecast:PATH`` is the tracked planner ranking by a trained ``forecast.pt``
-    (:class:`~aenav.planners.forecast.ForecastPlanner`); ``LABEL=SPEC`` names it."""
+    (:class:`~aenav.planners.forecast.ForecastPlanner`); ``LABEL=SPEC`` names it. ``track_bins`` (a
+    count, or None for one hull per source: :mod:`aenav.shield.binned`) replaces the default velocity
+    bins of every shield and space-time planner the spec builds, so that one evaluation can measure
+    either bound under the same names (``aenav evaluate --track-bins``)."""
+    bins = {} if track_bins is ... else {"track_bins": track_bins}
     label, sep, rest = spec.partition("=")
     if sep:
         if not label or not rest:
             raise ValueError(f"a named policy is LABEL=SPEC, got {spec!r}")
-        return label, load_policy(rest)[1]
+        return label, load_policy(rest, track_bins=track_bins)[1]
     for prefix, options in _SHIELDS.items():
         if spec.startswith(prefix):
-            name, policy = load_policy(spec[len(prefix) :])
-            return f"{name}+{prefix[:-1]}", SafetyShield(policy, **options)
+            name, policy = load_policy(spec[len(prefix) :], track_bins=track_bins)
+            return f"{name}+{prefix[:-1]}", SafetyShield(policy, **options, **bins)
     if spec.startswith(FORECAST):
-        return "forecast", ForecastPlanner.load(spec[len(FORECAST) :])
+        return "forecast", ForecastPlanner.load(spec[len(FORECAST) :], **bins)
     if spec in BASELINES:
-        return spec, BASELINES[spec]()
+        planner = BASELINES[spec]
+        return spec, planner(**bins) if issubclass(planner, PredictivePlanner) else planner()
     if not Path(spec).exists():
         raise FileNotFoundError(
             f"policy {spec!r} is neither a planner ({', '.join(BASELINES)}) nor an agent.pt file or run dir"
