@@ -8,7 +8,8 @@
 oracle, which is privileged: handed the true obstacle state, an upper bound, marked so in every table)
 and ``agent.pt`` files (or run dirs) of trained policies, comma-separated, each optionally named as ``LABEL=SPEC``;
 ``shield:SPEC`` puts the safety filter of ``aenav.shield`` around a policy (``shield1:SPEC``: without
-its lookahead; ``shield_untracked:SPEC``: with the three-grid bound alone). The default compares like
+its lookahead; ``shield_untracked:SPEC``: with the three-grid bound alone; ``shield_hull:SPEC``: one hull
+per source, not per velocity bin). The default compares like
 with like: each classical planner bare and behind the same shield.
 Suites: ``static`` (the paper's maps), ``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``speeds`` (v_max 0, 0.25, 0.5, 0.75, 1.0
 m/s: the dynamic-environment sweep of ``sota_runs/``), ``movingai`` (the four MovingAI maps of

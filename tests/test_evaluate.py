@@ -163,10 +163,10 @@ def test_track_bins_sets_every_tracked_bound_of_a_spec_and_keeps_the_names():
 
     for bins in (8, None):
         name, shield = load_policy("label=shield:predictive_tracked", track_bins=bins)
-        assert name == "label" and shield.history.bins == bins and shield.policy.history.bins == bins
+        assert name == "label" and shield.history.track_bins == bins and shield.policy.history.track_bins == bins
         assert load_policy("shield:astar", track_bins=bins)[0] == "astar+shield"  # not a space-time planner: kept
-    bins = load_policy("shield:predictive_tracked")[1].history.bins  # the default, whatever it is
-    assert load_policy("shield:predictive_tracked", track_bins=bins)[1].history.bins == bins
+    bins = load_policy("shield:predictive_tracked")[1].history.track_bins  # the default, whatever it is
+    assert load_policy("shield:predictive_tracked", track_bins=bins)[1].history.track_bins == bins
 
 
 def test_a_bad_track_bins_names_it_and_the_flag_is_part_of_the_evaluation(tmp_path, capsys):

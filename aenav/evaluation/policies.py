@@ -18,7 +18,9 @@ DEFAULT_POLICIES = "straight,astar,apf,predictive,shield:straight,shield:astar,s
 SHIELD = "shield:"
 SHIELD_ONE_STEP = "shield1:"  # the shield without its lookahead (an ablation)
 SHIELD_UNTRACKED = "shield_untracked:"  # the shield of the last three grids alone (an ablation; the older levers')
-_SHIELDS = {SHIELD: {}, SHIELD_ONE_STEP: {"lookahead": False}, SHIELD_UNTRACKED: {"depth": 3, "carry": False}}
+SHIELD_HULL = "shield_hull:"  # the tracked shield with one hull per source, not per velocity bin (an ablation)
+_SHIELDS = {SHIELD: {}, SHIELD_ONE_STEP: {"lookahead": False}, SHIELD_UNTRACKED: {"depth": 3, "carry": False},
+            SHIELD_HULL: {"track_bins": None}}  # fmt: skip
 FORECAST = "forecast:"  # the tracked planner ranking by a learned forecast (aenav.planners.forecast)
 
 
@@ -26,7 +28,8 @@ def load_policy(spec: str, *, track_bins: int | EllipsisType | None = ...):
     """``(name, policy)`` for a baseline name or an ``agent.pt`` / run dir (named after its
     folder); ``shield:SPEC`` wraps it in :class:`~aenav.shield.SafetyShield` (named
     ``<name>+shield``; ``shield1:SPEC``, ``<name>+shield1``, without the lookahead;
-    ``shield_untracked:SPEC``, ``<name>+shield_untracked``, with the three-grid bound alone);
+    ``shield_untracked:SPEC``, ``<name>+shield_untracked``, with the three-grid bound alone;
+    ``shield_hull:SPEC``, ``<name>+shield_hull``, with one hull per source: :mod:`aenav.shield.binned`);
     ``forecast:PATH`` is the tracked planner ranking by a trained ``forecast.pt``
     (:class:`~aenav.planners.forecast.ForecastPlanner`); ``LABEL=SPEC`` names it. ``track_bins`` (a
     count, or None for one hull per source: :mod:`aenav.shield.binned`) replaces the default velocity
@@ -41,7 +44,7 @@ def load_policy(spec: str, *, track_bins: int | EllipsisType | None = ...):
     for prefix, options in _SHIELDS.items():
         if spec.startswith(prefix):
             name, policy = load_policy(spec[len(prefix) :], track_bins=track_bins)
-            return f"{name}+{prefix[:-1]}", SafetyShield(policy, **options, **bins)
+            return f"{name}+{prefix[:-1]}", SafetyShield(policy, **(bins | options))  # (a spec's own bound wins)
     if spec.startswith(FORECAST):
         return "forecast", ForecastPlanner.load(spec[len(FORECAST) :], **bins)
     if spec in BASELINES:

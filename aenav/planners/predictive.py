@@ -21,7 +21,7 @@ from aenav.planners.search import check_search, euclidean_cost, field_cost, sear
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import velocity_signs
 from aenav.task import NavTask
-from aenav.task.config import check_int, check_real
+from aenav.task.config import check_real
 from aenav.task.core import rules_for
 from aenav.task.window import sum_around, window_around, window_sums
 
@@ -45,14 +45,12 @@ class PredictivePlanner:
                  track_bins: int | None = None) -> None:  # fmt: skip
         check_search(horizon=horizon, branching=branching, beam=beam)
         check_real("risk", risk, positive=False)
-        if track_bins is not None:
-            check_int("track_bins", track_bins, minimum=1)
         self.horizon, self.branching, self.beam = horizon, branching, beam
         self.risk = float(risk)
         """Weight (metres) of a node's risk in the search's ranking on moving maps: the share of the
         3×3 cells around it where an obstacle can be one step later (0: none, the committed planner)."""
         self.map_size, self.step_size = map_size, step_size
-        self.history = GridHistory(settle, depth, carry=carry, track_radius=track_radius, bins=track_bins)
+        self.history = GridHistory(settle, depth, carry=carry, track_radius=track_radius, track_bins=track_bins)
         """``depth`` grids remembered (3: the committed planner; more also tests motion hypotheses against
         the older ones, :mod:`aenav.shield.tracked`, carried from grid to grid with ``carry``, for the
         obstacles within ``track_radius`` cells, kept per velocity bin with ``track_bins``:

@@ -69,9 +69,7 @@ class HeadingFilter:
         self.offsets = self.offsets * (2 * math.pi / candidates)
         if track_steps is not None:
             check_int("track_steps", track_steps, minimum=1)
-        if track_bins is not None:
-            check_int("track_bins", track_bins, minimum=1)
-        self.history = GridHistory(depth=depth, carry=carry, track_radius=track_radius, bins=track_bins)
+        self.history = GridHistory(depth=depth, carry=carry, track_radius=track_radius, track_bins=track_bins)
         """``depth`` grids remembered: beyond three, the bound also tests motion hypotheses against
         the older ones (:mod:`aenav.shield.tracked`), carried from grid to grid with ``carry``, for the
         obstacles within ``track_radius`` cells (:class:`GridHistory`), and at least for those that a

@@ -24,7 +24,7 @@ class GridHistory:
     a moving map for a still one.)"""
 
     def __init__(self, settle: int = 1, depth: int = 3, levels: int = LEVELS, carry: bool = False,
-                 track_radius: int | None = None, bins: int | None = None) -> None:  # fmt: skip
+                 track_radius: int | None = None, track_bins: int | None = None) -> None:  # fmt: skip
         check_int("settle", settle, minimum=1)
         check_int("depth", depth, minimum=3)
         check_int("levels", levels, minimum=0)
@@ -32,8 +32,8 @@ class GridHistory:
             raise ValueError(f"carry must be a bool, got {carry!r}")
         if track_radius is not None:
             check_int("track_radius", track_radius, minimum=0)
-        if bins is not None:
-            check_int("bins", bins, minimum=1)
+        if track_bins is not None:
+            check_int("track_bins", track_bins, minimum=1)
         self.settle, self.depth, self.levels, self.carry = settle, depth, levels, carry
         """``levels``: the refinements of the longer history's motion hypotheses (:func:`track`);
         ``carry``: each grid's hypotheses start from the last grid's, moved a step on (``prior``), where
@@ -42,8 +42,8 @@ class GridHistory:
         """Cells around each robot whose obstacles the longer history tracks, at least (None: those
         that a call's bounds need). Wider costs more sources, but a carried hull then follows an
         obstacle from further away, so its bound is narrower by the time the obstacle comes near."""
-        self.bins = bins
-        """The longer history's hypotheses kept per velocity bin, ``bins`` per cell per step and axis, and
+        self.track_bins = track_bins
+        """The longer history's hypotheses kept per velocity bin, ``track_bins`` per cell per step and axis, and
         carried box by box (:mod:`aenav.shield.binned`); None: one hull per source (:func:`track`)."""
         self.prior_levels = PRIOR_LEVELS  # the refinements of a carried hull (a lever may change it)
         self.frames: list[torch.Tensor] = []
@@ -144,7 +144,7 @@ class GridHistory:
 
     def subset(self, rows: torch.Tensor) -> GridHistory:
         """The memory of the robots ``rows`` alone (a view for planning part of the batch)."""
-        part = GridHistory(self.settle, self.depth, self.levels, self.carry, self.track_radius, self.bins)
+        part = GridHistory(self.settle, self.depth, self.levels, self.carry, self.track_radius, self.track_bins)
         part.prior_levels = self.prior_levels
         part.frames = [f[rows] for f in self.frames]
         if self.moving is not None:
@@ -177,7 +177,7 @@ class GridHistory:
             least = self.track_radius if track_radius is None else track_radius
             sources = near <= max(tracked_radius(reach, max(steps)), least or 0)
             prior = self._prior(n) if self.carry else None
-        levels = (self.levels, self.prior_levels, self.bins)
+        levels = (self.levels, self.prior_levels, self.track_bins)
         call = (list(self.frames), centre, tuple(steps), reach, exempt_own_cell, sources, prior, levels)
         peer = self._peers_call(call)
         if peer is not None:
@@ -190,7 +190,7 @@ class GridHistory:
                 self._made = {"call": call, "tracks": tracks, "out": out}
                 return out
         if sources is not None and tracks is None:
-            tracker = track if self.bins is None else partial(track_binned, bins=self.bins)
+            tracker = track if self.track_bins is None else partial(track_binned, bins=self.track_bins)
             tracks = tracker(self.frames, sources=sources, levels=self.levels, prior=prior,
                              prior_levels=self.prior_levels, tables=self._summed())  # fmt: skip
         out = self._reachable_around(centre, steps, cell_size, reach, exempt_own_cell)

@@ -20,7 +20,7 @@ def test_boxes_per_velocity_bin_paint_a_narrower_bound_than_one_hull(v_max):
     """On the same grids, the bounds of boxes per velocity bin hold fewer cells than those of one hull
     per source, once the carried boxes have seen a few grids (both are sound: test_tracked.py)."""
     grids = moving_grids(v_max, batch=12, steps=30, seed=3)
-    binned, hull = GridHistory(depth=8, carry=True, bins=8), GridHistory(depth=8, carry=True)
+    binned, hull = GridHistory(depth=8, carry=True, track_bins=8), GridHistory(depth=8, carry=True)
     position = torch.rand(12, 2, generator=torch.Generator().manual_seed(0)) * 4
     cells = {"binned": 0, "hull": 0}
     for t, grid in enumerate(grids[:-3]):
@@ -60,8 +60,8 @@ def test_the_rows_of_binned_tracks_are_the_tracks_of_those_robots():
 
 @pytest.mark.parametrize("bins", [0, 2.5, True])
 def test_a_bad_bins_names_it(bins):
-    with pytest.raises(ValueError, match="bins"):
-        GridHistory(depth=8, bins=bins)
+    with pytest.raises(ValueError, match="track_bins"):
+        GridHistory(depth=8, track_bins=bins)
     with pytest.raises(ValueError, match="bins"):
         track_binned(moving_grids(1.0, batch=1, steps=2, seed=3), bins=bins)
 

@@ -100,9 +100,14 @@ def test_evaluate_takes_shielded_policies(tmp_path):
 
 
 def test_the_shield_specs_choose_the_bound():
-    shields = {spec: load_policy(f"{spec}:straight")[1] for spec in ("shield", "shield1", "shield_untracked")}
+    specs = ("shield", "shield1", "shield_untracked", "shield_hull")
+    shields = {spec: load_policy(f"{spec}:straight")[1] for spec in specs}
     assert [(s.history.depth, s.history.carry, s.lookahead) for s in shields.values()] == [
-        (8, True, True), (8, True, False), (3, False, True)]  # fmt: skip
+        (8, True, True), (8, True, False), (3, False, True), (8, True, True)]  # fmt: skip
+    assert shields["shield_hull"].history.track_bins is None
+    name, hull = load_policy("shield_hull:predictive_tracked", track_bins=8)  # the spec's own bound wins
+    assert name == "predictive_tracked+shield_hull" and hull.history.track_bins is None
+    assert hull.policy.history.track_bins == 8
 
 
 def test_a_robot_next_to_a_moving_obstacle_steps_away_from_it():

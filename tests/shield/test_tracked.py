@@ -200,7 +200,7 @@ def test_hypotheses_carried_from_grid_to_grid_stay_sound(v_max, bins):
     seen = [g.clone() for g in first]
     for t in range(15, len(seen)):
         seen[t][restarted] = other[t - 15][restarted]
-    history = GridHistory(depth=8, carry=True, bins=bins)
+    history = GridHistory(depth=8, carry=True, track_bins=bins)
     position = torch.rand(12, 2, generator=torch.Generator().manual_seed(0)) * 4
     near, carried = cells_near(position, 4), []
     for t, grid in enumerate(seen[:-3]):

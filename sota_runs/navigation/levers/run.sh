@@ -134,9 +134,11 @@ case "${1:-}" in
       policies="$policies,${row}_s$k=$dir/agent.pt,${row}_s$k+shield=${SHIELD}$dir/agent.pt"
     done
     bases=predictive,predictive+shield=${SHIELD}predictive,predictive_risk,predictive_risk+shield=${SHIELD}predictive_risk
-    [[ $row == predictive_tracked_* ]] && bases="$bases,predictive_tracked,predictive_tracked+shield=${SHIELD}predictive_tracked"
+    bins=()  # the tracked baseline with the bound of its time: one hull per source (levers/shield_bins/)
+    [[ $row == predictive_tracked_* ]] && bases="$bases,predictive_tracked,predictive_tracked+shield=${SHIELD}predictive_tracked" \
+      && bins=(--track-bins none)
     $PY -m aenav.evaluate --policy "${policies#,},$bases" \
-      --suites moving --episodes 300 --threads 1 --out "$OUT/$row" ;;
+      --suites moving --episodes 300 --threads 1 --out "$OUT/$row" "${bins[@]}" ;;
   *) echo "usage: $0 train [ROW[@SEED]...] | evaluate | evaluate-moving | evaluate-predictive | evaluate-seeds ROW" >&2
      exit 2 ;;
 esac

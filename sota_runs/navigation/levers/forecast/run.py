@@ -80,7 +80,7 @@ def speed_rows(path: Path, speed: float, specs: tuple, sound_steps: tuple[int, .
             rows.append(timed_row(name, planner, shielded, speed))
             continue
         for steps in sound_steps if fallback else (0,):
-            planner = ForecastPlanner(forecaster, weight=weight, fallback=fallback, sound_steps=steps)
+            planner = ForecastPlanner(forecaster, weight=weight, fallback=fallback, sound_steps=steps, track_bins=None)
             name = "predictive_tracked" if weight == 0 else f"forecast(w={weight:g}"
             name += "" if weight == 0 else (f", fallback={fallback:g}" if fallback else "")
             name += "" if weight == 0 else (f", {steps} sound step{'s' * (steps > 1)})" if steps else ")")

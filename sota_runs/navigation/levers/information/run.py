@@ -150,7 +150,7 @@ def boxes(dp: float, dv: float, seed: int) -> dict:
 def hull_widths(batch: int = 200) -> dict:
     """Part 3, the tracker's side: its carried hulls' widths and painted extent two steps ahead."""
     task = NavTask(NavConfig(moving=True, v_max=SPEED), seed=SEEDS[0])
-    planner = TrackedPlanner()
+    planner = TrackedPlanner(track_bins=None)
     state = task.reset(batch)
     planner.reset(batch)
     widths, extents = {True: [], False: []}, {True: [], False: []}

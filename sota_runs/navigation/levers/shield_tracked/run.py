@@ -37,10 +37,11 @@ def main() -> None:
     args = parser.parse_args()
     torch.set_num_threads(1)
     out = Path(__file__).parent
-    planners = {"predictive_tracked(carry)": lambda: TrackedPlanner(carry=True)}
+    planners = {"predictive_tracked(carry)": lambda: TrackedPlanner(carry=True, track_bins=None)}
     if args.forecast:
         # at the weight of its time (2; aenav.planners.forecast.WEIGHT until levers/forecast_carry/ chose 1)
-        planners["forecast(carry)"] = lambda: ForecastPlanner.load(args.forecast, carry=True, weight=2.0)
+        planners["forecast(carry)"] = lambda: ForecastPlanner.load(args.forecast, carry=True, weight=2.0,
+                                                                   track_bins=None)  # fmt: skip
     command = "python sota_runs/navigation/levers/shield_tracked/run.py" + (
         f" --forecast {args.forecast}" if args.forecast else ""
     )
@@ -48,7 +49,7 @@ def main() -> None:
     for speed in SPEEDS:
         for name, make in planners.items():
             rows.append(timed_row(name, make(), True, speed))  # the committed shield
-            tracked = SafetyShield(make(), depth=8, carry=True, track_steps=None)
+            tracked = SafetyShield(make(), depth=8, carry=True, track_steps=None, track_bins=None)
             rows.append(timed_row(f"{name}+shield(depth=8, carry)", tracked, False, speed))
             # written after every row: a stopped run keeps what it measured
             result = {"command": command, "episodes": EPISODES, "rows": rows}

@@ -68,10 +68,10 @@ def main() -> None:
             NavTask(NavConfig(moving=True, v_max=SPEED), seed=SEED), policy, EPISODES, record_obstacles=False
         )
 
-    alone = episodes(TrackedPlanner()).outcome == 0
+    alone = episodes(TrackedPlanner(track_bins=None)).outcome == 0
     rows = [{"shield": "none", "success": round(alone.float().mean().item(), 4)}]
     for radius, lookahead in SHIELDS:
-        shield = Counted(TrackedPlanner(), depth=8, carry=True, track_radius=radius, track_steps=None,
+        shield = Counted(TrackedPlanner(track_bins=None), depth=8, carry=True, track_radius=radius, track_steps=None,
                          lookahead=lookahead)
         success = episodes(shield).outcome == 0
         hit = shield.turned_in > 0

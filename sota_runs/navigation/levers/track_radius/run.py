@@ -38,11 +38,11 @@ from predictive_risk.run import resumable_main, timed_row  # noqa: E402
 
 
 def _tracked(radius: int | None):
-    return lambda: TrackedPlanner(carry=True, track_radius=radius)
+    return lambda: TrackedPlanner(carry=True, track_radius=radius, track_bins=None)
 
 
 def _forecast(weight: float):
-    return lambda: ForecastPlanner.load(FORECAST, carry=True, weight=weight)
+    return lambda: ForecastPlanner.load(FORECAST, carry=True, weight=weight, track_bins=None)
 
 
 ROWS = {  # name: (planner factory, the shield's track_radius, or no shield)
@@ -67,7 +67,7 @@ def run_row(name: str, speed: float) -> dict:
     planner = make()
     if radius is False:
         return timed_row(name, planner, False, speed)
-    shielded = SafetyShield(planner, depth=8, carry=True, track_radius=radius, track_steps=None)
+    shielded = SafetyShield(planner, depth=8, carry=True, track_radius=radius, track_steps=None, track_bins=None)
     return timed_row(name, shielded, False, speed)
 
 

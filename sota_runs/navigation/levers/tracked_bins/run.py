@@ -61,7 +61,7 @@ def run_row(name: str, speed: float) -> dict:
     torch.set_num_threads(1)
     kind, bins, shielded = ROWS[name]
     planner = make(kind, bins)
-    policy = SafetyShield(planner) if shielded else planner
+    policy = SafetyShield(planner, track_bins=None) if shielded else planner
     return timed_row(name.removesuffix("+shield"), policy, False, speed) | {"planner": name}
 
 

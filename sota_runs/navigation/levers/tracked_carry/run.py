@@ -37,7 +37,7 @@ from tracked_history.run import standing_grids  # noqa: E402
 
 
 def planner(carry: bool, prior_levels: int | None) -> TrackedPlanner:
-    out = TrackedPlanner(carry=carry)
+    out = TrackedPlanner(carry=carry, track_bins=None)
     if prior_levels is not None:
         out.history.prior_levels = prior_levels
     return out

@@ -35,7 +35,7 @@ def run_row(network: str, shield: str, speed: float) -> dict:
     policy = Policy.load(NETWORKS[network])
     if shield == "committed":
         return timed_row(network, policy, True, speed)
-    tracked = SafetyShield(policy, depth=8, carry=True, track_radius=9, track_steps=None)
+    tracked = SafetyShield(policy, depth=8, carry=True, track_radius=9, track_steps=None, track_bins=None)
     return timed_row(f"{network}+shield(depth=8, carry, track_radius=9)", tracked, False, speed)
 
 
