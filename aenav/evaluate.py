@@ -34,7 +34,7 @@ from pathlib import Path
 import torch
 
 from aenav.evaluation.compare import evaluate, evaluation_settings, markdown, redo
-from aenav.evaluation.policies import DEFAULT_POLICIES
+from aenav.evaluation.policies import DEFAULT_POLICIES, add_track_bins
 from aenav.io import atomic_write_text
 
 
@@ -51,8 +51,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--device", default="cpu")
     parser.add_argument("--redo", default=None, metavar="POLICY/SUITE,...",
                         help="run again only these entries of --out's eval.json (fnmatch patterns)")  # fmt: skip
-    parser.add_argument("--track-bins", default=..., type=track_bins, metavar="N|none",
-                        help="velocity bins of every tracked bound (none: one hull)")  # fmt: skip
+    add_track_bins(parser)
     argv = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(argv)
     for flag, value in (("--episodes", args.episodes), ("--latency-calls", args.latency_calls)):
@@ -80,15 +79,6 @@ def main(argv: list[str] | None = None) -> None:
     partial.unlink(missing_ok=True)
     print(text)
     print(f"wrote {out / 'eval.json'} and {out / 'eval.md'}")
-
-
-def track_bins(value: str) -> int | None:
-    """``--track-bins``: a count of bins ≥ 1, or ``none`` for one hull per source."""
-    if value.lower() == "none":
-        return None
-    if not value.isdigit() or int(value) < 1:
-        raise argparse.ArgumentTypeError(f"a count ≥ 1 or none, got {value!r}")
-    return int(value)
 
 
 def without_redo(argv: list[str]) -> list[str]:

@@ -39,9 +39,9 @@ def test_inference_times_only_the_given_planners(tmp_path):
     assert list(rows) == ["aenav.Policy (route)"]
     # a planner spec (here a classical one, shielded) is timed under its own label, not as an aenav.Policy
     tracked = "tracked=shield:predictive_tracked"
-    inference.main(["--quick", "--no-baselines", "--out", str(tmp_path), "--moving", tracked])
-    rows = json.loads((tmp_path / "inference.json").read_text())["rows"]
-    assert list(rows) == ["tracked, moving maps"]
+    inference.main(["--quick", "--no-baselines", "--out", str(tmp_path), "--moving", tracked, "--track-bins", "none"])
+    written = json.loads((tmp_path / "inference.json").read_text())
+    assert list(written["rows"]) == ["tracked, moving maps"] and "--track-bins none" in written["command"]
 
 
 def test_side_by_side_writes_every_part(tmp_path):

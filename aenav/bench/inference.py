@@ -9,8 +9,8 @@ time and decisions/s), each the median over ``--repeats`` measurements. The Poli
 built from the paper's configuration with freshly initialised weights: latency does not
 depend on the weights' values. ``--policy LABEL=PATH`` adds trained planners (``agent.pt``;
 ``shield:agent.pt`` behind the safety shield; any ``aenav evaluate --policy`` spec, such as
-``forecast:RUN_DIR`` or ``predictive_tracked``); ``--moving LABEL=PATH`` times one on moving
-maps (v_max 1 m/s, the episodes advancing between calls), where the shield bounds the
+``forecast:RUN_DIR`` or ``predictive_tracked``, with ``--track-bins`` as there); ``--moving LABEL=PATH`` times
+one on moving maps (v_max 1 m/s, the episodes advancing between calls), where the shield bounds the
 obstacles' motion and looks ahead; ``--no-baselines`` times those alone. The space-time
 planners (``predictive``, and the privileged ``oracle``, handed the true obstacle state) are timed
 on static and on moving maps: on moving maps they predict (or, for the oracle, roll forward) the
@@ -30,7 +30,7 @@ from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.training import build_model
 from aenav.envs.factory import make_env
 from aenav.evaluation.metrics import BATCH_BUDGET_S, latency
-from aenav.evaluation.policies import load_policy
+from aenav.evaluation.policies import add_track_bins, load_policy
 from aenav.planners import AStarPlanner, OraclePlanner, PotentialField, PredictivePlanner, StraightLine
 from aenav.policy import Policy, save_policy
 from aenav.shield import SafetyShield
@@ -54,6 +54,7 @@ def _flags(parser) -> None:
                         help="also time this policy on moving maps (v_max 1 m/s): the shield does more")  # fmt: skip
     parser.add_argument("--no-baselines", action="store_true",
                         help="time only the --policy and --moving planners, not the baselines")  # fmt: skip
+    add_track_bins(parser)  # the --policy and --moving specs' bound
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -65,7 +66,7 @@ def main(argv: list[str] | None = None) -> None:
             label, sep, path = spec.partition("=")
             if not sep or not label or not path:
                 raise SystemExit(f"{flag} must be LABEL=PATH, got {spec!r}")
-            policy = load_policy(path)[1]
+            policy = load_policy(path, track_bins=args.track_bins)[1]
             # "aenav.Policy (...)" only where it is one (maybe shielded); a planner spec keeps its label
             inner = policy.policy if isinstance(policy, SafetyShield) else policy
             into[f"aenav.Policy ({label}{suffix})" if isinstance(inner, Policy) else f"{label}{suffix}"] = policy

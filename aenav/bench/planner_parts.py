@@ -28,7 +28,7 @@ from torch.utils._python_dispatch import TorchDispatchMode
 
 from aenav.bench.common import bench_args, machine, write_results
 from aenav.evaluation.metrics import BATCH_BUDGET_S, timed_calls
-from aenav.evaluation.policies import load_policy
+from aenav.evaluation.policies import add_track_bins, load_policy
 from aenav.task import NavConfig, NavTask
 
 PARTS = (
@@ -200,6 +200,7 @@ def _flags(parser) -> None:
     parser.add_argument("--moving", action="append", default=[], metavar="LABEL=SPEC",
                         help="profile this policy on moving maps, v_max 1 m/s (repeatable)")  # fmt: skip
     parser.add_argument("--batch", type=int, default=1024, help="robots of the batch profile (default 1024)")
+    add_track_bins(parser)  # the specs' bound, as aenav evaluate's
 
 
 def main(argv: list[str] | None = None) -> None:
@@ -210,7 +211,7 @@ def main(argv: list[str] | None = None) -> None:
             label, sep, path = spec.partition("=")
             if not sep or not label or not path:
                 raise SystemExit(f"{flag} must be LABEL=SPEC, got {spec!r}")
-            runs.append((label, load_policy(path)[1], moving))
+            runs.append((label, load_policy(path, track_bins=args.track_bins)[1], moving))
     if not runs:
         raise SystemExit("nothing to profile: give --policy or --moving")
     if args.batch < 1:

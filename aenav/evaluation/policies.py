@@ -5,6 +5,7 @@ The one loader behind ``aenav evaluate``, ``aenav plan``, the figures and the in
 
 from __future__ import annotations
 
+import argparse
 from pathlib import Path
 from types import EllipsisType
 
@@ -56,3 +57,17 @@ def load_policy(spec: str, *, track_bins: int | EllipsisType | None = ...):
         )
     policy = Policy.load(spec)
     return policy.path.parent.name, policy
+
+
+def add_track_bins(parser: argparse.ArgumentParser) -> None:
+    """``--track-bins N|none`` (default: each planner's own), for :func:`load_policy`'s ``track_bins``."""
+
+    def count(value: str) -> int | None:
+        if value.lower() == "none":
+            return None
+        if not value.isdigit() or int(value) < 1:
+            raise argparse.ArgumentTypeError(f"a count ≥ 1 or none, got {value!r}")
+        return int(value)
+
+    parser.add_argument("--track-bins", default=..., type=count, metavar="N|none",
+                        help="velocity bins of every tracked bound (none: one hull)")  # fmt: skip
