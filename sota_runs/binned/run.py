@@ -3,12 +3,15 @@ it can change them: each ``eval.json`` of ``sota_runs/`` that a shield or a spac
 on moving maps, redone into ``sota_runs/binned/`` under the same path, the other entries kept.
 
     python sota_runs/binned/run.py [--jobs 2] [EVAL_JSON ...]   # default: every such file, slowest first
+    python sota_runs/binned/run.py --land   # with the change of default: each file into place, as run.sh makes it
 
 ``levers/shield_bins/`` measured that the bound kept per velocity bin (:mod:`aenav.shield.binned`),
 in the shield as in the tracked planners, lifts them at 1 m/s; it is to become the default. The
 binned bound takes two lanes of hours to measure on every committed evaluation, so the files land
 here first, each written by its own command (the committed one with ``--track-bins 8`` and
-``--out`` here), and move into place with the change of default. The reports do not read them.
+``--out`` here), and move into place with the change of default (``--land``: the command less the
+flag, into the committed folder, the very command that wrote the committed file; refused unless every
+file is done). The reports do not read them.
 A stopped run resumes: a file is done once its ``eval.md`` is written; a started one goes on from its
 partial file.
 """
@@ -87,11 +90,36 @@ def redo(source: Path) -> str:
     return f"{time.monotonic() - start:.0f} s: {out.relative_to(ROOT)}"
 
 
+def land() -> None:
+    """Every redone file over the committed one, under the committed command (once the binned bound is the
+    default, the same evaluation); nothing is moved unless all are done."""
+    from aenav.evaluation.compare import markdown
+    from aenav.io import atomic_write_text
+
+    moves = []
+    for source in affected():
+        out = HERE / source.parent.relative_to(ROOT / "sota_runs")
+        if not (out / "eval.md").exists() or (out / "eval.partial.json").exists():
+            raise SystemExit(f"not redone yet: {out.relative_to(ROOT)} (run this script without --land)")
+        results = json.loads((out / "eval.json").read_text())
+        if results["command"] != " ".join(["python -m aenav.evaluate", *command_for(source, out)]):
+            raise SystemExit(f"{out.relative_to(ROOT)} was written by another command: {results['command']}")
+        moves.append((source, results))
+    for source, results in moves:
+        results["command"] = json.loads(source.read_text())["command"]
+        atomic_write_text(json.dumps(results, indent=2) + "\n", source)
+        atomic_write_text(markdown(results, results["command"]), source.parent / "eval.md")
+        print(f"landed: {source.parent.relative_to(ROOT)}")
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--land", action="store_true", help="move every redone file into place (see above)")
     parser.add_argument("files", nargs="*", type=Path)
     args = parser.parse_args()
+    if args.land:
+        return land()
     files = [f.resolve() for f in args.files] or affected()
     for f in files:
         if not matched(json.loads(f.read_text())):
