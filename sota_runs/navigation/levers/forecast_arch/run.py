@@ -39,6 +39,11 @@ ROWS = {
     "velocity_bank_3_layers": ["forecast.velocity_bank=9", "forecast.dilations=[1,2,1]"],
     "frames_mixed_speeds": ["forecast.speed_mix=4"],
     "velocity_bank_mixed_speeds": ["forecast.velocity_bank=9", "forecast.speed_mix=4"],
+    # Cheaper networks for the latency targets: the search reads the forecast within 4 cells of the robot, and an
+    # obstacle that can get there in 3 steps was within 7 + 3 cells 7 grids ago, so a receptive field of 10 cells
+    # (not 15) sees every such obstacle; the windowed forecast (probabilities_around) then reads 29 cells, not 39.
+    "narrow_mixed_speeds": ["forecast.speed_mix=4", "forecast.dilations=[1,2,3,4]"],
+    "narrow_16_mixed_speeds": ["forecast.speed_mix=4", "forecast.dilations=[1,2,3,4]", "forecast.channels=16"],
 }
 """Row -> overrides of ``conf/forecast/default.yaml`` (``frames``: the committed architecture)."""
 COMMITTED = Path("sota_runs/navigation/forecast/seed0")

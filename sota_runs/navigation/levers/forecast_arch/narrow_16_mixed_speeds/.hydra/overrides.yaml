@@ -1,0 +1,6 @@
+- forecast.updates=1500
+- forecast.seed=0
+- forecast.speed_mix=4
+- forecast.dilations=[1,2,3,4]
+- forecast.channels=16
+- logger=none

@@ -1,0 +1,5 @@
+- forecast.updates=1500
+- forecast.seed=0
+- forecast.speed_mix=4
+- forecast.dilations=[1,2,3,4]
+- logger=none
