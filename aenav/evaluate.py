@@ -9,7 +9,9 @@ oracle, which is privileged: handed the true obstacle state, an upper bound, mar
 and ``agent.pt`` files (or run dirs) of trained policies, comma-separated, each optionally named as ``LABEL=SPEC``;
 ``shield:SPEC`` puts the safety filter of ``aenav.shield`` around a policy (``shield1:SPEC``: without
 its lookahead; ``shield_untracked:SPEC``: with the three-grid bound alone; ``shield_hull:SPEC``: one hull
-per source, not per velocity bin). The default compares like
+per source, not per velocity bin); a planner's or shield's name may carry constructor options,
+``NAME[KEY=VALUE,...]`` (``shield[lookahead=false]:forecast[carry=false]:DIR``), so that an ablation is one
+command. The default compares like
 with like: each classical planner bare and behind the same shield.
 Suites: ``static`` (the paper's maps), ``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``speeds`` (v_max 0, 0.25, 0.5, 0.75, 1.0
 m/s: the dynamic-environment sweep of ``sota_runs/``), ``movingai`` (the four MovingAI maps of
@@ -34,7 +36,7 @@ from pathlib import Path
 import torch
 
 from aenav.evaluation.compare import evaluate, evaluation_settings, markdown, redo
-from aenav.evaluation.policies import DEFAULT_POLICIES, add_track_bins
+from aenav.evaluation.policies import DEFAULT_POLICIES, add_track_bins, split_policies
 from aenav.io import atomic_write_text
 
 
@@ -67,7 +69,7 @@ def main(argv: list[str] | None = None) -> None:
     if partial.exists():
         print(f"resuming from {partial} (the results it holds are not run again)", file=sys.stderr)
     try:
-        results = evaluate(args.policy.split(","), args.suites.split(","), args.episodes, maps_dir=args.maps_dir,
+        results = evaluate(split_policies(args.policy), args.suites.split(","), args.episodes, maps_dir=args.maps_dir,
                            device=args.device, latency_calls=args.latency_calls, partial=partial,
                            track_bins=args.track_bins)  # fmt: skip
     except (FileNotFoundError, ValueError) as err:  # a bad --policy, --suites or --maps-dir: say which, no traceback
@@ -103,7 +105,7 @@ def start_redo(out: Path, command: str, args: argparse.Namespace) -> None:
     if saved.get("command") != command:
         raise SystemExit(f"aenav evaluate: --redo needs {finished} written by this command ({command!r}), "
                          f"not by {saved.get('command')!r}")  # fmt: skip
-    policies, suites = args.policy.split(","), args.suites.split(",")
+    policies, suites = split_policies(args.policy), args.suites.split(",")
     settings = evaluation_settings(policies, suites, args.episodes, maps_dir=args.maps_dir, device=args.device,
                                    latency_calls=args.latency_calls, track_bins=args.track_bins)  # fmt: skip
     try:

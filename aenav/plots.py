@@ -17,7 +17,7 @@ from matplotlib import colormaps
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle
 
-from aenav.evaluation.policies import load_policy
+from aenav.evaluation.policies import load_policy, split_policies
 from aenav.evaluation.rollout import Episodes, rollout
 from aenav.task import NavConfig, NavTask
 from aenav.task.obstacles import rasterise
@@ -255,7 +255,7 @@ def main(argv: list[str] | None = None) -> None:
     if args.what == "curves":
         out = plot_curves(args.runs, args.out)
     elif args.what == "paths":
-        policies = dict(load_policy(spec) for spec in args.policy.split(","))
+        policies = dict(load_policy(spec) for spec in split_policies(args.policy))
         out = plot_paths(policies, args.out, seed=args.seed)
     else:
         out = episode_gif(load_policy(args.policy)[1], args.out, v_max=args.v_max, seed=args.seed)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 
 import pytest
 import torch
@@ -58,6 +59,31 @@ def test_policies_can_be_named_and_bad_names_are_refused(tmp_path):
     assert set(json.loads((tmp_path / "eval.json").read_text())["suites"]["static"]) == {"line"}
     with pytest.raises(SystemExit, match="LABEL=SPEC"):  # a message, not a traceback
         main(["--policy", "=straight", "--episodes", "4", "--out", str(tmp_path)])
+
+
+def test_a_spec_carries_constructor_options_in_its_name():
+    from aenav.evaluation.policies import load_policy, split_policies
+
+    specs = "astar,shield[lookahead=false]:predictive_tracked[depth=3,carry=false],x=shield_hull[track_bins=4]:straight"
+    assert split_policies(specs) == ["astar", "shield[lookahead=false]:predictive_tracked[depth=3,carry=false]",
+                                     "x=shield_hull[track_bins=4]:straight"]  # fmt: skip
+    name, shield = load_policy(split_policies(specs)[1])
+    assert name == "predictive_tracked[depth=3,carry=false]+shield[lookahead=false]"
+    assert not shield.lookahead and shield.policy.history.depth == 3 and not shield.policy.history.carry
+    assert load_policy("shield_hull[track_bins=4]:straight", track_bins=8)[1].history.track_bins == 4  # own wins
+    assert load_policy("predictive_tracked[]")[0] == "predictive_tracked"
+
+
+@pytest.mark.parametrize(
+    ("spec", "message"),
+    [("astar[depth=3]", "unexpected keyword argument 'depth'"), ("predictive_tracked[depth]", "KEY=VALUE"),
+     ("predictive_tracked[depth=3", "right after a planner's or shield's name"),
+     ("outputs/agent.pt[x=1]", "right after"), ("nosuch[x=1]", "options apply to a planner or a shield")],
+)  # fmt: skip
+def test_a_bad_option_is_refused_by_its_spec(tmp_path, spec, message):
+    with pytest.raises(SystemExit, match=re.escape(message)):  # a message, not a traceback
+        main(["--policy", f"straight,{spec}", "--suites", "static", "--episodes", "4", "--out", str(tmp_path)])
+    assert not (tmp_path / "eval.json").exists()
 
 
 def test_a_stopped_evaluation_resumes_to_the_same_results(tmp_path, monkeypatch):
