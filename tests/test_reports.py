@@ -70,6 +70,27 @@ def test_a_forecasters_row_reads_its_supervised_budget_and_is_a_planner_alone(tm
     assert "| static | none (planner alone) | 2 | ≥ 98.0% | 98.0% | met |" in text
 
 
+def test_the_forecast_ablation_reads_one_evaluation_per_row_and_its_flags(tmp_path):
+    def metrics(success):
+        return {"success": success, "collision": 1 - success, "out_of_map": 0.0, "truncated": 0.0}
+
+    group = tmp_path / "forecast_ablation"
+    for row, policy, flags, success in (("0_forecast", "forecast+shield", "", 0.99),
+                                        ("4_one_hull", "forecast+shield", " --track-bins=none", 0.98)):  # fmt: skip
+        (group / row).mkdir(parents=True)
+        command = (f"python -m aenav.evaluate --policy shield:forecast:F --suites moving --episodes 1000 --threads 1 "
+                   f"--out {group / row}{flags}")  # fmt: skip
+        result = {"command": command, "suites": {"moving_1": {policy: metrics(success)}}}
+        (group / row / "eval.json").write_text(json.dumps(result))
+    (tmp_path / "baselines" / "oracle").mkdir(parents=True)
+    oracle = {"suites": {"moving_1": {"oracle": metrics(1.0)}}, "privileged": ["oracle"]}
+    (tmp_path / "baselines" / "oracle" / "eval.json").write_text(json.dumps(oracle))
+    text = navigation.render(tmp_path, tmp_path / "baselines")
+    assert "| 0_forecast | `shield:forecast:F` | 99.0% (1.0%) |" in text
+    assert "| 4_one_hull | `shield:forecast:F` `--track-bins=none` | 98.0% (2.0%) |" in text
+    assert "| *reference* | oracle *(privileged)* (`sota_runs/baselines/`) | 100.0% (0.0%) |" in text
+
+
 def test_the_speeds_sweep_target_asks_for_more_than_the_best_classical_planner_at_every_speed():
     """Issue 15's last target, from the row's runs on the ``speeds`` suites (``sota_runs/dynamic/``): the worst
     seed strictly above the best non-privileged planner with the same help; a tie is a miss."""

@@ -26,6 +26,7 @@ from aenav.evaluation.suites import SPEEDS, speed_suite
 from aenav.reports.cli import report_main
 from aenav.reports.common import (
     BASELINE_ORDER,
+    ORACLE,
     best_classical,
     load_evals,
     oracle_success,
@@ -183,6 +184,48 @@ def route_ablation_table(rows: dict[str, list[dict]]) -> list[str]:
             f"| {name} | {' '.join(f'`{o}`' for o in overrides) or '(none)'} | {runs[0]['metrics']['frames']:,} | "
             f"{spread([r['metrics']['seconds'] / 60 for r in runs], '{:.1f}')} | " + " | ".join(cells) + " |"
         )
+    return lines
+
+
+def row_options(command: str) -> str:
+    """What an ablation row's ``aenav evaluate`` command sets beyond the policy, the episodes and
+    where it writes: the row's own flags (``--track-bins=none``)."""
+    common = ("--policy", "--suites", "--episodes", "--threads", "--out")
+    words, kept = command.split()[3:], []  # (after "python -m aenav.evaluate")
+    while words:
+        word = words.pop(0)
+        if word in common:
+            words.pop(0)
+        elif word.split("=")[0] not in common:
+            kept.append(word)
+    return " ".join(kept)
+
+
+def forecast_ablation_table(group: Path, baselines: dict) -> list[str]:
+    """Success (collision) per moving suite of each ``<group>/<row>/eval.json`` (one policy each, one
+    ``aenav evaluate`` command, the same episodes), then the references from the baselines."""
+    rows = {row.name: read_json(row / "eval.json") for row in sorted(group.iterdir()) if (row / "eval.json").is_file()}
+    if not rows:
+        return ["(no evaluated rows yet)"]
+    suites = list(next(iter(rows.values()))["suites"])
+    lines = ["| row | `--policy` (and flags) | " + " | ".join(suites) + " |",
+             "| --- | --- |" + " ---: |" * len(suites)]  # fmt: skip
+
+    def cells(by_suite: list[dict | None]) -> str:
+        shown_cells = ["–" if m is None else f"{m['success']:.1%} ({m['collision']:.1%})" for m in by_suite]
+        return " | ".join(shown_cells) + " |"
+
+    for name, result in rows.items():
+        (policy,) = {key for by_policy in result["suites"].values() for key in by_policy}
+        words = result["command"].split()
+        spec, options = words[words.index("--policy") + 1], row_options(result["command"])
+        lines.append(f"| {name} | `{spec}`{f' `{options}`' if options else ''} | "
+                     + cells([result["suites"][s].get(policy) for s in suites]))  # fmt: skip
+    for reference in ("predictive_tracked+shield", ORACLE):
+        found = [baselines["suites"].get(s, {}).get(reference) for s in suites]
+        if any(found):
+            label = shown(reference, baselines["privileged"])
+            lines.append(f"| *reference* | {label} (`sota_runs/baselines/`) | " + cells(found))
     return lines
 
 
@@ -399,6 +442,18 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 "aenav.evaluate` on the same episodes for every row (`run.sh route-ablation`): the network "
                 "alone / behind the shield.", "",
                 *route_ablation_table(load_rows(route_ablation)), ""]  # fmt: skip
+    forecast_ablation = root / "forecast_ablation"
+    if forecast_ablation.is_dir():
+        out += ["## Ablation of `forecast` (issue 15)", "",
+                "Each row removes one piece of the `forecast` configuration behind the shield (seed 0's forecaster, "
+                "`final/forecast/seed0`), one `aenav evaluate` command each (`run.sh forecast-ablation`; the row's "
+                "policy spec and flags below), 1000 episodes per suite, the episodes of the final evaluation and "
+                "the baselines: success (collision). `weight=0` is the tracked planner alone (`predictive_tracked`); "
+                "the carry and the velocity bins are the tracked bound's (`aenav.shield.tracked`, "
+                "`aenav.shield.binned`); `shield1` drops the shield's lookahead, `shield_untracked` its tracking; the "
+                "last two rows swap the forecaster for `levers/forecast_arch/`'s, trained a quarter of the updates "
+                "(the narrow one with a 10-cell receptive field, for the latency targets).", "",
+                *forecast_ablation_table(forecast_ablation, baselines), ""]  # fmt: skip
     final = root / "final"
     if final.is_dir():
         rows = load_rows(final)

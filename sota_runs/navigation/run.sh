@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every run behind sota_runs/navigation/README.md, from the repository root:
-#   bash sota_runs/navigation/run.sh [final|route|predictive|forecast|ablation|route-ablation|evaluate|figures|report|all]
+#   bash sota_runs/navigation/run.sh [final|route|predictive|forecast|ablation|route-ablation|forecast-ablation|evaluate|figures|report|all]
 # Runs go LANES at a time (default 2, one thread each) on a 2-core CPU; each writes metrics.json (and, for the final
 # runs, agent.pt) to sota_runs/navigation/<group>/<row>/seed<k>/. Training checkpoints are deleted (large).
 set -euo pipefail
@@ -104,6 +104,31 @@ LIST
   wait
 }
 
+forecast_ablation() {  # the forecast configuration behind the shield less one piece per row (seed 0's forecaster),
+  # each row one aenav evaluate command on the moving suite's episodes (those of sota_runs/baselines/ and final/)
+  local f=$OUT/final/forecast/seed0 arch=$OUT/levers/forecast_arch
+  while read -r row flags policy; do
+    local dir="$OUT/forecast_ablation/$row"
+    [ -f "$dir/eval.json" ] && { echo "done already: $dir"; continue; }  # (a stopped row resumes from its partial)
+    [ "$flags" = - ] && flags=
+    # shellcheck disable=SC2086
+    $PY -m aenav.evaluate --policy "$policy" --suites moving --episodes 1000 --threads 1 --out "$dir" $flags \
+      < /dev/null > /dev/null 2>&1 || echo "failed: $dir" &
+    [ "$(jobs -r | wc -l)" -lt "${LANES:-2}" ] || wait -n
+  done <<LIST
+0_forecast - shield:forecast:$f
+1_no_shield - forecast:$f
+2_no_forecast - shield:forecast[weight=0]:$f
+3_no_carry - shield[carry=false]:forecast[carry=false]:$f
+4_one_hull --track-bins=none shield:forecast:$f
+5_no_lookahead - shield1:forecast:$f
+6_shield_untracked - shield_untracked:forecast:$f
+7_forecaster_1500_updates - shield:forecast:$arch/frames_mixed_speeds
+8_narrow_forecaster_1500_updates - shield:forecast:$arch/narrow_mixed_speeds
+LIST
+  wait
+}
+
 final() {
   pairs <<LIST
 final static 0 experiment=local_td3
@@ -153,9 +178,10 @@ case "${1:-all}" in
   predictive) predictive ;;
   forecast) forecast ;;
   route-ablation) route_ablation ;;
+  forecast-ablation) forecast_ablation ;;
   evaluate) evaluate ;;
   figures) figures ;;
   report) report ;;
-  all) final; route; predictive; forecast; ablation; route_ablation; evaluate; figures; report ;;
-  *) echo "usage: $0 [final|route|predictive|forecast|ablation|route-ablation|evaluate|figures|report|all]"; exit 2 ;;
+  all) final; route; predictive; forecast; ablation; route_ablation; forecast_ablation; evaluate; figures; report ;;
+  *) echo "usage: $0 [final|route|predictive|forecast|ablation|route-ablation|forecast-ablation|evaluate|figures|report|all]"; exit 2 ;;
 esac
