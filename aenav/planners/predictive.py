@@ -18,6 +18,7 @@ import torch
 
 from aenav.planners.astar import FieldCache
 from aenav.planners.search import check_search, euclidean_cost, field_cost, search_headings
+from aenav.shield.binned import BINS
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import velocity_signs
 from aenav.task import NavTask
@@ -204,13 +205,16 @@ class TrackedPlanner(RiskAwarePlanner):
     tests motion hypotheses against the five older ones (:mod:`aenav.shield.tracked`): a fast obstacle's
     bound a few steps ahead shrinks to a few cells. The hypotheses are carried from grid to grid
     (``carry``), so that they remember what frames beyond the history said, at a fraction of the cost.
-    The depth and the carry are the levers of ``sota_runs/navigation/levers/tracked_history/`` and
-    ``tracked_carry/``, chosen on training-like episodes."""
+    Each source's hypotheses are kept per velocity bin (``track_bins``, :mod:`aenav.shield.binned`;
+    None: one hull per source), so that the carried frames narrow a fast obstacle's diagonal in (place,
+    velocity), not its hull. The depth, the carry and the bins are the levers of
+    ``sota_runs/navigation/levers/tracked_history/``, ``tracked_carry/`` and ``tracked_bins/``, chosen on
+    training-like episodes."""
 
     name = "predictive_tracked"
 
-    def __init__(self, depth: int = 8, carry: bool = True, **kwargs) -> None:
-        super().__init__(depth=depth, carry=carry, **kwargs)
+    def __init__(self, depth: int = 8, carry: bool = True, track_bins: int | None = BINS, **kwargs) -> None:
+        super().__init__(depth=depth, carry=carry, track_bins=track_bins, **kwargs)
 
 
 def subset_cost(cost, rows: torch.Tensor):

@@ -462,9 +462,9 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 "`sota_runs/baselines/`), mean (min–max) over seeds; the classical planners from "
                 "`sota_runs/baselines/<planner>/eval.json` (`bash sota_runs/baselines/run.sh`), each bare and "
                 "behind the same shield. `+shield`: behind `aenav.shield.SafetyShield` (`--policy shield:PATH`: "
-                "the bound on where moving obstacles can be, narrowed by the motion tracked over eight grids, and "
-                "its one-step lookahead); `+shield1`: the same without the lookahead (`shield1:PATH`), the "
-                "shield's ablation. *(privileged)*: the oracle is "
+                "the bound on where moving obstacles can be, narrowed by the motion tracked over eight grids per "
+                "velocity bin, and its one-step lookahead); `+shield1`: the same without the lookahead "
+                "(`shield1:PATH`), the shield's ablation. *(privileged)*: the oracle is "
                 "handed the true obstacle state (an upper bound, not a policy to deploy).",
                 "", *final_table(rows, baselines), ""]  # fmt: skip
         out += ["### Against the goals", "",

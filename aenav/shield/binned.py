@@ -39,8 +39,9 @@ from aenav.shield.tracked import (
 from aenav.task.config import check_int
 
 BINS = 8
-"""Velocity bins per cell per step and axis that :class:`~aenav.planners.TrackedPlanner` is measured with
-(``levers/tracked_bins/``; 8: a quarter of a cell per step wide at the task's speed limit)."""
+"""Velocity bins per cell per step and axis of :class:`~aenav.planners.TrackedPlanner`'s and
+:class:`~aenav.shield.SafetyShield`'s bound by default (``levers/tracked_bins/``, ``shield_bins/``; 8: a
+quarter of a cell per step wide at the task's speed limit)."""
 
 
 class BinnedTracks(Tracks):

@@ -17,7 +17,8 @@ passes, the shield relaxes: without the lookahead, then the plain grid, then the
 own heading.
 
 :class:`SafetyShield` remembers eight grids and narrows that bound with the motion hypotheses
-they allow (:mod:`aenav.shield.tracked`), carried from grid to grid, for the obstacles a
+they allow (:mod:`aenav.shield.tracked`), kept per velocity bin (:mod:`aenav.shield.binned`;
+``track_bins=None``: one hull per source) and carried from grid to grid, for the obstacles a
 three-step search tracks (the predictive planner's): so it passes the steps that the tracked
 planner proved safe by the same tracks, where three grids alone would turn them
 (``sota_runs/navigation/levers/track_radius``). Around a planner that tracks them itself (``predictive_tracked``,
@@ -37,6 +38,7 @@ import math
 import torch
 
 from aenav.evaluation.rollout import HeadingPolicy, act_with_state, is_privileged
+from aenav.shield.binned import BINS
 from aenav.shield.history import GridHistory, reach_in_cells, tracked_radius
 from aenav.task import NavConfig, NavState, NavTask
 from aenav.task.config import check_int
@@ -156,11 +158,11 @@ class HeadingFilter:
 
 class SafetyShield(HeadingFilter):
     """``policy`` behind a :class:`HeadingFilter`: its unsafe steps turned to the nearest safe heading
-    (by default with the tracked bound of the module doc)."""
+    (by default with the tracked, binned bound of the module doc: ``levers/shield_bins/``)."""
 
     def __init__(self, policy: HeadingPolicy, *, candidates: int = 36, lookahead: bool = True, depth: int = 8,
                  carry: bool = True, track_radius: int | None = None,
-                 track_steps: int | None = TRACK_STEPS, track_bins: int | None = None) -> None:  # fmt: skip
+                 track_steps: int | None = TRACK_STEPS, track_bins: int | None = BINS) -> None:  # fmt: skip
         super().__init__(candidates=candidates, lookahead=lookahead, depth=depth, carry=carry,
                          track_radius=track_radius, track_steps=track_steps, track_bins=track_bins,
                          map_size=getattr(policy, "map_size", NavConfig.map_size),

@@ -83,3 +83,18 @@ def test_a_binned_planner_decides_each_robots_episode_on_its_own():
     narrow = rollout(NavTask(config, seed=5), TrackedPlanner(track_bins=8), 12, record_obstacles=False)
     whole = rollout(NavTask(config, seed=5), WholeBatch(TrackedPlanner(track_bins=8)), 12, record_obstacles=False)
     assert torch.equal(narrow.outcome, whole.outcome) and torch.equal(narrow.path, whole.path)
+
+
+def test_the_tracked_planners_and_the_shield_bin_by_default_and_one_hull_on_request():
+    """levers/shield_bins/: the binned bound is the default; ``track_bins=None`` (``shield_hull:``) keeps one hull."""
+    from aenav.evaluation.policies import load_policy
+    from aenav.planners import TrackedPlanner
+    from aenav.shield import SafetyShield
+    from aenav.shield.binned import BINS
+
+    shield = SafetyShield(TrackedPlanner())
+    assert shield.history.track_bins == shield.policy.history.track_bins == BINS
+    assert shield.history.peer is shield.policy.history  # the same bins: the planner's tracks are taken
+    hull = load_policy("shield_hull:predictive_tracked", track_bins=None)[1]
+    assert hull.history.track_bins is None and hull.policy.history.track_bins is None
+    assert SafetyShield(TrackedPlanner(), depth=3).history.track_bins == BINS  # (three grids track nothing)
