@@ -73,17 +73,21 @@ def test_side_by_side_names_a_bad_flag_before_running(tmp_path, flags, match):
 
 
 def test_planner_parts_counts_each_part_under_its_caller(tmp_path):
-    """The shield's bounds and the planner's are told apart; the env's step between decisions is not counted."""
+    """The shield's bounds and the planner's are told apart, and the tracker of either bound under them;
+    the env's step between decisions is not counted."""
     from aenav.bench import planner_parts
     from aenav.planners import predictive
 
     before = predictive.search_headings
-    argv = ["--quick", "--batch", "4", "--out", str(tmp_path), "--moving", "tracked=shield:predictive_tracked"]
+    argv = ["--quick", "--batch", "4", "--out", str(tmp_path), "--moving", "tracked=shield:predictive_tracked",
+            "--moving", "hull=shield:predictive_tracked[track_bins=none]"]  # fmt: skip
     planner_parts.main(argv)
-    run = json.loads((tmp_path / "planner_parts.json").read_text())["runs"]["tracked"]
+    runs = json.loads((tmp_path / "planner_parts.json").read_text())["runs"]
+    assert "bounds > track" in runs["hull"]["one_robot"]["parts"]  # one hull per source: aenav.shield.tracked
+    run = runs["tracked"]
     for key in ("one_robot", "batch_4"):
         parts = run[key]["parts"]
-        assert {"bounds", "bounds > track", "search > step rule", "shield", "shield > bounds"} <= set(parts)
+        assert {"bounds", "bounds > binned track", "search > step rule", "shield", "shield > bounds"} <= set(parts)
         assert "step rule" not in parts  # the env's own step, outside the decision
         assert parts["search"]["calls_per_decision"] == 1.0
         top = sum(v["ms_per_decision"] for k, v in parts.items() if " > " not in k)

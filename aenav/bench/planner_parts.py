@@ -37,6 +37,7 @@ PARTS = (
     ("bounds", "aenav.shield.history", "GridHistory.bounds_around"),
     ("reachable", "aenav.shield.reachable", "reachable"),
     ("track", "aenav.shield.tracked", "track"),
+    ("binned track", "aenav.shield.binned", "track_binned"),
     ("paint tracks", "aenav.shield.tracked", "Tracks.bound"),
     ("distance field", "aenav.planners.astar", "FieldCache.get"),
     ("search", "aenav.planners.search", "search_headings"),

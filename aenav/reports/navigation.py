@@ -448,8 +448,9 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 "Each row removes one piece of the `forecast` configuration behind the shield (seed 0's forecaster, "
                 "`final/forecast/seed0`), one `aenav evaluate` command each (`run.sh forecast-ablation`; the row's "
                 "policy spec and flags below), 1000 episodes per suite, the episodes of the final evaluation and "
-                "the baselines: success (collision). `weight=0` is the tracked planner alone (`predictive_tracked`); "
-                "the carry and the velocity bins are the tracked bound's (`aenav.shield.tracked`, "
+                "the baselines (each suite in the same place of `--suites`): success (collision). `weight=0` is "
+                "the tracked planner alone (`predictive_tracked`); the carry and the velocity bins are the tracked "
+                "bound's (`aenav.shield.tracked`, "
                 "`aenav.shield.binned`); `shield1` drops the shield's lookahead, `shield_untracked` its tracking; the "
                 "last two rows swap the forecaster for `levers/forecast_arch/`'s, trained a quarter of the updates "
                 "(the narrow one with a 10-cell receptive field, for the latency targets).", "",

@@ -105,14 +105,15 @@ LIST
 }
 
 forecast_ablation() {  # the forecast configuration behind the shield less one piece per row (seed 0's forecaster),
-  # each row one aenav evaluate command on the moving suite's episodes (those of sota_runs/baselines/ and final/)
+  # each row one aenav evaluate command, the episodes of sota_runs/baselines/ and final/ (a suite's episodes depend on
+  # its place in --suites: moving second, as there)
   local f=$OUT/final/forecast/seed0 arch=$OUT/levers/forecast_arch
   while read -r row flags policy; do
     local dir="$OUT/forecast_ablation/$row"
     [ -f "$dir/eval.json" ] && { echo "done already: $dir"; continue; }  # (a stopped row resumes from its partial)
     [ "$flags" = - ] && flags=
     # shellcheck disable=SC2086
-    $PY -m aenav.evaluate --policy "$policy" --suites moving --episodes 1000 --threads 1 --out "$dir" $flags \
+    $PY -m aenav.evaluate --policy "$policy" --suites static,moving --episodes 1000 --threads 1 --out "$dir" $flags \
       < /dev/null > /dev/null 2>&1 || echo "failed: $dir" &
     [ "$(jobs -r | wc -l)" -lt "${LANES:-2}" ] || wait -n
   done <<LIST
