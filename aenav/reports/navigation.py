@@ -187,22 +187,23 @@ def route_ablation_table(rows: dict[str, list[dict]]) -> list[str]:
     return lines
 
 
-def row_options(command: str) -> str:
-    """What an ablation row's ``aenav evaluate`` command sets beyond the policy, the episodes and
-    where it writes: the row's own flags (``--track-bins=none``)."""
+def row_command(command: str) -> tuple[str, str]:
+    """An ablation row's ``aenav evaluate`` command as its ``--policy`` spec and the flags it sets beyond
+    the policy, the episodes and where it writes (``--track-bins=none``)."""
     common = ("--policy", "--suites", "--episodes", "--threads", "--out")
-    words, kept = command.split()[3:], []  # (after "python -m aenav.evaluate")
+    words, spec, kept = command.split()[3:], "", []  # (after "python -m aenav.evaluate")
     while words:
         word = words.pop(0)
         if word in common:
-            words.pop(0)
+            value = words.pop(0)
+            spec = value if word == "--policy" else spec
         elif word.split("=")[0] not in common:
             kept.append(word)
-    return " ".join(kept)
+    return spec, " ".join(kept)
 
 
 def forecast_ablation_table(group: Path, baselines: dict) -> list[str]:
-    """Success (collision) per moving suite of each ``<group>/<row>/eval.json`` (one policy each, one
+    """Success (collision) per suite of each ``<group>/<row>/eval.json`` (one policy each, one
     ``aenav evaluate`` command, the same episodes), then the references from the baselines."""
     rows = {row.name: read_json(row / "eval.json") for row in sorted(group.iterdir()) if (row / "eval.json").is_file()}
     if not rows:
@@ -217,8 +218,7 @@ def forecast_ablation_table(group: Path, baselines: dict) -> list[str]:
 
     for name, result in rows.items():
         (policy,) = {key for by_policy in result["suites"].values() for key in by_policy}
-        words = result["command"].split()
-        spec, options = words[words.index("--policy") + 1], row_options(result["command"])
+        spec, options = row_command(result["command"])
         lines.append(f"| {name} | `{spec}`{f' `{options}`' if options else ''} | "
                      + cells([result["suites"][s].get(policy) for s in suites]))  # fmt: skip
     for reference in ("predictive_tracked+shield", ORACLE):
