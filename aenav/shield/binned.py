@@ -29,11 +29,10 @@ from aenav.shield.tracked import (
     LEVELS,
     PRIOR_LEVELS,
     Tracks,
-    _consistent,
     _first_boxes,
     _neighbours,
     _Past,
-    _split,
+    _refine,
     check_track,
 )
 from aenav.task.config import check_int
@@ -89,17 +88,15 @@ def track_binned(frames: Sequence[torch.Tensor], *, sources: torch.Tensor | None
     for level in range(int(need.max()) if m else 0):
         active = need[unit] > level
         source, box = unit[active], boxes[active]
-        children_of = source.repeat_interleave(16)
-        children = _split(box, level % 2)
-        keep = _consistent(here[children_of], base[children_of], children, past, speed)
-        kept = children_of[keep]
+        parent, children = _refine(box, level % 2, here[source], base[source], past, speed)
+        kept = source[parent]
         # A source none of whose children passes (float slack alone decides that) keeps its boxes.
         has = torch.zeros(m, dtype=torch.bool, device=device)
         has[kept] = True
         lost = ~has[source]
         unit = torch.cat([kept, source[lost], unit[~active]])
         one = ~warm[unit] & (level + 1 < levels)  # a source from scratch: one hull but at its last level
-        unit, boxes = _merge(unit, torch.cat([children[keep], box[lost], boxes[~active]]), bins, speed, one)
+        unit, boxes = _merge(unit, torch.cat([children, box[lost], boxes[~active]]), bins, speed, one)
     return BinnedTracks(cells, unit, boxes, batch, n, warm, bins)
 
 

@@ -160,10 +160,8 @@ def track(
     for level in range(int(need.max()) if need.numel() else 0):
         if level in (0, levels, prior_levels):  # the sources still refined change only where some need ends
             active = (need > level).nonzero().squeeze(1)
-            children_of = active.repeat_interleave(16)
-        boxes = _split(hull[active], level % 2)
-        keep = _consistent(here[children_of], base[children_of], boxes, past, speed)
-        source, boxes = children_of[keep], boxes[keep]
+        parent, boxes = _refine(hull[active], level % 2, here[active], base[active], past, speed)
+        source = active[parent]
         hull = _hull(hull, source, boxes)
         last = need[source] == level + 1  # sources refined for the last time: their boxes paint the bound
         done_source.append(source[last])
@@ -250,7 +248,8 @@ _QUARTERS = torch.tensor([[(c >> 2 * d) & 3 for d in range(2)] for c in range(16
 def _split(hull: torch.Tensor, axis: int) -> torch.Tensor:
     """``[16M, 8]``: each hull's 16 children along ``axis`` (0: rows, 1: columns), its place and its
     velocity intervals there cut in quarters (a quarter, not a half: a set that straddles the middle
-    still shrinks), hull by hull (child ``i`` is hull ``i // 16``'s)."""
+    still shrinks), hull by hull (child ``i`` is hull ``i // 16``'s). With :func:`_consistent`, the
+    rule that :func:`_refine`, which the trackers run, computes per parent (``tests/shield/``)."""
     part = hull[:, 4 * axis : 4 * axis + 4]  # [M, 4]: place lo, hi, velocity lo, hi
     lo, width = part[:, 0::2], (part[:, 1::2] - part[:, 0::2]) / 4  # [M, 2] each
     child_lo = lo[:, None] + _QUARTERS.to(hull.device, hull.dtype) * width[:, None]  # [M, 16, 2]
@@ -316,7 +315,8 @@ def _consistent(here: torch.Tensor, base: torch.Tensor, boxes: torch.Tensor, pas
     """``[M]`` bool: the boxes whose obstacle is possible: at most ``speed`` fast, and seen in every
     older frame (while no reflection can lie between it and now). ``here`` ``[M, 2, 1]``: each box's
     source cell; ``base`` ``[M, J]``: :meth:`_Past.base` of it. Both axes, both faces and every frame
-    at once, the four corner reads of each summed table in one gather."""
+    at once, the four corner reads of each summed table in one gather. The trackers run :func:`_refine`,
+    which computes this per parent of 16 children; this box-by-box form is its reference."""
     n, side = past.n, past.side
     box = boxes.view(-1, 2, 4)  # [M, axis, (place lo, place hi, velocity lo, velocity hi)]
     vel = box[..., 2:]
@@ -333,6 +333,65 @@ def _consistent(here: torch.Tensor, base: torch.Tensor, boxes: torch.Tensor, pas
     at = past.flat[corner]
     seen = (at[:, 1, 1] - at[:, 0, 1] - at[:, 1, 0] + at[:, 0, 0]) > 0
     return fast_enough & (seen | ~inside).all(1)
+
+
+_STEPS4 = torch.arange(4)
+"""A quarter's index along an interval: where :func:`_split`'s children start, in widths."""
+
+
+def _refine(parents: torch.Tensor, axis: int, here: torch.Tensor, base: torch.Tensor, past: _Past, speed: float
+            ) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+    """:func:`_split` ``parents`` ``[P, 8]`` along ``axis`` and keep the children that :func:`_consistent`
+    keeps: each kept child's parent ``[C]`` (in the children's order) and its box ``[C, 8]``, the same
+    values bit for bit. The 16 children of a parent share its other axis, and a child's place and
+    velocity quarters enter its ranges as a sum, so whatever depends on the other axis, on the place
+    quarter alone or on the velocity quarter alone is made once per parent, quarter or pair; only the
+    ranges along ``axis`` and the summed-table reads are made per child. ``here`` ``[P, 2, 1]`` and
+    ``base`` ``[P, J]``: the parents' source cells and :meth:`_Past.base` of them. This is the trackers'
+    hot loop (``sota_runs/benchmarks/parts/``)."""
+    n, side, coef, other = past.n, past.side, past.coef, 1 - axis
+    box = parents.view(-1, 2, 4)  # [P, axis, (place lo, hi, velocity lo, hi)]
+    part, rest = box[:, axis], box[:, other]
+    width = (part[:, 1::2] - part[:, 0::2]) / 4  # [P, 2]: a quarter of the place's and of the velocity's range
+    lows = part[:, 0::2, None] + _STEPS4.to(parents.device, parents.dtype) * width[..., None]  # [P, 2, 4]
+    (place_lo, vel_lo), (place_hi, vel_hi) = lows.unbind(1), (lows + width[..., None]).unbind(1)  # as _split's
+    # [P, velocity quarter, place quarter, J]: a child c of a parent is its (c >> 2, c & 3), as in _QUARTERS.
+    slowest = vel_lo.clamp(min=0) - vel_hi.clamp(max=0)  # [P, 4]
+    rest_slowest = rest[:, 2].clamp(min=0) - rest[:, 3].clamp(max=0)  # [P]
+    fast_enough = slowest.square() + rest_slowest.square()[:, None] <= speed * speed + _EPS
+    at = here[:, axis]  # [P, 1]
+    lo = ((at + place_lo)[:, None, :, None] + (vel_hi[..., None] * coef)[:, :, None]).flatten(1, 2)  # [P, 16, J]
+    hi = ((at + place_hi)[:, None, :, None] + (vel_lo[..., None] * coef)[:, :, None]).flatten(1, 2)
+    rest_lo = (here[:, other] + rest[:, 0:1]) + rest[:, 3:4] * coef  # [P, J]
+    rest_hi = (here[:, other] + rest[:, 1:2]) + rest[:, 2:3] * coef
+    inside = (lo > _EPS) & (hi < n - _EPS) & ((rest_lo > _EPS) & (rest_hi < n - _EPS))[:, None]
+    inside = inside.to(torch.uint8).cumprod(2).bool()  # [P, 16, J]: no reflection can lie between (cummin: 7× slower)
+
+    def cells(lo: torch.Tensor, hi: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """The first cell and one past the last of each range, in place (clamped before the floor: the same cells)."""
+        first = lo.sub_(_EPS).clamp_(0, n - 1).floor_().long()
+        return first, hi.add_(_EPS).clamp_(0, n - 1).floor_().add_(1).long()
+
+    first, last = cells(lo, hi)
+    faces = [x[:, None] for x in cells(rest_lo, rest_hi)]  # [P, 1, J]: the other axis's
+    if axis == 0:  # the split axis is the rows: a child's row times the side, plus the parent's column and table
+        split, offsets = (first.mul_(side), last.mul_(side)), [c + base[:, None] for c in faces]
+    else:
+        split, offsets = (first, last), [r * side + base[:, None] for r in faces]
+    # read[i][k]: the table at split-axis face i and other-axis face k (0: first, 1: one past the last) ...
+    read = [[torch.take(past.flat, split[i] + offsets[k]) for k in (0, 1)] for i in (0, 1)]
+    if axis == 1:  # ... then at row face i and column face k
+        read = [[read[k][i] for k in (0, 1)] for i in (0, 1)]
+    seen = (read[1][1] - read[0][1] - read[1][0] + read[0][0]) > 0
+    keep = fast_enough[..., None] & (seen | ~inside).all(2).view(-1, 4, 4)  # [P, velocity, place quarter]
+    which = keep.flatten().nonzero().squeeze(1)
+    parent, child = which // 16, which % 16
+    pick_place, pick_vel = (parent, child % 4), (parent, child // 4)
+    children = parents[parent]
+    children[:, 4 * axis : 4 * axis + 4] = torch.stack(
+        (place_lo[pick_place], place_hi[pick_place], vel_lo[pick_vel], vel_hi[pick_vel]), 1
+    )
+    return parent, children
 
 
 def _paint(

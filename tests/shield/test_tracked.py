@@ -14,7 +14,7 @@ from aenav.shield.binned import track_binned
 from aenav.shield.filter import TRACK_STEPS
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import reachable
-from aenav.shield.tracked import _EPS, _consistent, _Past, summed, track, tracked
+from aenav.shield.tracked import _EPS, _consistent, _Past, _refine, _split, summed, track, tracked
 from aenav.task import NavConfig, NavTask
 from tests.helpers import cells_near, moving_grids, one_obstacle_grids
 
@@ -77,6 +77,31 @@ def test_the_consistency_test_reads_each_older_frame_where_the_box_puts_its_obst
             ok &= bool(frames[history - j, b, first[0] : last[0] + 1, first[1] : last[1] + 1].any())
         assert bool(kept[k]) == ok, f"box {k}"
     assert 0 < int(kept.sum()) < m  # the rule keeps some boxes and drops others here
+
+
+@pytest.mark.parametrize("axis", [0, 1])
+def test_refine_keeps_the_children_that_the_box_by_box_test_keeps(axis):
+    """The trackers' hot loop computes per parent what its 16 children share: it must keep exactly
+    the children that :func:`_split` and :func:`_consistent` keep, in their order and bit for bit,
+    near the border (reflections), at the speed limit and far from both."""
+    gen = torch.Generator().manual_seed(5 + axis)
+    n, history = 12, 6
+    frames = torch.rand(history + 1, 3, n, n, generator=gen) < 0.35
+    cells = frames[-1].nonzero()
+    m = len(cells)
+    place = torch.rand(m, 2, 1, generator=gen) * 0.8
+    place = torch.cat((place, place + torch.rand(m, 2, 1, generator=gen) * 0.2), -1)
+    vel = torch.rand(m, 2, 1, generator=gen) * 2.0 - 1.0
+    vel = torch.cat((vel, vel + torch.rand(m, 2, 1, generator=gen) * 0.8), -1)
+    parents = torch.cat((place, vel), -1).flatten(1)
+    past = _Past(torch.stack([summed(f) for f in frames[:-1]]), n, parents.dtype)
+    here, base = cells[:, 1:, None].to(parents.dtype), past.base(cells)
+    children = _split(parents, axis)
+    keep = _consistent(here.repeat_interleave(16, 0), base.repeat_interleave(16, 0), children, past, 1.0)
+    parent, kept = _refine(parents, axis, here, base, past, 1.0)
+    assert torch.equal(parent, keep.nonzero().squeeze(1) // 16)
+    assert torch.equal(kept, children[keep])
+    assert 0 < len(kept) < len(children)
 
 
 def test_frames_all_occupied_allow_every_motion_under_the_speed_limit():
