@@ -76,6 +76,7 @@ def test_the_forecast_ablation_reads_one_evaluation_per_row_and_its_flags(tmp_pa
 
     group = tmp_path / "forecast_ablation"
     for row, policy, flags, success in (("0_forecast", "forecast+shield", "", 0.99),
+                                        ("10_one_speed", "forecast+shield", "", 0.97),
                                         ("4_one_hull", "forecast+shield", " --track-bins=none", 0.98)):  # fmt: skip
         (group / row).mkdir(parents=True)
         command = (f"python -m aenav.evaluate --policy shield:forecast:F --suites moving --episodes 1000 --threads 1 "
@@ -89,6 +90,7 @@ def test_the_forecast_ablation_reads_one_evaluation_per_row_and_its_flags(tmp_pa
     assert "| 0_forecast | `shield:forecast:F` | 99.0% (1.0%) |" in text
     assert "| 4_one_hull | `shield:forecast:F` `--track-bins=none` | 98.0% (2.0%) |" in text
     assert "| *reference* | oracle *(privileged)* (`sota_runs/baselines/`) | 100.0% (0.0%) |" in text
+    assert text.index("| 0_forecast ") < text.index("| 4_one_hull ") < text.index("| 10_one_speed ")  # by number
 
 
 def test_the_speeds_sweep_target_asks_for_more_than_the_best_classical_planner_at_every_speed():

@@ -205,7 +205,13 @@ def row_command(command: str) -> tuple[str, str]:
 def forecast_ablation_table(group: Path, baselines: dict) -> list[str]:
     """Success (collision) per suite of each ``<group>/<row>/eval.json`` (one policy each, one
     ``aenav evaluate`` command, the same episodes), then the references from the baselines."""
-    rows = {row.name: read_json(row / "eval.json") for row in sorted(group.iterdir()) if (row / "eval.json").is_file()}
+
+    def number(row: Path) -> tuple[int, str]:  # 10_… after 9_…
+        head = row.name.split("_")[0]
+        return (int(head) if head.isdigit() else 1 << 30, row.name)
+
+    rows = {row.name: read_json(row / "eval.json") for row in sorted(group.iterdir(), key=number)
+            if (row / "eval.json").is_file()}  # fmt: skip
     if not rows:
         return ["(no evaluated rows yet)"]
     suites = list(next(iter(rows.values()))["suites"])
@@ -452,8 +458,12 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 "the tracked planner alone (`predictive_tracked`); the carry and the velocity bins are the tracked "
                 "bound's (`aenav.shield.tracked`, "
                 "`aenav.shield.binned`); `shield1` drops the shield's lookahead, `shield_untracked` its tracking; the "
-                "last two rows swap the forecaster for `levers/forecast_arch/`'s, trained a quarter of the updates "
-                "(the narrow one with a 10-cell receptive field, for the latency targets).", "",
+                "rows 7 and 8 swap the forecaster for `levers/forecast_arch/`'s, trained a quarter of the updates "
+                "(the narrow one with a 10-cell receptive field, for the latency targets). The training-side rows "
+                "swap it for one trained less one piece, the same seed and updates: 9, one v_max per batch of "
+                "sequences (`forecast/seed0`, the first forecaster: `forecast.speed_mix=1`); 10, trained on the "
+                "fastest suite's v_max alone (`forecast.v_max_low=1.0`, trained by `run.sh forecast-ablation` into "
+                "the row's folder).", "",
                 *forecast_ablation_table(forecast_ablation, baselines), ""]  # fmt: skip
     final = root / "final"
     if final.is_dir():

@@ -106,8 +106,16 @@ LIST
 
 forecast_ablation() {  # the forecast configuration behind the shield less one piece per row (seed 0's forecaster),
   # each row one aenav evaluate command, the episodes of sota_runs/baselines/ and final/ (a suite's episodes depend on
-  # its place in --suites: moving second, as there)
-  local f=$OUT/final/forecast/seed0 arch=$OUT/levers/forecast_arch
+  # its place in --suites: moving second, as there). The training-side rows: 9, the first forecaster (forecast/seed0:
+  # one v_max per batch of sequences, forecast.speed_mix=1, the same seed and updates); 10, one trained here on the
+  # fastest suite's v_max alone (forecast.v_max_low=1.0)
+  local f=$OUT/final/forecast/seed0 arch=$OUT/levers/forecast_arch one_speed=$OUT/forecast_ablation/10_one_speed
+  if [ ! -f "$one_speed/forecast.pt" ]; then
+    mkdir -p "$one_speed"
+    $PY -m aenav.forecast.train forecast.seed=0 forecast.speed_mix=4 forecast.updates=6000 forecast.v_max_low=1.0 \
+      logger=none progress=false hydra.run.dir="$one_speed" > "$one_speed.log" 2>&1 \
+      && rm -f "$one_speed.log" "$one_speed/train.log" || { echo "failed: $one_speed (see $one_speed.log)"; return 1; }
+  fi
   while read -r row flags policy; do
     local dir="$OUT/forecast_ablation/$row"
     [ -f "$dir/eval.json" ] && { echo "done already: $dir"; continue; }  # (a stopped row resumes from its partial)
@@ -126,6 +134,8 @@ forecast_ablation() {  # the forecast configuration behind the shield less one p
 6_shield_untracked - shield_untracked:forecast:$f
 7_forecaster_1500_updates - shield:forecast:$arch/frames_mixed_speeds
 8_narrow_forecaster_1500_updates - shield:forecast:$arch/narrow_mixed_speeds
+9_no_speed_mix - shield:forecast:$OUT/forecast/seed0
+10_one_speed - shield:forecast:$one_speed
 LIST
   wait
 }

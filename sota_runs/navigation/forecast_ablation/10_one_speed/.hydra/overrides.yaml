@@ -1,0 +1,6 @@
+- forecast.seed=0
+- forecast.speed_mix=4
+- forecast.updates=6000
+- forecast.v_max_low=1.0
+- logger=none
+- progress=false
