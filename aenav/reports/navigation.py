@@ -462,8 +462,9 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 "(the narrow one with a 10-cell receptive field, for the latency targets). The training-side rows "
                 "swap it for one trained less one piece, the same seed and updates: 9, one v_max per batch of "
                 "sequences (`forecast/seed0`, the first forecaster: `forecast.speed_mix=1`); 10, trained on the "
-                "fastest suite's v_max alone (`forecast.v_max_low=1.0`, trained by `run.sh forecast-ablation` into "
-                "the row's folder).", "",
+                "fastest suite's v_max alone (`forecast.v_max_low=1.0`); 11, with a 10-cell receptive field "
+                "(`forecast.dilations=[1,2,3,4]`: row 8's network at the full budget, for the latency targets); "
+                "10 and 11 trained by `run.sh forecast-ablation` into the row's folder.", "",
                 *forecast_ablation_table(forecast_ablation, baselines), ""]  # fmt: skip
     final = root / "final"
     if final.is_dir():

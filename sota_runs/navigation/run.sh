@@ -106,16 +106,23 @@ LIST
 
 forecast_ablation() {  # the forecast configuration behind the shield less one piece per row (seed 0's forecaster),
   # each row one aenav evaluate command, the episodes of sota_runs/baselines/ and final/ (a suite's episodes depend on
-  # its place in --suites: moving second, as there). The training-side rows: 9, the first forecaster (forecast/seed0:
-  # one v_max per batch of sequences, forecast.speed_mix=1, the same seed and updates); 10, one trained here on the
-  # fastest suite's v_max alone (forecast.v_max_low=1.0)
-  local f=$OUT/final/forecast/seed0 arch=$OUT/levers/forecast_arch one_speed=$OUT/forecast_ablation/10_one_speed
-  if [ ! -f "$one_speed/forecast.pt" ]; then
-    mkdir -p "$one_speed"
-    $PY -m aenav.forecast.train forecast.seed=0 forecast.speed_mix=4 forecast.updates=6000 forecast.v_max_low=1.0 \
-      logger=none progress=false hydra.run.dir="$one_speed" > "$one_speed.log" 2>&1 \
-      && rm -f "$one_speed.log" "$one_speed/train.log" || { echo "failed: $one_speed (see $one_speed.log)"; return 1; }
-  fi
+  # its place in --suites: moving second, as there). The training-side rows swap in a forecaster trained as the final
+  # one (seed 0, 6,000 updates, forecast.speed_mix=4) less one piece: 9, the first forecaster (forecast/seed0, one v_max
+  # per batch of sequences: forecast.speed_mix=1); 10 and 11, trained here into the row's folder (two at a time)
+  local f=$OUT/final/forecast/seed0 arch=$OUT/levers/forecast_arch rows=$OUT/forecast_ablation
+  while read -r row override; do
+    local dir="$rows/$row"
+    [ -f "$dir/forecast.pt" ] && continue
+    mkdir -p "$dir"
+    { $PY -m aenav.forecast.train forecast.seed=0 forecast.speed_mix=4 forecast.updates=6000 "$override" logger=none \
+        progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1 && rm -f "$dir.log" "$dir/train.log"; } \
+      || echo "failed: $dir (see $dir.log)" &
+    [ "$(jobs -r | wc -l)" -lt "${LANES:-2}" ] || wait -n
+  done <<LIST
+10_one_speed forecast.v_max_low=1.0
+11_narrow_forecaster forecast.dilations=[1,2,3,4]
+LIST
+  wait
   while read -r row flags policy; do
     local dir="$OUT/forecast_ablation/$row"
     [ -f "$dir/eval.json" ] && { echo "done already: $dir"; continue; }  # (a stopped row resumes from its partial)
@@ -135,7 +142,8 @@ forecast_ablation() {  # the forecast configuration behind the shield less one p
 7_forecaster_1500_updates - shield:forecast:$arch/frames_mixed_speeds
 8_narrow_forecaster_1500_updates - shield:forecast:$arch/narrow_mixed_speeds
 9_no_speed_mix - shield:forecast:$OUT/forecast/seed0
-10_one_speed - shield:forecast:$one_speed
+10_one_speed - shield:forecast:$rows/10_one_speed
+11_narrow_forecaster - shield:forecast:$rows/11_narrow_forecaster
 LIST
   wait
 }

@@ -1,0 +1,6 @@
+- forecast.seed=0
+- forecast.speed_mix=4
+- forecast.updates=6000
+- forecast.dilations=[1,2,3,4]
+- logger=none
+- progress=false
