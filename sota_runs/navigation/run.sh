@@ -69,15 +69,21 @@ final predictive_frame 2 experiment=predictive_td3
 LIST
 }
 
+train_forecaster() {  # dir seed [override...]: the final forecaster's training (6,000 updates, forecast.speed_mix=4)
+  local dir=$1 seed=$2
+  shift 2
+  { $PY -m aenav.forecast.train forecast.seed="$seed" forecast.speed_mix=4 forecast.updates=6000 "$@" logger=none \
+      progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1 && rm -f "$dir.log" "$dir/train.log"; } \
+    || echo "failed: $dir (see $dir.log)"
+}
+
 forecast() {  # issue 15's learned forecast of the obstacles for the tracked planner: levers/forecast_arch's frames_mixed_speeds,
   # trained 6,000 updates, not its 1,500 (a lower held-out loss at every step and speed: forecast_arch/eval.md)
   for seed in 0 1 2; do
     local dir="$OUT/final/forecast/seed$seed"
     [ -f "$dir/metrics.json" ] && { echo "done already: $dir"; continue; }
     mkdir -p "$OUT/final/forecast"
-    { $PY -m aenav.forecast.train forecast.seed="$seed" forecast.speed_mix=4 forecast.updates=6000 logger=none \
-        progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1 && rm -f "$dir.log" "$dir/train.log"; } \
-      || echo "failed: $dir (see $dir.log)" &
+    train_forecaster "$dir" "$seed" &
     [ "$(jobs -r | wc -l)" -lt "${LANES:-2}" ] || wait -n
   done
   wait
@@ -114,9 +120,7 @@ forecast_ablation() {  # the forecast configuration behind the shield less one p
     local dir="$rows/$row"
     [ -f "$dir/forecast.pt" ] && continue
     mkdir -p "$dir"
-    { $PY -m aenav.forecast.train forecast.seed=0 forecast.speed_mix=4 forecast.updates=6000 "$override" logger=none \
-        progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1 && rm -f "$dir.log" "$dir/train.log"; } \
-      || echo "failed: $dir (see $dir.log)" &
+    train_forecaster "$dir" 0 "$override" &
     [ "$(jobs -r | wc -l)" -lt "${LANES:-2}" ] || wait -n
   done <<LIST
 10_one_speed forecast.v_max_low=1.0
