@@ -4,9 +4,10 @@
     python -m aenav.evaluate --policy oracle,predictive,shield:predictive,shield:astar,astar --suites speeds
     python -m aenav.evaluate --policy outputs/train/<run>/agent.pt --suites static,moving --out eval/
 
-``--policy`` takes planner names (straight, astar, apf, predictive, predictive_risk, predictive_tracked;
-oracle, which is privileged: handed the true obstacle state, an upper bound, marked so in every table)
-and ``agent.pt`` files (or run dirs) of trained policies, comma-separated, each optionally named as ``LABEL=SPEC``;
+``--policy`` takes planner names (straight, astar, apf, predictive, predictive_risk, predictive_tracked,
+predictive_boxed; oracle, which is privileged: handed the true obstacle state, an upper bound, marked so in every
+table) and ``agent.pt`` files (or run dirs) of trained policies, comma-separated, each optionally named as
+``LABEL=SPEC``;
 ``shield:SPEC`` puts the safety filter of ``aenav.shield`` around a policy (``shield1:SPEC``: without
 its lookahead; ``shield_untracked:SPEC``: with the three-grid bound alone; ``shield_hull:SPEC``: one hull
 per source, not per velocity bin); a planner's or shield's name may carry constructor options,

@@ -47,8 +47,8 @@ def test_report_tables_come_from_the_run_dirs(tmp_path):
     # Issue 15's target on the worst seed, beside the oracle and the classical planners bare (like with like:
     # the network alone; the shielded line is not its contender).
     row = (
-        "| static | none (network alone) | 2 | ≥ 98.0% | 97.0% | **missed by 1.0 points** | 100.0% | – | – | – | 99.9% "
-        "| – |"
+        "| static | none (network alone) | 2 | ≥ 98.0% | 97.0% | **missed by 1.0 points** | 100.0% | – | – | – | – "
+        "| 99.9% | – |"
     )
     assert row in text
     assert "| static | – | 98.5% |" in text  # what the shield contributes: the line bare (not run here) and shielded

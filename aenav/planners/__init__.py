@@ -5,7 +5,7 @@ every table): it is handed the true episode state instead (``act_privileged``)."
 from aenav.planners.apf import PotentialField
 from aenav.planners.astar import AStarPlanner
 from aenav.planners.oracle import OraclePlanner
-from aenav.planners.predictive import PredictivePlanner, RiskAwarePlanner, TrackedPlanner
+from aenav.planners.predictive import BoxedPlanner, PredictivePlanner, RiskAwarePlanner, TrackedPlanner
 from aenav.planners.straight import StraightLine
 
 BASELINES = {
@@ -15,6 +15,7 @@ BASELINES = {
     "predictive": PredictivePlanner,
     "predictive_risk": RiskAwarePlanner,
     "predictive_tracked": TrackedPlanner,
+    "predictive_boxed": BoxedPlanner,
     "oracle": OraclePlanner,
 }
 PRIVILEGED = frozenset(name for name, planner in BASELINES.items() if getattr(planner, "privileged", False))
@@ -23,6 +24,7 @@ __all__ = [
     "BASELINES",
     "PRIVILEGED",
     "AStarPlanner",
+    "BoxedPlanner",
     "OraclePlanner",
     "PotentialField",
     "PredictivePlanner",

@@ -36,8 +36,10 @@ class ForecastPlanner(TrackedPlanner):
     name = "forecast"
 
     def __init__(self, forecaster: ForecastNet, weight: float = WEIGHT, fallback: float | None = None,
-                 sound_steps: int = 0, **kwargs) -> None:  # fmt: skip
+                 sound_steps: int = 0, boxed_weight: float | None = None, **kwargs) -> None:  # fmt: skip
         check_real("weight", weight, positive=False)
+        if boxed_weight is not None:
+            check_real("boxed_weight", boxed_weight, positive=False)
         if fallback is not None and not (isinstance(fallback, (int, float)) and 0 < fallback < 1):
             raise ValueError(f"fallback must be a probability in (0, 1) or None, got {fallback!r}")
         config = forecaster.config
@@ -48,6 +50,9 @@ class ForecastPlanner(TrackedPlanner):
         if config.horizon < self.horizon:
             raise ValueError(f"the forecaster looks {config.horizon} steps ahead, the search {self.horizon}")
         self.forecaster, self.weight = forecaster.eval(), float(weight)
+        self.boxed_weight = self.weight if boxed_weight is None else float(boxed_weight)
+        """The forecast's weight in the second search of the robots the bound boxes in (``boxed_scale``;
+        None: ``weight``, as elsewhere; ``levers/boxed/``)."""
         if not (isinstance(sound_steps, int) and 0 <= sound_steps < self.horizon):
             raise ValueError(
                 f"sound_steps must be an int in [0, {self.horizon}) (the search's horizon), got {sound_steps!r}"
@@ -91,23 +96,25 @@ class ForecastPlanner(TrackedPlanner):
     def _plan(self, history: GridHistory, moving: torch.Tensor, grid: torch.Tensor, position: torch.Tensor,
               target: torch.Tensor, fields: torch.Tensor | None) -> torch.Tensor:  # fmt: skip
         self._ahead = None
-        if moving.any() and (self.weight > 0 or self.fallback is not None):
+        if moving.any() and (self.weight > 0 or self.boxed_weight > 0 or self.fallback is not None):
             # Only robots whose obstacles move read the forecast: the network runs on their grids alone.
             rows = moving.nonzero().squeeze(1)
             ahead = self.ahead(history, rows, position[rows])
             self._ahead = ahead.new_zeros((len(moving), *ahead.shape[1:])).index_copy_(0, rows, ahead)
         return super()._plan(history, moving, grid, position, target, fields)
 
-    def _risk(self, history: GridHistory, blocked: list[torch.Tensor], moving: torch.Tensor, cell: float):
-        bound = super()._risk(history, blocked, moving, cell)
-        if self.weight == 0:
+    def _risk(self, history: GridHistory, blocked: list[torch.Tensor], moving: torch.Tensor, cell: float,
+              scale: float = 1.0, boxed: bool = False):  # fmt: skip
+        bound = super()._risk(history, blocked, moving, cell, scale, boxed)
+        weight = self.boxed_weight if boxed else self.weight
+        if weight == 0:
             return bound
         ahead = self._ahead
         steps = ahead.shape[1]
 
         def penalty(depth: int, points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
             own = value_at(ahead, points, cell, outside=1.0, grid_index=rows * steps + min(depth + 1, steps - 1))
-            out = self.weight * own * moving[rows]
+            out = weight * own * moving[rows]
             return out if bound is None else out + bound(depth, points, rows)
 
         return penalty

@@ -43,13 +43,20 @@ class PredictivePlanner:
     def __init__(self, horizon: int = HORIZON, branching: int = 8, beam: int = 16, settle: int = 5,
                  map_size: float = 4.0, step_size: float = 0.1, risk: float = 0.0,
                  depth: int = 3, carry: bool = False, track_radius: int | None = None,
-                 track_bins: int | None = None) -> None:  # fmt: skip
+                 track_bins: int | None = None, boxed_scale: float = 1.0) -> None:  # fmt: skip
         check_search(horizon=horizon, branching=branching, beam=beam)
         check_real("risk", risk, positive=False)
+        check_real("boxed_scale", boxed_scale, positive=True)
         self.horizon, self.branching, self.beam = horizon, branching, beam
         self.risk = float(risk)
         """Weight (metres) of a node's risk in the search's ranking on moving maps: the share of the
         3×3 cells around it where an obstacle can be one step later (0: none, the committed planner)."""
+        self.boxed_scale = float(boxed_scale)
+        """Where no branch survives the whole horizon against the bound, the search is run again with the
+        risk term (``risk`` times the bound's share, :meth:`_risk`; a subclass's other terms unscaled) times
+        this, and its heading taken where it survives as deep: among steps it cannot prove safe, the planner
+        then weighs how much room to dodge each leaves more than how near the target it ends (1: no second
+        search; ``levers/boxed/``)."""
         self.map_size, self.step_size = map_size, step_size
         self.history = GridHistory(settle, depth, carry=carry, track_radius=track_radius, track_bins=track_bins)
         """``depth`` grids remembered (3: the committed planner; more also tests motion hypotheses against
@@ -110,6 +117,7 @@ class PredictivePlanner:
         heading, survived = search_headings(task, position, target, blocked, cost, branching=self.branching,
                                             beam=self.beam, penalty=penalty)  # fmt: skip
         if moving.any():
+            self._rerank_boxed(task, history, position, target, blocked, cost, heading, survived, moving)
             self._boxed_in(task, position, target, blocked, cost, penalty, heading, survived, moving)
         stuck = (survived == 0).nonzero().squeeze(1)
         if stuck.numel():  # no first step avoids the bound: plan on the grid as it is (the shield's last resort)
@@ -118,16 +126,38 @@ class PredictivePlanner:
             heading[stuck] = retry
         return heading
 
+    def _rerank_boxed(self, task: NavTask, history: GridHistory, position: torch.Tensor, target: torch.Tensor,
+                      blocked: list[torch.Tensor], cost, heading: torch.Tensor, survived: torch.Tensor,
+                      moving: torch.Tensor) -> None:  # fmt: skip
+        """:attr:`boxed_scale`'s second search, in place in ``heading``, for the robots the bound boxes in."""
+        if self.boxed_scale == 1 or self.risk == 0:
+            return
+        rows = (moving & (survived > 0) & (survived < len(blocked))).nonzero().squeeze(1)
+        if rows.numel() == 0:
+            return
+        penalty = self._risk(history, blocked, moving, task.config.cell_size, scale=self.boxed_scale, boxed=True)
+
+        def scaled(depth: int, points: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
+            return penalty(depth, points, rows[index])
+
+        again, deeper = search_headings(task, position[rows], target[rows], [b[rows] for b in blocked],
+                                        subset_cost(cost, rows), branching=self.branching, beam=self.beam,
+                                        penalty=scaled)  # fmt: skip
+        kept = deeper >= survived[rows]
+        heading[rows[kept]] = again[kept]
+
     def _boxed_in(self, task: NavTask, position: torch.Tensor, target: torch.Tensor, blocked: list[torch.Tensor],
                   cost, penalty, heading: torch.Tensor, survived: torch.Tensor,
                   moving: torch.Tensor) -> None:  # fmt: skip
         """A subclass's second opinion, in place in ``heading``, where no branch survives the whole
         horizon against the bound (``survived``); this planner has none."""
 
-    def _risk(self, history: GridHistory, blocked: list[torch.Tensor], moving: torch.Tensor, cell: float):
+    def _risk(self, history: GridHistory, blocked: list[torch.Tensor], moving: torch.Tensor, cell: float,
+              scale: float = 1.0, boxed: bool = False):  # fmt: skip
         """The search's :data:`~aenav.planners.search.Penalty` (None without one): ``risk`` times the
         share of the 3×3 cells around a node at depth d that the bound of step d + 2 holds (the last
-        one at the horizon), for robots whose grid moves; beyond the border counts as held."""
+        one at the horizon), for robots whose grid moves, times ``scale``; beyond the border counts as held.
+        ``boxed``: for the second search of the robots the bound boxes in (a subclass's own terms may differ)."""
         if self.risk == 0:
             return None
 
@@ -140,7 +170,8 @@ class PredictivePlanner:
             # The 3×3 window's mean, as a sum of 0/1 over 9 (exactly the mean's value). A node more than
             # one cell beyond the border reads the ring's value, but it has left the map: the search drops it.
             near = sum_around(sums[step], points, cell, grid_index=rows) / 9
-            return self.risk * near * moving[rows]
+            out = self.risk * near * moving[rows]
+            return out if scale == 1 else scale * out
 
         return penalty
 
@@ -215,6 +246,21 @@ class TrackedPlanner(RiskAwarePlanner):
 
     def __init__(self, depth: int = 8, carry: bool = True, track_bins: int | None = BINS, **kwargs) -> None:
         super().__init__(depth=depth, carry=carry, track_bins=track_bins, **kwargs)
+
+
+class BoxedPlanner(TrackedPlanner):
+    """``predictive_boxed``: the tracked planner that, where the bound boxes a robot in (no branch survives
+    the horizon), searches again with its risk term four times as heavy (``boxed_scale=4``), so that among
+    steps it cannot prove safe it keeps room to dodge rather than end nearest the target. The scale is
+    the lever of ``sota_runs/navigation/levers/boxed/``, chosen on training-like episodes: ahead of the
+    tracked planner at 0.5 and 1 m/s, and of ``forecast`` with the same second search at 1 m/s. A
+    classical baseline of its own, so that ``predictive_tracked``'s figures, and ``forecast``'s ranking
+    built on it, stay as they were."""
+
+    name = "predictive_boxed"
+
+    def __init__(self, boxed_scale: float = 4.0, **kwargs) -> None:
+        super().__init__(boxed_scale=boxed_scale, **kwargs)
 
 
 def subset_cost(cost, rows: torch.Tensor):

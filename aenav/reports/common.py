@@ -34,12 +34,13 @@ def suite_metrics(evals: list[dict], suite: str, variant: str = "") -> list[dict
     return out
 
 
-CLASSICAL = ("predictive_tracked", "predictive_risk", "predictive", "astar", "apf", "straight")
+CLASSICAL = ("predictive_boxed", "predictive_tracked", "predictive_risk", "predictive", "astar", "apf", "straight")
 """The non-privileged classical planners (``aenav.planners.BASELINES``), strongest expected first."""
 ORACLE = "oracle"
 BASELINE_ORDER = (*(name + variant for variant in ("", "+shield") for name in CLASSICAL), ORACLE)
 """Every classical planner bare, then behind the same shield, then the privileged oracle."""
-LABELS = {"predictive_tracked": "predictive, tracked", "predictive_risk": "predictive, risk-aware",
+LABELS = {"predictive_boxed": "predictive, tracked, boxed", "predictive_tracked": "predictive, tracked",
+          "predictive_risk": "predictive, risk-aware",
           "predictive": "predictive (space-time)",
           "astar": "replanning A*", "apf": "potential field", "straight": "straight line",
           "oracle": "oracle"}  # fmt: skip

@@ -68,7 +68,7 @@ TARGETS = (
 
 SWEEP = tuple(speed for speed in SPEEDS if speed > 0)
 """The speeds of the sweep's target: above the best classical planner with the same help at every one."""
-BASES = ("predictive", "predictive_risk", "predictive_tracked", "astar", "straight")
+BASES = ("predictive", "predictive_risk", "predictive_tracked", "predictive_boxed", "astar", "straight")
 """The classical planners shown beside each goal (the oracle first)."""
 
 
@@ -277,15 +277,16 @@ def asked(target: Target, variant: str, baselines: dict) -> tuple[float, str]:
 def goal_table(runs: list[dict], baselines: dict, sweep: list[dict] | None = None,
                sweep_baselines: dict | None = None) -> list[str]:  # fmt: skip
     """Issue 15's targets for one final row, the worst seed behind the shield and as the network
-    alone, beside the oracle, ``predictive`` (and its risk-aware and tracked variants), A* and the straight line
+    alone, beside the oracle, ``predictive`` (and its risk-aware, tracked and boxed variants), A* and the straight line
     given the same help, on the same episodes; then the speeds sweep's, from ``sweep`` (the row's seeds on the
     ``speeds`` suites) against ``sweep_baselines`` (the classical planners on those episodes)."""
     evals = [r["eval"] for r in runs if r["eval"]]
     if not evals:
         return ["(not evaluated yet)"]
     head = ["suite", "help", "seeds", "asked", "worst seed", "verdict", "oracle *(privileged)*", "predictive",
-            "predictive, risk-aware", "predictive, tracked", "replanning A*", "straight line"]  # fmt: skip
-    lines = ["| " + " | ".join(head) + " |", "| --- | --- | ---: | --- | ---: | --- |" + " ---: |" * 6]
+            "predictive, risk-aware", "predictive, tracked", "predictive, tracked, boxed", "replanning A*",
+            "straight line"]  # fmt: skip
+    lines = ["| " + " | ".join(head) + " |", "| --- | --- | ---: | --- | ---: | --- |" + " ---: |" * (1 + len(BASES))]
     alone = "none (network alone)" if all("frames" in r["metrics"] for r in runs) else "none (planner alone)"
     for target in TARGETS:
         for variant in ("+shield", ""):

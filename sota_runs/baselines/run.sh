@@ -12,8 +12,8 @@ cd "$(dirname "$0")/../.."
 PY="${PY:-$([ -x .venv/bin/python ] && echo .venv/bin/python || echo python)}"
 LANES="${1:-2}"
 # The slowest first (the shield and the space-time planners on moving maps), so that the lanes end together.
-ALL=(shield:predictive_tracked predictive_tracked shield:predictive_risk shield:predictive predictive_risk shield:astar
-     predictive astar shield:apf shield:straight oracle apf straight)
+ALL=(shield:predictive_boxed predictive_boxed shield:predictive_tracked predictive_tracked shield:predictive_risk
+     shield:predictive predictive_risk shield:astar predictive astar shield:apf shield:straight oracle apf straight)
 read -r -a PLANNERS <<< "${PLANNERS:-${ALL[*]}}"
 
 folder() { local spec=$1; [[ $spec == shield:* ]] && echo "${spec#shield:}+shield" || echo "$spec"; }

@@ -108,6 +108,23 @@ def test_bad_arguments_are_named():
             ForecastPlanner(ForecastNet(SMALL), fallback=0.5, sound_steps=steps)
     with pytest.raises(ValueError, match="depth"):
         ForecastPlanner(ForecastNet(ForecastConfig(depth=10, channels=4, dilations=[1])), depth=8)
+    for weight in (-1.0, "high"):
+        with pytest.raises(ValueError, match="boxed_weight"):
+            ForecastPlanner(ForecastNet(SMALL), boxed_weight=weight)
+
+
+def test_boxed_weight_is_the_forecasts_weight_in_the_second_search_alone():
+    """Left out, the forecast weighs the second search as every other; at 0 the second search is the tracked
+    planner's; without a second search (``boxed_scale=1``) it changes nothing."""
+    torch.manual_seed(0)
+    net = ForecastNet(SMALL)
+    with torch.no_grad():
+        net.net[-1].weight.normal_()
+    same = _episodes(ForecastPlanner(net, boxed_scale=16.0), batch=24).path
+    assert torch.equal(_episodes(ForecastPlanner(net, boxed_scale=16.0, boxed_weight=1.0), batch=24).path, same)
+    assert not torch.equal(_episodes(ForecastPlanner(net, boxed_scale=16.0, boxed_weight=0.0), batch=24).path, same)
+    plain = _episodes(ForecastPlanner(net), batch=24).path
+    assert torch.equal(_episodes(ForecastPlanner(net, boxed_weight=0.0), batch=24).path, plain)
     with pytest.raises(ValueError, match="looks 2 steps ahead"):
         ForecastPlanner(ForecastNet(ForecastConfig(horizon=2, channels=4, dilations=[1])))
 
@@ -155,3 +172,38 @@ def test_the_search_reads_the_whole_maps_forecast_within_its_reach():
         near = (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :]) <= reach
         torch.testing.assert_close(ahead, whole * near[:, None], rtol=0, atol=1e-6)
         state, _ = task.step(state, heading)
+
+
+def test_boxed_scale_searches_again_only_where_the_bound_boxes_a_robot_in():
+    """The scaled second search may change the heading of a robot whose every branch dies within the
+    horizon, and of no other; over these episodes it changes some. Without a risk term, nothing to scale."""
+    changed = [0]
+
+    class Checking(TrackedPlanner):
+        def _rerank_boxed(self, task, history, position, target, blocked, cost, heading, survived, moving):
+            before = heading.clone()
+            super()._rerank_boxed(task, history, position, target, blocked, cost, heading, survived, moving)
+            boxed = moving & (survived > 0) & (survived < len(blocked))
+            assert torch.equal(heading[~boxed], before[~boxed])
+            changed[0] += int((heading != before).sum())
+
+    torch.manual_seed(0)
+    _episodes(Checking(boxed_scale=100.0), batch=24)
+    assert changed[0] > 0
+    torch.manual_seed(0)
+    riskless = _episodes(TrackedPlanner(risk=0.0)).path
+    assert torch.equal(_episodes(TrackedPlanner(risk=0.0, boxed_scale=100.0)).path, riskless)
+
+
+def test_boxed_scale_one_is_the_planner_itself_and_loads_by_spec():
+    torch.manual_seed(0)
+    assert torch.equal(_episodes(TrackedPlanner(boxed_scale=1.0)).path, _episodes(TrackedPlanner()).path)
+    name, planner = load_policy("predictive_tracked[boxed_scale=4]")
+    assert name == "predictive_tracked[boxed_scale=4]" and planner.boxed_scale == 4.0
+    boxed = load_policy("predictive_boxed")[1]  # the classical baseline: the same planner, by name
+    torch.manual_seed(0)
+    assert isinstance(boxed, TrackedPlanner) and boxed.boxed_scale == 4.0
+    assert torch.equal(_episodes(boxed).path, _episodes(planner).path)
+    for scale in (0, -1.0, "high", float("inf")):
+        with pytest.raises(ValueError, match="boxed_scale"):
+            TrackedPlanner(boxed_scale=scale)

@@ -152,7 +152,7 @@ def test_bad_settle_is_named():
 
 
 def test_planners_are_registered_with_the_policy_api():
-    for name in ("predictive", "predictive_risk", "predictive_tracked", "oracle"):
+    for name in ("predictive", "predictive_risk", "predictive_tracked", "predictive_boxed", "oracle"):
         assert BASELINES[name].name == name
         assert callable(BASELINES[name]().reset)
 
