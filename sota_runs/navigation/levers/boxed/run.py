@@ -24,6 +24,7 @@ from pathlib import Path
 
 import torch
 
+from aenav.forecast import load_forecaster
 from aenav.planners import TrackedPlanner
 from aenav.planners.forecast import ForecastPlanner
 
@@ -32,6 +33,7 @@ SCALES = (1, 4, 16, 100)  # 1: the planners' default (no second search)
 SPEEDS = (1.0, 0.5)
 SHIELD = "no row is shielded"
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
+from forecast.run import TruthRanked  # noqa: E402
 from predictive_risk.run import resumable_main, timed_row  # noqa: E402
 
 KINDS = ("predictive_tracked", "forecast")
@@ -41,12 +43,18 @@ ROWS = {f"{kind}(boxed_scale={scale})": (kind, scale, {}) for kind in KINDS for 
 ROWS |= {f"forecast(weight={weight}, boxed_scale=16)": ("forecast", 16, {"weight": weight}) for weight in (0.5, 2)}
 ROWS |= {f"forecast(boxed_scale={scale}, boxed_weight=0)": ("forecast", scale, {"boxed_weight": 0.0})
          for scale in (4, 16)}  # fmt: skip
+# Privileged: the true future grids in place of the forecast, in the second search alone (weight 0 elsewhere: the
+# tracked planner's other decisions), the most that a forecast of the boxed-in decisions can give.
+ROWS |= {f"truth(boxed_scale=4, boxed_weight={w}) *(privileged)*": ("truth", 4, {"weight": 0.0, "boxed_weight": w})
+         for w in (4, 16)}  # fmt: skip
 
 
 def make(name: str):
     kind, scale, options = ROWS[name]
     if kind == "forecast":
         return ForecastPlanner.load(FORECAST, boxed_scale=scale, **options)
+    if kind == "truth":
+        return TruthRanked(load_forecaster(FORECAST), boxed_scale=scale, **options)
     return TrackedPlanner(boxed_scale=scale)
 
 
