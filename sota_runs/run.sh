@@ -59,7 +59,8 @@ performance() {
 }
 
 performance_route() {  # the route, predictive-frame and forecast planners alone (quicker than performance), beside
-  # the tracked classical planner (the forecast planner's search without the forecast), at two torch threads
+  # the tracked classical planners (the forecast planner's search without the forecast; and with the second search
+  # where boxed in, predictive_boxed), at two torch threads
   # (sota_runs/benchmarks/route/) and at one (route_1thread/: one robot's small ops may do as well on one); and the
   # forecast planner with the narrower forecasters of levers/forecast_arch/ (a 10-cell receptive field; 16 channels)
   local threads out arch=sota_runs/navigation/levers/forecast_arch
@@ -74,6 +75,7 @@ performance_route() {  # the route, predictive-frame and forecast planners alone
       --moving "predictive_td3+shield=shield:$PLANNERS/predictive_frame/seed0/agent.pt" \
       --moving "forecast=forecast:$PLANNERS/forecast/seed0" --moving "forecast+shield=shield:forecast:$PLANNERS/forecast/seed0" \
       --moving "predictive_tracked=predictive_tracked" --moving "predictive_tracked+shield=shield:predictive_tracked" \
+      --moving "predictive_boxed=predictive_boxed" --moving "predictive_boxed+shield=shield:predictive_boxed" \
       --moving "forecast_narrow+shield=shield:forecast:$arch/narrow_mixed_speeds" \
       --moving "forecast_narrow_16+shield=shield:forecast:$arch/narrow_16_mixed_speeds"
   done
