@@ -20,9 +20,8 @@ keeps its rows in ``eval.json`` and the next one measures only the rest.
 from __future__ import annotations
 
 import sys
+from functools import partial
 from pathlib import Path
-
-import torch
 
 from aenav.forecast import load_forecaster
 from aenav.planners import TrackedPlanner
@@ -34,7 +33,7 @@ SPEEDS = (1.0, 0.5)
 SHIELD = "no row is shielded"
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
 from forecast.run import TruthRanked  # noqa: E402
-from predictive_risk.run import resumable_main, timed_row  # noqa: E402
+from predictive_risk.run import named_row, resumable_main  # noqa: E402
 
 KINDS = ("predictive_tracked", "forecast")
 ROWS = {f"{kind}(boxed_scale={scale})": (kind, scale, {}) for kind in KINDS for scale in SCALES}
@@ -58,10 +57,7 @@ def make(name: str):
     return TrackedPlanner(boxed_scale=scale)
 
 
-def run_row(name: str, speed: float) -> dict:
-    """One row, in a worker of its own (one thread)."""
-    torch.set_num_threads(1)
-    return timed_row(name, make(name), False, speed) | {"planner": name}
+run_row = partial(named_row, make)
 
 
 def main() -> None:

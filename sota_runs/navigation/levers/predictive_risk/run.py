@@ -64,6 +64,13 @@ def timed_row(name: str, planner, shielded: bool, speed: float) -> dict:
     return {"planner": name, "speed": speed, "seeds": per_seed, "seconds": round(time.time() - clock)}
 
 
+def named_row(make, name: str, speed: float) -> dict:
+    """One row of a lever whose rows are named policies (``make(name)``, bare: a shield is the name's), in a
+    worker of its own (one thread): ``partial(named_row, make)`` is such a lever's ``run_row``."""
+    torch.set_num_threads(1)
+    return timed_row(name, make(name), False, speed) | {"planner": name}
+
+
 def parse_jobs(doc: str) -> int:
     """``--jobs``, for a lever that runs its rows side by side (one process and thread each)."""
     parser = argparse.ArgumentParser(description=doc.split("\n\n")[0])

@@ -18,9 +18,8 @@ keeps its rows in ``eval.json`` and the next one measures only the rest.
 from __future__ import annotations
 
 import sys
+from functools import partial
 from pathlib import Path
-
-import torch
 
 from aenav.planners import TrackedPlanner
 from aenav.planners.forecast import ForecastPlanner
@@ -30,7 +29,7 @@ FORECAST = "sota_runs/navigation/final/forecast/seed0"
 WIDTHS = ((8, 16), (16, 16), (8, 64), (16, 64))  # (branching, beam); (8, 16): the planners' default
 SHIELD = "`+shield` is the committed shield (`SafetyShield()`: tracked, carried, binned), the same help for every row"
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import resumable_main, timed_row  # noqa: E402
+from predictive_risk.run import named_row, resumable_main  # noqa: E402
 
 
 def name_of(kind: str, branching: int, beam: int, shielded: bool) -> str:
@@ -54,10 +53,7 @@ def make(name: str):
     return SafetyShield(planner) if shielded else planner
 
 
-def run_row(name: str, speed: float) -> dict:
-    """One row, in a worker of its own (one thread)."""
-    torch.set_num_threads(1)
-    return timed_row(name, make(name), False, speed) | {"planner": name}
+run_row = partial(named_row, make)
 
 
 def main() -> None:

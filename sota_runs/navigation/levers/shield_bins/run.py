@@ -25,8 +25,6 @@ import sys
 from functools import partial
 from pathlib import Path
 
-import torch
-
 from aenav.planners import AStarPlanner, TrackedPlanner
 from aenav.planners.forecast import ForecastPlanner
 from aenav.shield import SafetyShield
@@ -37,7 +35,7 @@ FORECAST = "sota_runs/navigation/final/forecast/seed0"
 SHIELD = ("`+shield` is the committed shield (`SafetyShield()`, one hull per source), "
           f"`+shield(track_bins={BINS})` the same shield with the binned bound")  # fmt: skip
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
-from predictive_risk.run import resumable_main, timed_row, write_latency  # noqa: E402
+from predictive_risk.run import named_row, resumable_main, write_latency  # noqa: E402
 
 ROWS = {  # name: (planner, the planner's velocity bins, the shield's: None = one hull, False = no shield)
     f"predictive_tracked(track_bins={BINS})": ("tracked", BINS, False),
@@ -63,10 +61,7 @@ def make(name: str):
     return planner if shield is False else SafetyShield(planner, track_bins=shield)
 
 
-def run_row(name: str, speed: float) -> dict:
-    """One row, in a worker of its own (one thread)."""
-    torch.set_num_threads(1)
-    return timed_row(name, make(name), False, speed) | {"planner": name}
+run_row = partial(named_row, make)
 
 
 def timings() -> None:
