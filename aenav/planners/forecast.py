@@ -16,8 +16,7 @@ from pathlib import Path
 import torch
 
 from aenav.forecast import ForecastNet, load_forecaster
-from aenav.planners.predictive import TrackedPlanner, subset_cost
-from aenav.planners.search import search_headings
+from aenav.planners.predictive import TrackedPlanner, boxed_rows
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.task.config import check_real
 from aenav.task.window import paste_around, value_at
@@ -122,13 +121,11 @@ class ForecastPlanner(TrackedPlanner):
     def _boxed_in(self, task, position, target, blocked, cost, penalty, heading, survived, moving) -> None:
         if self.fallback is None:
             return
-        rows = (moving & (survived > 0) & (survived < len(blocked))).nonzero().squeeze(1)
+        rows = boxed_rows(moving, survived, len(blocked))
         if rows.numel() == 0:
             return
         likely = [b[rows] if k < self.sound_steps else b[rows] * (self._ahead[rows, k] > self.fallback)
                   for k, b in enumerate(blocked)]  # fmt: skip
-        sub_penalty = None if penalty is None else (lambda depth, points, index: penalty(depth, points, rows[index]))
-        again, deeper = search_headings(task, position[rows], target[rows], likely, subset_cost(cost, rows),
-                                        branching=self.branching, beam=self.beam, penalty=sub_penalty)  # fmt: skip
+        again, deeper = self._search_rows(task, position, target, rows, likely, cost, penalty)
         better = deeper > survived[rows]
         heading[rows[better]] = again[better]

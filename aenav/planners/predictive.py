@@ -121,9 +121,7 @@ class PredictivePlanner:
             self._boxed_in(task, position, target, blocked, cost, penalty, heading, survived, moving)
         stuck = (survived == 0).nonzero().squeeze(1)
         if stuck.numel():  # no first step avoids the bound: plan on the grid as it is (the shield's last resort)
-            retry, _ = search_headings(task, position[stuck], target[stuck], [grid[stuck]] * self.horizon,
-                                       subset_cost(cost, stuck), branching=self.branching, beam=self.beam)  # fmt: skip
-            heading[stuck] = retry
+            heading[stuck] = self._search_rows(task, position, target, stuck, [grid[stuck]] * self.horizon, cost)[0]
         return heading
 
     def _rerank_boxed(self, task: NavTask, history: GridHistory, position: torch.Tensor, target: torch.Tensor,
@@ -132,19 +130,21 @@ class PredictivePlanner:
         """:attr:`boxed_scale`'s second search, in place in ``heading``, for the robots the bound boxes in."""
         if self.boxed_scale == 1 or self.risk == 0:
             return
-        rows = (moving & (survived > 0) & (survived < len(blocked))).nonzero().squeeze(1)
+        rows = boxed_rows(moving, survived, len(blocked))
         if rows.numel() == 0:
             return
         penalty = self._risk(history, blocked, moving, task.config.cell_size, scale=self.boxed_scale, boxed=True)
-
-        def scaled(depth: int, points: torch.Tensor, index: torch.Tensor) -> torch.Tensor:
-            return penalty(depth, points, rows[index])
-
-        again, deeper = search_headings(task, position[rows], target[rows], [b[rows] for b in blocked],
-                                        subset_cost(cost, rows), branching=self.branching, beam=self.beam,
-                                        penalty=scaled)  # fmt: skip
+        again, deeper = self._search_rows(task, position, target, rows, [b[rows] for b in blocked], cost, penalty)
         kept = deeper >= survived[rows]
         heading[rows[kept]] = again[kept]
+
+    def _search_rows(self, task: NavTask, position: torch.Tensor, target: torch.Tensor, rows: torch.Tensor,
+                     blocked: list[torch.Tensor], cost, penalty=None) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+        """:func:`search_headings` for the robots ``rows`` alone (``blocked``: theirs), with the batch's cost-to-go
+        and ``penalty`` read at their places in the batch."""
+        sub = None if penalty is None else (lambda depth, points, index: penalty(depth, points, rows[index]))
+        return search_headings(task, position[rows], target[rows], blocked, subset_cost(cost, rows),
+                               branching=self.branching, beam=self.beam, penalty=sub)  # fmt: skip
 
     def _boxed_in(self, task: NavTask, position: torch.Tensor, target: torch.Tensor, blocked: list[torch.Tensor],
                   cost, penalty, heading: torch.Tensor, survived: torch.Tensor,
@@ -261,6 +261,12 @@ class BoxedPlanner(TrackedPlanner):
 
     def __init__(self, boxed_scale: float = 4.0, **kwargs) -> None:
         super().__init__(boxed_scale=boxed_scale, **kwargs)
+
+
+def boxed_rows(moving: torch.Tensor, survived: torch.Tensor, horizon: int) -> torch.Tensor:
+    """The robots (indices) whose obstacles move and whose every branch dies within the horizon, though some
+    first step survives: those the bound boxes in."""
+    return (moving & (survived > 0) & (survived < horizon)).nonzero().squeeze(1)
 
 
 def subset_cost(cost, rows: torch.Tensor):
