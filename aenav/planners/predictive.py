@@ -43,11 +43,20 @@ class PredictivePlanner:
     def __init__(self, horizon: int = HORIZON, branching: int = 8, beam: int = 16, settle: int = 5,
                  map_size: float = 4.0, step_size: float = 0.1, risk: float = 0.0,
                  depth: int = 3, carry: bool = False, track_radius: int | None = None,
-                 track_bins: int | None = None, boxed_scale: float = 1.0) -> None:  # fmt: skip
+                 track_bins: int | None = None, boxed_scale: float = 1.0,
+                 static_horizon: int | None = None) -> None:  # fmt: skip
         check_search(horizon=horizon, branching=branching, beam=beam)
         check_real("risk", risk, positive=False)
         check_real("boxed_scale", boxed_scale, positive=True)
+        if static_horizon is not None:
+            check_search(static_horizon=static_horizon)
+            if static_horizon > horizon:
+                raise ValueError(f"static_horizon ({static_horizon}) must not exceed horizon ({horizon})")
         self.horizon, self.branching, self.beam = horizon, branching, beam
+        self.static_horizon = horizon if static_horizon is None else static_horizon
+        """Steps of the search for robots whose grid has settled (None: ``horizon``). There the distance
+        field already routes around every wall, so a step or two down it may be enough
+        (``levers/static_horizon/``); the robots whose obstacles move keep the whole space-time search."""
         self.risk = float(risk)
         """Weight (metres) of a node's risk in the search's ranking on moving maps: the share of the
         3×3 cells around it where an obstacle can be one step later (0: none, the committed planner)."""
@@ -114,8 +123,11 @@ class PredictivePlanner:
         self.searched = blocked
         cost = self._cost_to_go(grid, target, moving, cell, fields)
         penalty = self._risk(history, blocked, moving, cell) if moving.any() else None
-        heading, survived = search_headings(task, position, target, blocked, cost, branching=self.branching,
-                                            beam=self.beam, penalty=penalty)  # fmt: skip
+        if self.static_horizon < self.horizon and not moving.all():
+            heading, survived = self._search_settled_apart(task, position, target, blocked, grid, cost, penalty, moving)
+        else:
+            heading, survived = search_headings(task, position, target, blocked, cost, branching=self.branching,
+                                                beam=self.beam, penalty=penalty)  # fmt: skip
         if moving.any():
             self._rerank_boxed(task, history, position, target, blocked, cost, heading, survived, moving)
             self._boxed_in(task, position, target, blocked, cost, penalty, heading, survived, moving)
@@ -137,6 +149,25 @@ class PredictivePlanner:
         again, deeper = self._search_rows(task, position, target, rows, [b[rows] for b in blocked], cost, penalty)
         kept = deeper >= survived[rows]
         heading[rows[kept]] = again[kept]
+
+    def _search_settled_apart(self, task: NavTask, position: torch.Tensor, target: torch.Tensor,
+                              blocked: list[torch.Tensor], grid: torch.Tensor, cost, penalty,
+                              moving: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+        """:func:`search_headings`'s headings and depths for the batch, the robots whose grid has settled searched
+        :attr:`static_horizon` steps deep on it (no risk term: it reads zero there), the others as ever.
+        Each robot's search is its own, so splitting the batch changes no robot's plan but the settled ones'."""
+        heading = position.new_zeros(len(moving))
+        survived = torch.zeros(len(moving), dtype=torch.long, device=position.device)
+        settled = (~moving).nonzero().squeeze(1)
+        heading[settled], survived[settled] = self._search_rows(
+            task, position, target, settled, [grid[settled]] * self.static_horizon, cost
+        )
+        if moving.any():
+            rows = moving.nonzero().squeeze(1)
+            heading[rows], survived[rows] = self._search_rows(
+                task, position, target, rows, [b[rows] for b in blocked], cost, penalty
+            )
+        return heading, survived
 
     def _search_rows(self, task: NavTask, position: torch.Tensor, target: torch.Tensor, rows: torch.Tensor,
                      blocked: list[torch.Tensor], cost, penalty=None) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip

@@ -3,11 +3,14 @@ motion estimate, and their argument checks."""
 
 from __future__ import annotations
 
+import math
+
 import pytest
 import torch
 
+from aenav.evaluation.policies import load_policy
 from aenav.evaluation.rollout import act_with_state, decide, rollout
-from aenav.planners import BASELINES, PRIVILEGED, OraclePlanner, PredictivePlanner, StraightLine
+from aenav.planners import BASELINES, PRIVILEGED, OraclePlanner, PredictivePlanner, StraightLine, TrackedPlanner
 from aenav.shield import SafetyShield
 from aenav.shield.history import GridHistory
 from aenav.task import NavConfig, NavState, NavTask
@@ -205,3 +208,46 @@ def test_planning_part_of_the_batch_is_what_the_whole_batch_would_do():
             split[second] = parts.act_rows(td["grid"], td["position"], td["target"], second)
         assert torch.allclose(heading, split, atol=1e-6)
         td = env.step(td.set("action", heading[:, None]))["next"]
+
+
+def _mixed_calls(steps: int = 12) -> list[tuple[torch.Tensor, torch.Tensor, torch.Tensor]]:
+    """(grid, position, target) for a batch of two: robot 0 on a map that stays (its grid settles after
+    the planner's five steps), walking round a small circle so that it plans from new places, and robot 1
+    on a map whose obstacles move at 1 m/s."""
+    still = NavTask(NavConfig(), seed=5).reset(1)
+    task = NavTask(NavConfig(moving=True, v_max=1.0), seed=4)
+    moving = task.reset(1)
+    calls = []
+    for k in range(steps):
+        walk = torch.tensor([[math.cos(k), math.sin(k)]]) * 0.07 * k
+        calls.append((torch.cat([still.grid, moving.grid]), torch.cat([still.position + walk, moving.position]),
+                      torch.cat([still.target, moving.target])))  # fmt: skip
+        moving, _ = task.step(moving, torch.zeros(1))
+    return calls
+
+
+@pytest.mark.parametrize("kind", [PredictivePlanner, TrackedPlanner])
+def test_static_horizon_searches_only_settled_robots_shallower(kind):
+    """With ``static_horizon``, a robot whose grid has settled is planned as the planner of that horizon plans
+    it, and a robot whose obstacles move, in the same batch, as the planner without it: no plan of one robot
+    depends on the other's."""
+    short, full, shallow = kind(static_horizon=1), kind(), kind(horizon=1)
+    differs = False
+    for step, (grid, position, target) in enumerate(_mixed_calls()):
+        a, b, c = (p.act(grid, position, target) for p in (short, full, shallow))
+        assert a[1] == b[1]
+        assert a[0] == (c[0] if step >= 5 else b[0])  # settled from the sixth grid on: five seen the same
+        differs |= step >= 5 and bool(b[0] != c[0])
+    assert differs  # the shallower search does plan otherwise somewhere here
+    assert short.static_horizon == 1 and full.static_horizon == full.horizon
+
+
+@pytest.mark.parametrize("bad", [0, 1.5, True, 4])
+def test_bad_static_horizon_is_named(bad):
+    with pytest.raises(ValueError, match="static_horizon"):
+        PredictivePlanner(static_horizon=bad)
+
+
+def test_static_horizon_loads_by_spec():
+    name, planner = load_policy("predictive_boxed[static_horizon=1]")
+    assert name == "predictive_boxed[static_horizon=1]" and planner.static_horizon == 1 and planner.horizon == 3

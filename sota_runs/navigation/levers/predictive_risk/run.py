@@ -87,17 +87,20 @@ def write_lever(out: Path, title: str, result: dict, lines: list[str]) -> None:
     (out / "eval.md").write_text("\n".join([f"# {title}", "", *lines]) + "\n")
 
 
-def write_latency(out: Path, command: str, title: str, makers: dict) -> None:
-    """A lever's ``--latency``: each row's ``aenav.evaluation.metrics.latency`` at 1 m/s (``makers``: name to a
-    function making its policy; one thread, 200 one-robot calls), to ``out``'s ``latency.{json,md}``."""
+def write_latency(out: Path, command: str, title: str, makers: dict, config: NavConfig | None = None) -> None:
+    """A lever's ``--latency``: each row's ``aenav.evaluation.metrics.latency`` on ``config``'s maps (None: moving
+    at 1 m/s; ``makers``: name to a function making its policy; one thread, 200 one-robot calls), to ``out``'s
+    ``latency.{json,md}``."""
     torch.set_num_threads(1)
+    config = NavConfig(moving=True) if config is None else config
+    maps = f"at {config.v_max:g} m/s" if config.moving else "on static maps"
     rows = {}
     for name, make in makers.items():
-        rows[name] = latency(make(), NavConfig(moving=True), calls=200)
+        rows[name] = latency(make(), config, calls=200)
         print(name, rows[name], flush=True)
     (out / "latency.json").write_text(json.dumps({"command": command, "rows": rows}, indent=1))
     lines = [f"# {title}", "",
-             f"`{command}` (torch {torch.__version__}, one thread; `aenav.evaluation.metrics.latency` at 1 m/s, "
+             f"`{command}` (torch {torch.__version__}, one thread; `aenav.evaluation.metrics.latency` {maps}, "
              "200 one-robot calls; nothing else running on this shared 2-core machine).", "",
              "| planner | one robot p50 (ms) | one robot p99 (ms) | per robot at B = 1024 (µs) |",
              "| --- | ---: | ---: | ---: |",
