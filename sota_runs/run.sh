@@ -61,14 +61,18 @@ performance() {
 performance_route() {  # the route, predictive-frame and forecast planners alone (quicker than performance), beside
   # the tracked classical planners (the forecast planner's search without the forecast; and with the second search
   # where boxed in, predictive_boxed), at two torch threads
-  # (sota_runs/benchmarks/route/) and at one (route_1thread/: one robot's small ops may do as well on one); and the
-  # forecast planner with the narrower forecasters of levers/forecast_arch/ (a 10-cell receptive field; 16 channels)
+  # (sota_runs/benchmarks/route/) and at one (route_1thread/: one robot's small ops may do as well on one); the
+  # forecast planner on static maps too (settled grids searched one step deep, levers/static_horizon/; and three
+  # deep, as the tracked planners do); and the forecast planner with the narrower forecasters of levers/forecast_arch/
+  # (a 10-cell receptive field; 16 channels)
   local threads out arch=sota_runs/navigation/levers/forecast_arch
   for threads in 2 1; do
     out=sota_runs/benchmarks/route
     [ "$threads" = 1 ] && out=sota_runs/benchmarks/route_1thread
     $PY -m aenav.bench.inference --no-baselines --repeats 3 --threads "$threads" --out "$out" \
       --policy "route_td3=$PLANNERS/route/seed0/agent.pt" --policy "route_td3+shield=shield:$PLANNERS/route/seed0/agent.pt" \
+      --policy "forecast+shield=shield:forecast:$PLANNERS/forecast/seed0" \
+      --policy "forecast_static3+shield=shield:forecast[static_horizon=3]:$PLANNERS/forecast/seed0" \
       --moving "route_td3_moving=$PLANNERS/route_moving/seed0/agent.pt" \
       --moving "route_td3_moving+shield=shield:$PLANNERS/route_moving/seed0/agent.pt" \
       --moving "predictive_td3=$PLANNERS/predictive_frame/seed0/agent.pt" \

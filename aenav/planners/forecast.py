@@ -21,6 +21,12 @@ from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.task.config import check_real
 from aenav.task.window import paste_around, value_at
 
+STATIC_HORIZON = 1
+"""Steps of the search where a robot's grid has settled (``PredictivePlanner(static_horizon=)``): there the
+forecast reads nothing and the distance field routes, and one step down it solved every episode that three did on
+the generators' static maps (the paper's scatter, rooms, mazes; ``sota_runs/navigation/levers/static_horizon/``),
+at a fraction of the decision time. The classical tracked planners keep three steps there."""
+
 WEIGHT = 1.0
 """Metres of cost-to-go per unit of forecast probability, chosen on training-like episodes, never the
 evaluation suites: of 2 and 4, 2 was ahead at both speeds (``sota_runs/navigation/levers/forecast/``);
@@ -43,6 +49,7 @@ class ForecastPlanner(TrackedPlanner):
             raise ValueError(f"fallback must be a probability in (0, 1) or None, got {fallback!r}")
         config = forecaster.config
         kwargs.setdefault("depth", max(8, config.depth))
+        kwargs.setdefault("static_horizon", STATIC_HORIZON)
         if kwargs["depth"] < config.depth:
             raise ValueError(f"depth ({kwargs['depth']}) must hold the forecaster's {config.depth} grids")
         super().__init__(**kwargs)

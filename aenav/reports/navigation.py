@@ -456,7 +456,8 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 "`final/forecast/seed0`), one `aenav evaluate` command each (`run.sh forecast-ablation`; the row's "
                 "policy spec and flags below), 1000 episodes per suite, the episodes of the final evaluation and "
                 "the baselines (each suite in the same place of `--suites`): success (collision). `weight=0` is "
-                "the tracked planner alone (`predictive_tracked`); the carry and the velocity bins are the tracked "
+                "the tracked planner alone (`predictive_tracked`, but for the configuration's one-step search on "
+                "settled grids); the carry and the velocity bins are the tracked "
                 "bound's (`aenav.shield.tracked`, "
                 "`aenav.shield.binned`); `shield1` drops the shield's lookahead, `shield_untracked` its tracking; the "
                 "rows 7 and 8 swap the forecaster for `levers/forecast_arch/`'s, trained a quarter of the updates "
@@ -465,7 +466,13 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 "sequences (`forecast/seed0`, the first forecaster: `forecast.speed_mix=1`); 10, trained on the "
                 "fastest suite's v_max alone (`forecast.v_max_low=1.0`); 11, with a 10-cell receptive field "
                 "(`forecast.dilations=[1,2,3,4]`: row 8's network at the full budget, for the latency targets); "
-                "10 and 11 trained by `run.sh forecast-ablation` into the row's folder.", "",
+                "10 and 11 trained by `run.sh forecast-ablation` into the row's folder. Row 12 searches settled "
+                "grids three steps deep, as the tracked planners do (`static_horizon=3`: "
+                "`levers/static_horizon/`). Since the configuration searches them one step deep, rows 0, 1 and 12 "
+                "were evaluated in full, rows 2–11 again on the static suite alone (the row's command plus "
+                "`--redo '*/static'`); their moving suites are those of the three-step search, which plans "
+                "otherwise only for the robots whose grid stays the same for their first five steps (1 to 10 in "
+                "1000 per moving suite), and rows 0 and 1 have the same moving figures under either.", "",
                 *forecast_ablation_table(forecast_ablation, baselines), ""]  # fmt: skip
     final = root / "final"
     if final.is_dir():

@@ -148,6 +148,7 @@ LIST
 9_no_speed_mix - shield:forecast:$OUT/forecast/seed0
 10_one_speed - shield:forecast:$rows/10_one_speed
 11_narrow_forecaster - shield:forecast:$rows/11_narrow_forecaster
+12_static_horizon_3 - shield:forecast[static_horizon=3]:$f
 LIST
   wait
 }

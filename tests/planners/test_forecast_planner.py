@@ -9,7 +9,7 @@ from aenav.evaluation.policies import load_policy
 from aenav.evaluation.rollout import rollout
 from aenav.forecast import ForecastConfig, ForecastNet, save_forecaster
 from aenav.planners import TrackedPlanner
-from aenav.planners.forecast import ForecastPlanner
+from aenav.planners.forecast import STATIC_HORIZON, ForecastPlanner
 from aenav.shield import SafetyShield
 from aenav.task import NavConfig, NavTask
 
@@ -207,3 +207,12 @@ def test_boxed_scale_one_is_the_planner_itself_and_loads_by_spec():
     for scale in (0, -1.0, "high", float("inf")):
         with pytest.raises(ValueError, match="boxed_scale"):
             TrackedPlanner(boxed_scale=scale)
+
+
+def test_the_forecast_planner_searches_settled_grids_one_step_deep_unless_told(tmp_path):
+    """Its own default (``STATIC_HORIZON``); the tracked planners keep their whole search there; by spec, three."""
+    save_forecaster(ForecastNet(SMALL), tmp_path / "forecast.pt")
+    assert ForecastPlanner(ForecastNet(SMALL)).static_horizon == STATIC_HORIZON == 1
+    assert TrackedPlanner().static_horizon == TrackedPlanner().horizon == 3
+    assert load_policy(f"forecast:{tmp_path}")[1].static_horizon == 1
+    assert load_policy(f"forecast[static_horizon=3]:{tmp_path}")[1].static_horizon == 3

@@ -51,9 +51,9 @@ ROWS |= {f"truth(boxed_scale=4, boxed_weight={w}) *(privileged)*": ("truth", 4, 
 def make(name: str):
     kind, scale, options = ROWS[name]
     if kind == "forecast":
-        return ForecastPlanner.load(FORECAST, boxed_scale=scale, **options)
+        return ForecastPlanner.load(FORECAST, boxed_scale=scale, static_horizon=3, **options)
     if kind == "truth":
-        return TruthRanked(load_forecaster(FORECAST), boxed_scale=scale, **options)
+        return TruthRanked(load_forecaster(FORECAST), boxed_scale=scale, static_horizon=3, **options)
     return TrackedPlanner(boxed_scale=scale)
 
 

@@ -31,7 +31,8 @@ from predictive_risk.run import EPISODES, parse_jobs, run_side_by_side, timed_ro
 def run_row(weight: float, speed: float) -> dict:
     """One row, in a worker of its own (one thread)."""
     torch.set_num_threads(1)
-    planner = ForecastPlanner.load(FORECAST, weight=weight, track_bins=None)  # one hull per source: its time's bound
+    # one hull per source, three search steps on settled grids too: its time's planner
+    planner = ForecastPlanner.load(FORECAST, weight=weight, track_bins=None, static_horizon=3)
     return timed_row(f"forecast(carry, w={weight:g})", planner, False, speed)
 
 

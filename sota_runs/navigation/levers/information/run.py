@@ -59,7 +59,7 @@ class Recorded(ForecastPlanner):
 def anatomy(seed: int) -> dict:
     """Part 1 on one env seed: ``forecast``'s episodes, its decisions recorded."""
     task = NavTask(NavConfig(moving=True, v_max=SPEED), seed=seed)
-    planner = Recorded.load(FORECAST)
+    planner = Recorded.load(FORECAST, static_horizon=3)
     state = task.reset(EPISODES)
     planner.reset(EPISODES)
     n, cell = task.config.grid_size, task.config.cell_size

@@ -47,7 +47,7 @@ ROWS = {
 def make(name: str):
     kind, branching, beam, shielded = ROWS[name]
     if kind == "forecast":
-        planner = ForecastPlanner.load(FORECAST, branching=branching, beam=beam)
+        planner = ForecastPlanner.load(FORECAST, branching=branching, beam=beam, static_horizon=3)
     else:
         planner = TrackedPlanner(branching=branching, beam=beam)
     return SafetyShield(planner) if shielded else planner

@@ -57,7 +57,7 @@ def make(name: str):
     elif kind == "tracked":
         planner = TrackedPlanner(track_bins=bins)
     else:
-        planner = ForecastPlanner.load(FORECAST, track_bins=bins)
+        planner = ForecastPlanner.load(FORECAST, track_bins=bins, static_horizon=3)
     return planner if shield is False else SafetyShield(planner, track_bins=shield)
 
 

@@ -42,7 +42,7 @@ def _tracked(radius: int | None):
 
 
 def _forecast(weight: float):
-    return lambda: ForecastPlanner.load(FORECAST, carry=True, weight=weight, track_bins=None)
+    return lambda: ForecastPlanner.load(FORECAST, carry=True, weight=weight, track_bins=None, static_horizon=3)
 
 
 ROWS = {  # name: (planner factory, the shield's track_radius, or no shield)

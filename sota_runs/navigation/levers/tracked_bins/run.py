@@ -53,7 +53,9 @@ ROWS = {  # name: (planner, velocity bins or None, shielded)
 
 def make(kind: str, bins: int | None) -> TrackedPlanner:
     """A row's planner: the tracked one, or ``forecast`` (seed 0), with ``bins`` velocity bins (None: one hull)."""
-    return TrackedPlanner(track_bins=bins) if kind == "tracked" else ForecastPlanner.load(FORECAST, track_bins=bins)
+    if kind == "tracked":
+        return TrackedPlanner(track_bins=bins)
+    return ForecastPlanner.load(FORECAST, track_bins=bins, static_horizon=3)
 
 
 def run_row(name: str, speed: float) -> dict:
