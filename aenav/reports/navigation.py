@@ -427,6 +427,16 @@ def budget_line(name: str, runs: list[dict]) -> str:
     return f"- {name}: " + "; ".join(seed(r) for r in runs)
 
 
+def settled_share(root: Path) -> str:
+    """How many robots of the evaluation's moving suites ever see a settled grid, from
+    ``levers/static_horizon/settled.json`` (``settled.py``): ``"1 to 10 in 1000 per moving suite"``."""
+    found = read_json(root / "levers" / "static_horizon" / "settled.json")
+    if not found:
+        return "counted by `levers/static_horizon/settled.py`, not run yet"
+    counts = [n for by_suite in found["rows"].values() for n in by_suite.values()]
+    return f"{min(counts)} to {max(counts)} in {found['episodes']} per moving suite, `levers/static_horizon/settled.md`"
+
+
 def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
     baselines = load_evals(baselines_dir or root.parent / "baselines")
     commands = (root / "run.sh").read_text() if (root / "run.sh").is_file() else ""
@@ -471,8 +481,8 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 "`levers/static_horizon/`). Since the configuration searches them one step deep, rows 0, 1 and 12 "
                 "were evaluated in full, rows 2–11 again on the static suite alone (the row's command plus "
                 "`--redo '*/static'`); their moving suites are those of the three-step search, which plans "
-                "otherwise only for the robots whose grid stays the same for their first five steps (1 to 10 in "
-                "1000 per moving suite), and rows 0 and 1 have the same moving figures under either.", "",
+                "otherwise only for the robots whose grid stays the same for their first five steps "
+                f"({settled_share(root)}), and rows 0 and 1 have the same moving figures under either.", "",
                 *forecast_ablation_table(forecast_ablation, baselines), ""]  # fmt: skip
     final = root / "final"
     if final.is_dir():
