@@ -39,15 +39,15 @@ EPISODES = 1000
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder
 from predictive_risk.run import parse_jobs, run_side_by_side, write_latency, write_lever  # noqa: E402
 
-ROWS = [f"{kind}(static_horizon={h}){shield}" for kind in KINDS for h in HORIZONS for shield in ("", "+shield")]
+ROWS = {f"{kind}(static_horizon={h}){'+shield' * shielded}": (kind, h, shielded)
+        for kind in KINDS for h in HORIZONS for shielded in (False, True)}  # fmt: skip
 
 
 def make(name: str):
-    kind, rest = name.split("(static_horizon=")
-    horizon = int(rest.split(")")[0])
+    kind, horizon, shielded = ROWS[name]
     planner = (ForecastPlanner.load(FORECAST, static_horizon=horizon) if kind == "forecast"
                else TrackedPlanner(static_horizon=horizon))  # fmt: skip
-    return SafetyShield(planner) if name.endswith("+shield") else planner
+    return SafetyShield(planner) if shielded else planner
 
 
 def run_row(name: str, kind: str) -> dict:

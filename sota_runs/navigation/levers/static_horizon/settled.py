@@ -16,11 +16,12 @@ from pathlib import Path
 import torch
 
 from aenav.evaluation.suites import make_suites
+from aenav.planners import PredictivePlanner
 from aenav.shield.history import GridHistory
 
 GROUPS = (["static", "moving", "movingai"], ["speeds"])  # the baselines' and the final evaluations' --suites
 EPISODES = 1000
-SETTLE = 5  # PredictivePlanner's default
+SETTLE = PredictivePlanner().history.settle  # the planners' own rule
 
 
 def count(names: list[str]) -> dict[str, int]:
