@@ -63,7 +63,8 @@ performance_route() {  # the route, predictive-frame and forecast planners alone
   # where boxed in, predictive_boxed), at two torch threads
   # (sota_runs/benchmarks/route/) and at one (route_1thread/: one robot's small ops may do as well on one); the
   # forecast planner on static maps too (settled grids searched one step deep, levers/static_horizon/; and three
-  # deep, as the tracked planners do); and the forecast planner with the narrower forecasters of levers/forecast_arch/
+  # deep, as the tracked planners do), beside the tracked planner at three steps and at one there (like with like:
+  # on a settled grid the forecast is not read); and the forecast planner with the narrower forecasters of levers/forecast_arch/
   # (a 10-cell receptive field; 16 channels)
   local threads out arch=sota_runs/navigation/levers/forecast_arch
   for threads in 2 1; do
@@ -73,6 +74,8 @@ performance_route() {  # the route, predictive-frame and forecast planners alone
       --policy "route_td3=$PLANNERS/route/seed0/agent.pt" --policy "route_td3+shield=shield:$PLANNERS/route/seed0/agent.pt" \
       --policy "forecast+shield=shield:forecast:$PLANNERS/forecast/seed0" \
       --policy "forecast_static3+shield=shield:forecast[static_horizon=3]:$PLANNERS/forecast/seed0" \
+      --policy "predictive_tracked+shield=shield:predictive_tracked" \
+      --policy "predictive_tracked_static1+shield=shield:predictive_tracked[static_horizon=1]" \
       --moving "route_td3_moving=$PLANNERS/route_moving/seed0/agent.pt" \
       --moving "route_td3_moving+shield=shield:$PLANNERS/route_moving/seed0/agent.pt" \
       --moving "predictive_td3=$PLANNERS/predictive_frame/seed0/agent.pt" \
@@ -88,6 +91,7 @@ performance_route() {  # the route, predictive-frame and forecast planners alone
 parts() {  # per part of a decision (aenav.bench.planner_parts): what to make faster first
   $PY -m aenav.bench.planner_parts --threads 2 --out sota_runs/benchmarks/parts \
     --policy "route_td3+shield=shield:$PLANNERS/route/seed0/agent.pt" \
+    --policy "forecast+shield=shield:forecast:$PLANNERS/forecast/seed0" \
     --moving "predictive_tracked+shield=shield:predictive_tracked" \
     --moving "forecast+shield=shield:forecast:$PLANNERS/forecast/seed0"
 }

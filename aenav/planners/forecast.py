@@ -100,14 +100,14 @@ class ForecastPlanner(TrackedPlanner):
         return paste_around(window, centre, reach, n)
 
     def _plan(self, history: GridHistory, moving: torch.Tensor, grid: torch.Tensor, position: torch.Tensor,
-              target: torch.Tensor, fields: torch.Tensor | None) -> torch.Tensor:  # fmt: skip
+              target: torch.Tensor, field) -> torch.Tensor:  # fmt: skip
         self._ahead = None
         if moving.any() and (self.weight > 0 or self.boxed_weight > 0 or self.fallback is not None):
             # Only robots whose obstacles move read the forecast: the network runs on their grids alone.
             rows = moving.nonzero().squeeze(1)
             ahead = self.ahead(history, rows, position[rows])
             self._ahead = ahead.new_zeros((len(moving), *ahead.shape[1:])).index_copy_(0, rows, ahead)
-        return super()._plan(history, moving, grid, position, target, fields)
+        return super()._plan(history, moving, grid, position, target, field)
 
     def _risk(self, history: GridHistory, blocked: list[torch.Tensor], moving: torch.Tensor, cell: float,
               scale: float = 1.0, boxed: bool = False):  # fmt: skip

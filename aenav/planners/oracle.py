@@ -28,7 +28,7 @@ class OraclePlanner:
     def __init__(self, horizon: int = 3, branching: int = 8, beam: int = 16) -> None:
         check_search(horizon=horizon, branching=branching, beam=beam)
         self.horizon, self.branching, self.beam = horizon, branching, beam
-        self._fields = FieldCache()
+        self._fields = FieldCache(moves=True)
         self._tasks: dict[tuple, NavTask] = {}
 
     def reset(self, batch_size: int | None = None) -> None:
@@ -55,8 +55,8 @@ class OraclePlanner:
             cost = euclidean_cost(state.target)
         else:
             grids = [state.grid] * self.horizon
-            field = self._fields.get(state.grid, state.target, config.cell_size)
-            cost = field_cost(field, state.grid, state.target, config.cell_size)
+            self._fields.get(state.grid, state.target, config.cell_size)
+            cost = field_cost(self._fields.moves, state.target, config.cell_size, goal=self._fields.goal)
         heading, _ = search_headings(task, state.position, state.target, grids, cost, branching=self.branching,
                                      beam=self.beam)  # fmt: skip
         return heading

@@ -72,7 +72,7 @@ class PredictivePlanner:
         the older ones, :mod:`aenav.shield.tracked`, carried from grid to grid with ``carry``, for the
         obstacles within ``track_radius`` cells, kept per velocity bin with ``track_bins``:
         :mod:`aenav.shield.binned`)."""
-        self._fields = FieldCache()
+        self._fields = FieldCache(moves=True)
         self.searched: list[torch.Tensor] = []
         """What the last plan searched against, step ``k`` of the horizon each ``[R, N, N]`` (float 0/1,
         for the robots it planned for): the bound ``k`` steps ahead near each robot, the grid where it stays."""
@@ -94,8 +94,7 @@ class PredictivePlanner:
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         grid, position, target = grid.float(), position.float(), target.float()
         moving = self.history.update(grid)
-        fields = self._fields.get(grid, target, self._task(grid.shape[-1]).config.cell_size, wanted=~moving)
-        return self._plan(self.history, moving, grid, position, target, fields)
+        return self._plan(self.history, moving, grid, position, target, self._field(self._fields, grid, target, moving))
 
     @torch.inference_mode()
     def act_rows(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor,
@@ -104,31 +103,42 @@ class PredictivePlanner:
         memory stays as it is: an env's partial reset). What :meth:`act` would give them."""
         moving = self.history.update(grid.float(), rows)
         grid, position, target = grid[rows].float(), position[rows].float(), target[rows].float()
-        fields = None
-        if not moving.all():  # robots whose grid has settled: their fields, outside the batch's cache
-            fields = FieldCache().get(grid, target, self._task(grid.shape[-1]).config.cell_size, wanted=~moving)
-        return self._plan(self.history.subset(rows), moving, grid, position, target, fields)
+        # robots whose grid has settled: their fields, outside the batch's cache
+        field = self._field(FieldCache(moves=True), grid, target, moving)
+        return self._plan(self.history.subset(rows), moving, grid, position, target, field)
+
+    def _field(self, cache: FieldCache, grid: torch.Tensor, target: torch.Tensor, moving: torch.Tensor):
+        """The distance field's cost-to-go (:func:`field_cost`, from ``cache``, brought up to date for the
+        robots whose grid has settled), or None where every robot's grid moves."""
+        if moving.all():
+            return None
+        cell = self._task(grid.shape[-1]).config.cell_size
+        cache.get(grid, target, cell, wanted=~moving)
+        return field_cost(cache.moves, target, cell, goal=cache.goal)
 
     def _plan(self, history: GridHistory, moving: torch.Tensor, grid: torch.Tensor, position: torch.Tensor,
-              target: torch.Tensor, fields: torch.Tensor | None) -> torch.Tensor:  # fmt: skip
+              target: torch.Tensor, field) -> torch.Tensor:  # fmt: skip
+        """Headings ``[B]``; ``field``: :meth:`_field`'s cost-to-go for the robots whose grid has settled."""
         task = self._task(grid.shape[-1])
         cell = task.config.cell_size
         steps = tuple(range(1, self.horizon + 1))
-        if moving.any():
+        any_moving = bool(moving.any())
+        if any_moving:
             reach = reach_in_cells(self.horizon, self.step_size, cell)
             bounds = history.bounds_around(position, steps, cell_size=cell, reach=reach)
             blocked = [torch.where(moving[:, None, None], b, grid > 0.5).float() for b in bounds]
         else:
             blocked = [grid] * self.horizon
         self.searched = blocked
-        cost = self._cost_to_go(grid, target, moving, cell, fields)
-        penalty = self._risk(history, blocked, moving, cell) if moving.any() else None
-        if self.static_horizon < self.horizon and not moving.all():
+        cost = self._cost_to_go(target, moving, field, any_moving)
+        penalty = self._risk(history, blocked, moving, cell) if any_moving else None
+        if self.static_horizon < self.horizon and any_moving and not moving.all():
             heading, survived = self._search_settled_apart(task, position, target, blocked, grid, cost, penalty, moving)
-        else:
-            heading, survived = search_headings(task, position, target, blocked, cost, branching=self.branching,
-                                                beam=self.beam, penalty=penalty)  # fmt: skip
-        if moving.any():
+        else:  # one search for all (every grid settled: as deep as static_horizon)
+            depth = self.horizon if any_moving else self.static_horizon
+            heading, survived = search_headings(task, position, target, blocked[:depth], cost,
+                                                branching=self.branching, beam=self.beam, penalty=penalty)  # fmt: skip
+        if any_moving:
             self._rerank_boxed(task, history, position, target, blocked, cost, heading, survived, moving)
             self._boxed_in(task, position, target, blocked, cost, penalty, heading, survived, moving)
         stuck = (survived == 0).nonzero().squeeze(1)
@@ -222,13 +232,14 @@ class PredictivePlanner:
             raise ValueError("the motion estimate needs at least two grids: call act on two steps first")
         return velocity_signs(self.history.frames)
 
-    def _cost_to_go(self, grid: torch.Tensor, target: torch.Tensor, moving: torch.Tensor, cell: float,
-                    fields: torch.Tensor | None):  # fmt: skip
-        """The distance field (per robot, cached) for robots whose grid stays, the straight line for the others."""
+    def _cost_to_go(self, target: torch.Tensor, moving: torch.Tensor, field, any_moving: bool):
+        """The distance field (``field``: :meth:`_field`'s) for robots whose grid stays, the straight line for
+        the others (one of the two alone where the batch's robots all take it: ``any_moving``, ``moving.any()``)."""
         straight = euclidean_cost(target)
-        if moving.all():
+        if field is None:
             return straight
-        field = field_cost(fields, grid, target, cell)
+        if not any_moving:
+            return field
 
         def either(points: torch.Tensor, rows: torch.Tensor, of_field, otherwise) -> torch.Tensor:
             out = otherwise(points, rows)

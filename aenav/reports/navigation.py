@@ -370,7 +370,7 @@ def latency_lines(benches: list[dict]) -> list[str]:
         p99, per_robot = LATENCY_TARGETS[moving]
         best_p99 = min(r["one_robot_p99_ms"] for r in runs)
         best_batch = min(r["per_robot_at_1024_us"] for r in runs)
-        missed = [f"p99 by {best_p99 - p99:.1f} ms"] if best_p99 > p99 else []
+        missed = [f"p99 by {best_p99 - p99:.2f} ms"] if best_p99 > p99 else []
         if best_batch > per_robot:
             missed.append(f"B = 1024 by {best_batch - per_robot:.0f} µs")
         verdict = "met" if not missed else "**missed** (" + ", ".join(missed) + ")"

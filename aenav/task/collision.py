@@ -44,8 +44,8 @@ def segment_hits_grid(
     q = end.double()
     lo = torch.minimum(p, q)
     hi = torch.maximum(p, q)
-    first = torch.floor(lo / cell_size).long() - 1  # [B, 2]: first column (x), first row (y)
-    index = first[:, :, None] + cell_offsets(window, 0, grid.device)  # [B, 2, W]: candidate columns and rows
+    # [B, 2, W]: candidate columns (x) and rows (y), from one before the box's first cell
+    index = torch.floor(lo / cell_size).long()[:, :, None] + cell_offsets(window, -1, grid.device)
     edges = _edges(index, cell_size, tolerance)  # [B, 2, W, (low, high)]
     inside = index.clamp(0, n - 1)
     # Overlap on x (columns) and on y (rows), inside the grid (cells outside it are free): per axis
@@ -112,7 +112,11 @@ def _edges(cells: torch.Tensor, cell_size: float, tolerance: float) -> torch.Ten
     """``[..., 2]``: the low and high edge of each of ``cells`` (indices), inflated by ``tolerance``
     (``cells · size − tolerance``, ``(cells + 1) · size + tolerance``, in float64)."""
     ends = (cells[..., None] + _ZERO_ONE.to(cells.device)).double() * cell_size
-    return ends + _LOW_HIGH_SIGN.to(cells.device) * tolerance
+    key = (cells.device, tolerance)
+    if key not in _INFLATE:  # made once per device and tolerance: a one-robot step is a few dozen small ops
+        with torch.inference_mode(False):  # a plain tensor, whatever mode first asks for it
+            _INFLATE[key] = _LOW_HIGH_SIGN.to(cells.device) * tolerance
+    return ends + _INFLATE[key]
 
 
 def _crosses(p: torch.Tensor, d: torch.Tensor, rows: torch.Tensor, cols: torch.Tensor) -> torch.Tensor:
@@ -130,3 +134,4 @@ def _crosses(p: torch.Tensor, d: torch.Tensor, rows: torch.Tensor, cols: torch.T
 _ZERO_ONE = torch.tensor([0, 1])
 """The axes (x, y) of a square's edges, and the offsets of its low and high edge from its cell index."""
 _LOW_HIGH_SIGN = torch.tensor([-1.0, 1.0], dtype=torch.float64)
+_INFLATE: dict[tuple[torch.device, float], torch.Tensor] = {}
