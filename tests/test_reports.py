@@ -130,7 +130,7 @@ def test_latency_targets_are_read_per_map_kind():
             "aenav.Policy (b, moving maps)": {"one_robot_p99_ms": 3.0, "per_robot_at_1024_us": 150.0}}  # fmt: skip
     lines = navigation.latency_lines([{"command": "python -m aenav.bench.inference", "machine": machine, "rows": rows}])
     static, moving = (next(line for line in lines if name in line) for name in rows)
-    assert "≤ 2 |" in static and "**missed** (p99 by 1.0 ms)" in static
+    assert "≤ 2 |" in static and "**missed** (p99 by 1.00 ms)" in static
     assert "≤ 10 |" in moving and "**missed** (B = 1024 by 50 µs)" in moving
     assert navigation.latency_lines([])[0].startswith("(not measured yet")
 
@@ -146,7 +146,9 @@ def test_a_latency_target_is_met_at_either_thread_count():
     assert "| 3.00 / 1.50 |" in row and "| 15.0 / 30.0 |" in row and row.endswith("| met |")
     assert "2 / 1 threads" in lines[2]
     lines = navigation.latency_lines([run(2, 3.0, 25.0), run(1, 2.5, 30.0)])
-    assert "**missed** (p99 by 0.5 ms, B = 1024 by 5 µs)" in next(line for line in lines if "(a)" in line)
+    assert "**missed** (p99 by 0.50 ms, B = 1024 by 5 µs)" in next(line for line in lines if "(a)" in line)
+    lines = navigation.latency_lines([run(2, 2.03, 15.0)])  # a near miss reads as one, not as "by 0.0 ms"
+    assert "**missed** (p99 by 0.03 ms)" in next(line for line in lines if "(a)" in line)
 
 
 @pytest.mark.parametrize(
