@@ -153,19 +153,7 @@ NEIGHBOURS = tuple((di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1))
 """The 3×3 moves (row, column offsets) that :func:`field_cost` weighs, in the order its ties break."""
 
 
-def field_moves(field: torch.Tensor, grid: torch.Tensor, cell_size: float) -> torch.Tensor:
-    """``[B, N·N, 9]``: from each cell of ``grid``, the octile field ``[B, N, N]`` (cells) of each of the
-    :data:`NEIGHBOURS` one legal move away, in metres: the field's own moves (the cell itself, the four
-    sides, a diagonal only past two free corners: no corner cutting), inf off the map or where no legal move
-    leads. What :func:`field_cost` reads per point: built once per grid and target, so that a search's
-    cost-to-go is a few lookups per node (:class:`~aenav.planners.astar.FieldCache` keeps it)."""
-    moves = _moves(field.shape[-1], cell_size, field.device)
-    free = (grid < 0.5).flatten(1)
-    legal = moves.inside & (~moves.diagonal | (free[:, moves.side_a] & free[:, moves.side_b]))
-    return torch.where(legal, (field.flatten(1) * cell_size)[:, moves.index], math.inf)
-
-
-class _Moves(NamedTuple):
+class _Neighbourhood(NamedTuple):
     """Per cell (flat i·N + j) and neighbour, ``[N·N, 9]``: the neighbour's flat index (clamped to the map),
     the cells a diagonal move passes ((i + di, j), (i, j + dj)), whether the neighbour is on the map, the
     neighbour's centre ``[N·N, 9, (x, y)]`` (metres); whether each neighbour is a diagonal ``[9]``."""
@@ -180,14 +168,14 @@ class _Moves(NamedTuple):
 
 
 @functools.lru_cache(maxsize=16)
-def _moves(n: int, cell_size: float, device: torch.device) -> _Moves:
+def _neighbourhood(n: int, cell_size: float, device: torch.device) -> _Neighbourhood:
     with torch.inference_mode(False), torch.no_grad():  # plain tensors, whatever mode first asks for them
         i, j = torch.meshgrid(torch.arange(n, device=device), torch.arange(n, device=device), indexing="ij")
         own = torch.stack((i, j), -1).reshape(-1, 1, 2)
         offsets = torch.tensor(NEIGHBOURS, device=device)
         ij = own + offsets  # [N·N, 9, 2]
         cells = ij.clamp(0, n - 1)
-        return _Moves(
+        return _Neighbourhood(
             index=cells[..., 0] * n + cells[..., 1],
             side_a=cells[..., 0] * n + own[..., 1],
             side_b=own[..., 0] * n + cells[..., 1],
@@ -196,6 +184,18 @@ def _moves(n: int, cell_size: float, device: torch.device) -> _Moves:
             diagonal=(offsets != 0).all(-1),
             stride=torch.tensor([1, n], device=device),
         )
+
+
+def field_moves(field: torch.Tensor, grid: torch.Tensor, cell_size: float) -> torch.Tensor:
+    """``[B, N·N, 9]``: from each cell of ``grid``, the octile field ``[B, N, N]`` (cells) of each of the
+    :data:`NEIGHBOURS` one legal move away, in metres: the field's own moves (the cell itself, the four
+    sides, a diagonal only past two free corners: no corner cutting), inf off the map or where no legal move
+    leads. What :func:`field_cost` reads per point: built once per grid and target, so that a search's
+    cost-to-go is a few lookups per node (:class:`~aenav.planners.astar.FieldCache` keeps it)."""
+    near = _neighbourhood(field.shape[-1], cell_size, field.device)
+    free = (grid < 0.5).flatten(1)
+    legal = near.inside & (~near.diagonal | (free[:, near.side_a] & free[:, near.side_b]))
+    return torch.where(legal, (field.flatten(1) * cell_size)[:, near.index], math.inf)
 
 
 def field_cost(moves: torch.Tensor, target: torch.Tensor, cell_size: float,
@@ -207,7 +207,7 @@ def field_cost(moves: torch.Tensor, target: torch.Tensor, cell_size: float,
     not count, so a point next to a wall is not valued by the far side of it."""
     n = math.isqrt(moves.shape[1])
     goal = cell_of(target, cell_size, n) if goal is None else goal
-    geometry = _moves(n, cell_size, moves.device)
+    geometry = _neighbourhood(n, cell_size, moves.device)
     index, centre, stride = geometry.index, geometry.centre, geometry.stride
 
     def candidates(points: torch.Tensor, rows: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
