@@ -165,18 +165,18 @@ class PredictivePlanner:
                               moving: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
         """:func:`search_headings`'s headings and depths for the batch, the robots whose grid has settled searched
         :attr:`static_horizon` steps deep on it (no risk term: it reads zero there), the others as ever.
-        Each robot's search is its own, so splitting the batch changes no robot's plan but the settled ones'."""
+        Each robot's search is its own, so splitting the batch changes no robot's plan but the settled ones'.
+        For a batch where some robots' grids move and some have settled (the caller's condition)."""
         heading = position.new_zeros(len(moving))
         survived = torch.zeros(len(moving), dtype=torch.long, device=position.device)
         settled = (~moving).nonzero().squeeze(1)
         heading[settled], survived[settled] = self._search_rows(
             task, position, target, settled, [grid[settled]] * self.static_horizon, cost
         )
-        if moving.any():
-            rows = moving.nonzero().squeeze(1)
-            heading[rows], survived[rows] = self._search_rows(
-                task, position, target, rows, [b[rows] for b in blocked], cost, penalty
-            )
+        rows = moving.nonzero().squeeze(1)
+        heading[rows], survived[rows] = self._search_rows(
+            task, position, target, rows, [b[rows] for b in blocked], cost, penalty
+        )
         return heading, survived
 
     def _search_rows(self, task: NavTask, position: torch.Tensor, target: torch.Tensor, rows: torch.Tensor,

@@ -69,7 +69,7 @@ def search_headings(
     reached = torch.zeros(batch, dtype=torch.bool, device=device)
     survived = torch.zeros(batch, dtype=torch.long, device=device)
     # From depth 1: the beam's nodes [B, M, 2], each one's first heading [B, M], and which are real [B, M].
-    nodes = first = alive = torch.empty(0)
+    nodes = first = alive = None
     for depth, grid in enumerate(blocked):
         if depth == 0:  # one node per robot, none at the goal yet: the robots themselves
             robot, here = torch.arange(batch, device=device), position
@@ -164,7 +164,6 @@ class _Neighbourhood(NamedTuple):
     inside: torch.Tensor
     centre: torch.Tensor
     diagonal: torch.Tensor
-    stride: torch.Tensor  # (1, N): a cell's (column, row) to its flat index
 
 
 @functools.lru_cache(maxsize=16)
@@ -182,7 +181,6 @@ def _neighbourhood(n: int, cell_size: float, device: torch.device) -> _Neighbour
             inside=((ij >= 0) & (ij < n)).all(-1),
             centre=(cells.flip(-1).float() + 0.5) * cell_size,
             diagonal=(offsets != 0).all(-1),
-            stride=torch.tensor([1, n], device=device),
         )
 
 
@@ -207,12 +205,12 @@ def field_cost(moves: torch.Tensor, target: torch.Tensor, cell_size: float,
     not count, so a point next to a wall is not valued by the far side of it."""
     n = math.isqrt(moves.shape[1])
     goal = cell_of(target, cell_size, n) if goal is None else goal
-    geometry = _neighbourhood(n, cell_size, moves.device)
-    index, centre, stride = geometry.index, geometry.centre, geometry.stride
+    near = _neighbourhood(n, cell_size, moves.device)
+    index, centre = near.index, near.centre
 
     def candidates(points: torch.Tensor, rows: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Each of the 3×3 cells' value ``[P, 9]`` (inf where no legal move leads) and anchor ``[P, 9, 2]``."""
-        own = (torch.floor(points / cell_size).long().clamp(0, n - 1) * stride).sum(-1)  # flat i·N + j
+        own = cell_of(points, cell_size, n)
         anchor = torch.where((index[own] == goal[rows, None])[..., None], target[rows, None], centre[own])
         return moves[rows, own] + torch.linalg.vector_norm(points[:, None] - anchor, dim=-1), anchor
 

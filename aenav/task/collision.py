@@ -9,6 +9,7 @@ bounding box can be hit, so each robot tests a small fixed window, batched.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import torch
@@ -112,11 +113,15 @@ def _edges(cells: torch.Tensor, cell_size: float, tolerance: float) -> torch.Ten
     """``[..., 2]``: the low and high edge of each of ``cells`` (indices), inflated by ``tolerance``
     (``cells · size − tolerance``, ``(cells + 1) · size + tolerance``, in float64)."""
     ends = (cells[..., None] + _ZERO_ONE.to(cells.device)).double() * cell_size
-    key = (cells.device, tolerance)
-    if key not in _INFLATE:  # made once per device and tolerance: a one-robot step is a few dozen small ops
-        with torch.inference_mode(False):  # a plain tensor, whatever mode first asks for it
-            _INFLATE[key] = _LOW_HIGH_SIGN.to(cells.device) * tolerance
-    return ends + _INFLATE[key]
+    return ends + _inflation(cells.device, tolerance)
+
+
+@functools.lru_cache(maxsize=16)
+def _inflation(device: torch.device, tolerance: float) -> torch.Tensor:
+    """(−tolerance, +tolerance) in float64, made once per device and tolerance (a one-robot step is a few dozen
+    small ops; never written to)."""
+    with torch.inference_mode(False):  # a plain tensor, whatever mode first asks for it
+        return _LOW_HIGH_SIGN.to(device) * tolerance
 
 
 def _crosses(p: torch.Tensor, d: torch.Tensor, rows: torch.Tensor, cols: torch.Tensor) -> torch.Tensor:
@@ -134,4 +139,3 @@ def _crosses(p: torch.Tensor, d: torch.Tensor, rows: torch.Tensor, cols: torch.T
 _ZERO_ONE = torch.tensor([0, 1])
 """The axes (x, y) of a square's edges, and the offsets of its low and high edge from its cell index."""
 _LOW_HIGH_SIGN = torch.tensor([-1.0, 1.0], dtype=torch.float64)
-_INFLATE: dict[tuple[torch.device, float], torch.Tensor] = {}

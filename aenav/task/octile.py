@@ -9,6 +9,7 @@ priority queue; it converges to exactly what A* finds for every start at once.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import torch
@@ -181,9 +182,17 @@ def _raster_pass(x: torch.Tensor, straight: torch.Tensor, up: torch.Tensor, down
 
 
 def cell_of(point: torch.Tensor, cell_size: float, grid_size: int) -> torch.Tensor:
-    """Flat cell index i·N + j of points ``[B, 2]`` (x, y) inside the map."""
+    """Flat cell index i·N + j of points ``[B, 2]`` (x, y) inside the map (a search reads it per node: two
+    ops, not four, past the floor)."""
     ij = torch.floor(point / cell_size).long().clamp(0, grid_size - 1)
-    return ij[:, 1] * grid_size + ij[:, 0]
+    return (ij * _stride(grid_size, point.device)).sum(-1)
+
+
+@functools.lru_cache(maxsize=16)
+def _stride(grid_size: int, device: torch.device) -> torch.Tensor:
+    """(1, N): a cell's (column, row) to its flat index, made once per size and device (never written to)."""
+    with torch.inference_mode(False):
+        return torch.tensor([1, grid_size], device=device)
 
 
 def cell_centre(cell: torch.Tensor, cell_size: float, grid_size: int) -> torch.Tensor:
