@@ -93,14 +93,17 @@ class ForecastNet(nn.Module):
         n = x.shape[-1]
         margin = sum(_half_width(m) for m in self.net if isinstance(m, nn.Conv2d))
         origin = centre - radius - margin  # the map cell of the window's first cell, per robot
-        x = _crop(x, origin, 2 * (radius + margin) + 1)
+        side = 2 * (radius + margin) + 1
+        inside = _inside(origin, side, n, x.dtype)  # every layer's window is this one, shrunk
+        x = _zero_beyond(_crop(x, origin, side), inside, 0)
+        shrunk = 0
         for layer in self.net:
             if isinstance(layer, nn.Conv2d):
                 x = nn.functional.conv2d(x, layer.weight, layer.bias, dilation=layer.dilation)
-                origin = origin + _half_width(layer)
+                shrunk += _half_width(layer)
             else:  # in place where it can: these windows are fresh, and large in a batch
-                x = _zero_beyond(x.relu_() if isinstance(layer, nn.ReLU) else layer(x), origin, n)
-        return _zero_beyond(torch.sigmoid(x), origin, n)
+                x = _zero_beyond(x.relu_() if isinstance(layer, nn.ReLU) else layer(x), inside, shrunk)
+        return _zero_beyond(torch.sigmoid(x), inside, shrunk)
 
 
 def _half_width(conv: nn.Conv2d) -> int:
@@ -109,23 +112,26 @@ def _half_width(conv: nn.Conv2d) -> int:
 
 
 def _crop(x: torch.Tensor, origin: torch.Tensor, side: int) -> torch.Tensor:
-    """``[B, C, side, side]`` (channels last) of ``x`` ``[B, C, N, N]`` from each robot's ``origin`` cell,
-    0 beyond the map."""
+    """``[B, C, side, side]`` (channels last) of ``x`` ``[B, C, N, N]`` from each robot's ``origin`` cell
+    (the map's nearest cell beyond it: :func:`_zero_beyond` zeroes those)."""
     n, steps = x.shape[-1], torch.arange(side, device=x.device)
     rows, cols = ((origin[:, i, None] + steps).clamp(0, n - 1) for i in (0, 1))
     batch = torch.arange(x.shape[0], device=x.device)[:, None, None]
-    window = x.permute(0, 2, 3, 1)[batch, rows[:, :, None], cols[:, None, :]].permute(0, 3, 1, 2)
-    return _zero_beyond(window, origin, n)
+    return x.permute(0, 2, 3, 1)[batch, rows[:, :, None], cols[:, None, :]].permute(0, 3, 1, 2)
 
 
-def _zero_beyond(x: torch.Tensor, origin: torch.Tensor, n: int) -> torch.Tensor:
-    """``x`` ``[B, C, S, S]`` (channels last), window b starting at map cell ``origin[b]``, its cells
-    beyond the map zeroed in place (a broadcast over the contiguous channels)."""
-    steps = torch.arange(x.shape[-1], device=x.device)
-    cells = origin[:, :, None] + steps  # [B, 2, S]
+def _inside(origin: torch.Tensor, side: int, n: int, dtype: torch.dtype) -> torch.Tensor:
+    """``[B, side, side, 1]``: 1 where the cell of window b (from map cell ``origin[b]``) lies on the map, else 0."""
+    cells = origin[:, :, None] + torch.arange(side, device=origin.device)  # [B, 2, side]
     inside = (cells >= 0) & (cells < n)
-    mask = (inside[:, 0, :, None] & inside[:, 1, None, :]).unsqueeze(-1).to(x.dtype)  # [B, S, S, 1]
-    x.permute(0, 2, 3, 1).mul_(mask)
+    return (inside[:, 0, :, None] & inside[:, 1, None, :]).unsqueeze(-1).to(dtype)
+
+
+def _zero_beyond(x: torch.Tensor, inside: torch.Tensor, shrunk: int) -> torch.Tensor:
+    """``x`` ``[B, C, S, S]`` (channels last), the window of :func:`_inside` less ``shrunk`` cells on each side, its
+    cells beyond the map zeroed in place (a broadcast over the contiguous channels)."""
+    size = x.shape[-1]
+    x.permute(0, 2, 3, 1).mul_(inside[:, shrunk : shrunk + size, shrunk : shrunk + size])
     return x
 
 

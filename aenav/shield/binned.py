@@ -30,6 +30,7 @@ from aenav.shield.tracked import (
     PRIOR_LEVELS,
     Tracks,
     _first_boxes,
+    _hull,
     _neighbours,
     _Past,
     _refine,
@@ -78,6 +79,7 @@ def track_binned(frames: Sequence[torch.Tensor], *, sources: torch.Tensor | None
     warm = torch.zeros(m, dtype=torch.bool, device=device)
     if grids.shape[0] == 1:
         return BinnedTracks(cells, unit, boxes, batch, n, warm, bins)
+    cold = unit
     if isinstance(prior, BinnedTracks) and prior.bins == bins:
         warm, piece_unit, pieces = _carried_pieces(cells, grids[-2], prior, n)
         cold = (~warm).nonzero().squeeze(1)
@@ -85,19 +87,57 @@ def track_binned(frames: Sequence[torch.Tensor], *, sources: torch.Tensor | None
     past = _Past.of(grids, tables, boxes.dtype)
     here, base = cells[:, 1:, None].to(boxes.dtype), past.base(cells)  # per source, once for every level
     need = torch.where(warm, prior_levels, levels)
+    # Below ``everyone`` every source is refined; at ``alone``, the sources from scratch alone, in one go.
+    everyone = min(levels, prior_levels) if len(cold) < m else levels
+    alone = _alone_levels(len(cold), m, levels, prior_levels)
     for level in range(int(need.max()) if m else 0):
-        active = need[unit] > level
-        source, box = unit[active], boxes[active]
-        parent, children = _refine(box, level % 2, here[source], base[source], past, speed)
-        kept = source[parent]
-        # A source none of whose children passes (float slack alone decides that) keeps its boxes.
-        has = torch.zeros(m, dtype=torch.bool, device=device)
-        has[kept] = True
-        lost = ~has[source]
-        unit = torch.cat([kept, source[lost], unit[~active]])
-        one = ~warm[unit] & (level + 1 < levels)  # a source from scratch: one hull but at its last level
-        unit, boxes = _merge(unit, torch.cat([children, box[lost], boxes[~active]]), bins, speed, one)
+        if level in alone:
+            if level == alone.start:
+                boxes = _refine_alone(unit, boxes, warm, alone, here, base, past, speed)
+            continue
+        unit, boxes = _level(unit, boxes, level, level < everyone, warm, need, here, base, past, speed, levels, bins)
     return BinnedTracks(cells, unit, boxes, batch, n, warm, bins)
+
+
+def _alone_levels(cold: int, sources: int, levels: int, prior_levels: int) -> range:
+    """The levels at which the ``cold`` sources from scratch (of ``sources``) are refined alone, one hull each,
+    but their last (:func:`_refine_alone`): from the first that no carried source is refined at."""
+    return range(prior_levels if cold < sources else 0, levels - 1) if cold else range(0)
+
+
+def _level(unit: torch.Tensor, boxes: torch.Tensor, level: int, everyone: bool, warm: torch.Tensor,
+           need: torch.Tensor, here: torch.Tensor, base: torch.Tensor, past: _Past, speed: float, levels: int,
+           bins: int) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+    """One refinement of the boxes of the sources that ``need`` more than ``level`` (``everyone``: all do),
+    then one box per source and velocity bin (one per source from scratch, but at its last level)."""
+    active = None if everyone else need[unit] > level
+    source, box = (unit, boxes) if everyone else (unit[active], boxes[active])
+    parent, children = _refine(box, level % 2, here[source], base[source], past, speed)
+    kept = source[parent]
+    # A source none of whose children passes (float slack alone decides that) keeps its boxes.
+    has = torch.zeros(len(warm), dtype=torch.bool, device=warm.device)
+    has[kept] = True
+    lost = ~has[source]
+    rest = [] if everyone else [unit[~active]]
+    unit = torch.cat([kept, source[lost], *rest])
+    one = ~warm[unit] & (level + 1 < levels)  # a source from scratch: one hull but at its last level
+    rest = [] if everyone else [boxes[~active]]
+    return _merge(unit, torch.cat([children, box[lost], *rest]), bins, speed, one)
+
+
+def _refine_alone(unit: torch.Tensor, boxes: torch.Tensor, warm: torch.Tensor, levels: range, here: torch.Tensor,
+                  base: torch.Tensor, past: _Past, speed: float) -> torch.Tensor:  # fmt: skip
+    """``boxes`` with each source from scratch (one box each) refined at ``levels`` and kept as the hull of
+    its children: what :func:`_level` makes of them there, where no carried source is refined. A carried
+    source's boxes stay as they are: one per velocity bin already, :func:`_merge` would give them back
+    unchanged (a hull's middle velocity lies in its boxes' bin, to the float, per axis)."""
+    scratch = ~warm[unit]
+    box, source = boxes[scratch], unit[scratch]
+    here, base = here[source], base[source]
+    for level in levels:
+        parent, children = _refine(box, level % 2, here, base, past, speed)
+        box = _hull(box, parent, children)
+    return boxes.index_put((scratch,), box)
 
 
 def _merge(unit: torch.Tensor, boxes: torch.Tensor, bins: int, speed: float, one: torch.Tensor | None = None

@@ -29,6 +29,7 @@ the first grid on. It is sound against the task's own dynamics (``tests/shield/t
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 
 import torch
@@ -335,8 +336,12 @@ def _consistent(here: torch.Tensor, base: torch.Tensor, boxes: torch.Tensor, pas
     return fast_enough & (seen | ~inside).all(1)
 
 
-_STEPS4 = torch.arange(4)
-"""A quarter's index along an interval: where :func:`_split`'s children start, in widths."""
+@functools.lru_cache(maxsize=16)
+def _steps4(device: torch.device, dtype: torch.dtype) -> torch.Tensor:
+    """A quarter's index along an interval (0..3): where :func:`_split`'s children start, in widths; made
+    once per device and dtype (:func:`_refine` runs a dozen times a decision; never written to)."""
+    with torch.inference_mode(False):  # a plain tensor, whatever mode first asks for it
+        return torch.arange(4, device=device, dtype=dtype)
 
 
 def _refine(parents: torch.Tensor, axis: int, here: torch.Tensor, base: torch.Tensor, past: _Past, speed: float
@@ -353,7 +358,7 @@ def _refine(parents: torch.Tensor, axis: int, here: torch.Tensor, base: torch.Te
     box = parents.view(-1, 2, 4)  # [P, axis, (place lo, hi, velocity lo, hi)]
     part, rest = box[:, axis], box[:, other]
     width = (part[:, 1::2] - part[:, 0::2]) / 4  # [P, 2]: a quarter of the place's and of the velocity's range
-    lows = part[:, 0::2, None] + _STEPS4.to(parents.device, parents.dtype) * width[..., None]  # [P, 2, 4]
+    lows = part[:, 0::2, None] + _steps4(parents.device, parents.dtype) * width[..., None]  # [P, 2, 4]
     (place_lo, vel_lo), (place_hi, vel_hi) = lows.unbind(1), (lows + width[..., None]).unbind(1)  # as _split's
     # [P, velocity quarter, place quarter, J]: a child c of a parent is its (c >> 2, c & 3), as in _QUARTERS.
     slowest = vel_lo.clamp(min=0) - vel_hi.clamp(max=0)  # [P, 4]

@@ -98,3 +98,29 @@ def test_the_tracked_planners_and_the_shield_bin_by_default_and_one_hull_on_requ
     hull = load_policy("shield_hull:predictive_tracked", track_bins=None)[1]
     assert hull.history.track_bins is None and hull.policy.history.track_bins is None
     assert SafetyShield(TrackedPlanner(), depth=3).history.track_bins == BINS  # (three grids track nothing)
+
+
+@pytest.mark.parametrize(("levels", "prior_levels", "bins"), [(8, 2, 8), (8, 0, 8), (3, 1, 3), (4, 6, 2), (1, 2, 8)])
+def test_the_sources_from_scratch_refined_alone_keep_what_every_level_refining_all_would(
+    monkeypatch, levels, prior_levels, bins
+):
+    """Where no carried source is refined, the sources from scratch are refined alone, one hull each: the
+    same tracks, to the bit, as refining every source's boxes and merging them all at every level."""
+    import aenav.shield.binned as binned
+
+    grids = moving_grids(1.0, batch=3, steps=14, seed=5)
+
+    def run():
+        tracks, out = None, []
+        for t in range(3, len(grids)):
+            tracks = track_binned(grids[max(0, t - 7) : t + 1], levels=levels, prior=tracks,
+                                  prior_levels=prior_levels, bins=bins)  # fmt: skip
+            out.append(tracks)
+        return out
+
+    fast = run()
+    monkeypatch.setattr(binned, "_alone_levels", lambda *_: range(0))
+    every = run()
+    assert any(t.carried.any() and not t.carried.all() for t in fast)  # carried and fresh sources together
+    for a, b in zip(fast, every, strict=True):
+        assert a.same_as(b)
