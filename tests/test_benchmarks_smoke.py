@@ -44,6 +44,26 @@ def test_inference_times_only_the_given_planners(tmp_path):
     assert list(written["rows"]) == ["tracked, moving maps"] and "--track-bins none" in written["command"]
 
 
+def test_inference_measures_the_policies_in_turns_and_takes_each_ones_median(tmp_path, monkeypatch):
+    """Repeated measurements go round the policies (a slow spell of the machine lands in one measurement of
+    several, not in all of one's), and each row is the median of its own."""
+    from aenav.bench import inference
+
+    order, values = [], iter([1.0, 9.0, 2.0, 8.0, 30.0, 7.0])  # a, b, a, b, a, b
+
+    def fake_latency(policy, config, *, calls):
+        order.append(policy.name)
+        v = next(values)
+        return {"one_robot_p50_ms": v, "one_robot_p99_ms": v, "per_robot_at_1024_us": v, "decisions_per_s_at_1024": v}
+
+    monkeypatch.setattr(inference, "latency", fake_latency)
+    inference.main(["--repeats", "3", "--no-baselines", "--out", str(tmp_path), "--policy", "a=straight",
+                    "--moving", "b=predictive"])  # fmt: skip
+    assert order == ["straight", "predictive"] * 3
+    rows = json.loads((tmp_path / "inference.json").read_text())["rows"]
+    assert rows["a"]["one_robot_p99_ms"] == 2.0 and rows["b, moving maps"]["one_robot_p99_ms"] == 8.0
+
+
 def test_side_by_side_writes_every_part(tmp_path):
     """The three parts run and land in one table; SB3's part only where the [bench] extra is installed."""
     from aenav.bench import side_by_side

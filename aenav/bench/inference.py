@@ -89,17 +89,20 @@ def main(argv: list[str] | None = None) -> None:
         policies.update(extra)
         moving = {**moving_baselines, **moving}
         policies.update(moving)
-        rows = {}
         repeats = 1 if args.quick else args.repeats
-        for name, policy in policies.items():
-            # Each figure is the median over repeated measurements: a shared machine's stalls
-            # land in single p99s.
-            config = NavConfig(moving=name in moving)
-            runs = [latency(policy, config, calls=calls) for _ in range(repeats)]
-            rows[name] = {key: statistics.median(run[key] for run in runs) for key in runs[0]}
-            print(f"{name:24s} one robot p50 {rows[name]['one_robot_p50_ms']:.3f} ms, "
-                  f"p99 {rows[name]['one_robot_p99_ms']:.3f} ms; "
-                  f"{rows[name]['decisions_per_s_at_1024']:,.0f} decisions/s at B = 1024", flush=True)  # fmt: skip
+        # Each figure is the median over repeated measurements, taken in turns over the policies: a shared
+        # machine's stalls land in single p99s, and a slow spell of minutes in one measurement of several
+        # policies, not in every measurement of one.
+        runs: dict[str, list[dict]] = {name: [] for name in policies}
+        rows = {}
+        for turn in range(repeats):
+            for name, policy in policies.items():
+                runs[name].append(latency(policy, NavConfig(moving=name in moving), calls=calls))
+                if turn == repeats - 1:
+                    row = rows[name] = {key: statistics.median(run[key] for run in runs[name]) for key in runs[name][0]}
+                    print(f"{name:24s} one robot p50 {row['one_robot_p50_ms']:.3f} ms, "
+                          f"p99 {row['one_robot_p99_ms']:.3f} ms; "
+                          f"{row['decisions_per_s_at_1024']:,.0f} decisions/s at B = 1024", flush=True)  # fmt: skip
     facts = machine()
     lines = [
         "# Inference latency (observation tensors → heading)",
@@ -109,8 +112,8 @@ def main(argv: list[str] | None = None) -> None:
         "",
         f"One robot: {calls} calls (p50, p99). B = 1024: median of {max(calls // 10, 3)} calls (fewer, at least 3, "
         f"where they add up to {BATCH_BUDGET_S:g} s). Each figure is the "
-        f"median over {1 if args.quick else args.repeats} such measurements. The paper claims under 0.07 s per "
-        "inference.",
+        f"median over {1 if args.quick else args.repeats} such measurements, taken in turns over the policies. "
+        "The paper claims under 0.07 s per inference.",
         "",
         "| policy | one robot p50 (ms) | one robot p99 (ms) | per robot at B = 1024 (µs) | decisions/s at B = 1024 |",
         "| --- | ---: | ---: | ---: | ---: |",
