@@ -6,8 +6,9 @@ import json
 from pathlib import Path
 
 import pytest
+import torch
 
-from aenav.bench import ae_throughput, checkpoint_size, env_throughput
+from aenav.bench import ae_throughput, checkpoint_size, common, env_throughput
 
 
 @pytest.mark.parametrize("module, name", [(env_throughput, "env_throughput"), (ae_throughput, "ae_throughput"),
@@ -17,6 +18,18 @@ def test_benchmark_writes_table_and_json(tmp_path, module, name):
     payload = json.loads((tmp_path / f"{name}.json").read_text())
     assert payload["command"].startswith(f"python -m aenav.bench.{name} --quick")
     assert (tmp_path / f"{name}.md").read_text().startswith("# ")
+
+
+def test_machine_names_the_cpu_generation_and_the_kernels_vector_instructions(monkeypatch, tmp_path):
+    cpuinfo = tmp_path / "cpuinfo"
+    cpuinfo.write_text("processor\t: 0\ncpu family\t: 26\nmodel\t\t: 2\nmodel name\t: AMD EPYC\n\n"
+                       "processor\t: 1\ncpu family\t: 25\nmodel name\t: other\n")  # fmt: skip
+    real = common.Path
+    monkeypatch.setattr(common, "Path", lambda p: cpuinfo if p == "/proc/cpuinfo" else real(p))
+    capability = torch.backends.cpu.get_cpu_capability()
+    assert common.machine()["cpu"] == f"AMD EPYC (family 26, model 2; {capability})"
+    monkeypatch.setattr(common, "Path", lambda p: tmp_path / "missing")
+    assert common.machine()["cpu"].endswith(f"({capability})")
 
 
 @pytest.mark.parametrize("flag", ["--policy", "--moving"])

@@ -83,22 +83,35 @@ def paired_ratio(a: dict, b: dict) -> float:
 
 
 def machine() -> dict:
-    cpu = platform.processor() or platform.machine()
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
+    """What a timing depends on. Machines of one kind differ by CPU generation (``cpu`` says
+    "AMD EPYC" on all of them): the family and model, and the vector instructions torch's kernels
+    run with, tell two runs' machines apart."""
     return {
-        "cpu": cpu,
+        "cpu": _cpu(),
         "cores": os.cpu_count(),
         "torch": torch.__version__,
         "torch_threads": torch.get_num_threads(),
         "python": platform.python_version(),
         "date": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
     }
+
+
+def _cpu() -> str:
+    """``"AMD EPYC (family 26, model 2; AVX512)"``: the first processor's entry in /proc/cpuinfo, where
+    there is one, and torch's CPU capability."""
+    fields: dict[str, str] = {}
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if not line.strip():
+                break  # the first processor's block
+            key, _, value = line.partition(":")
+            fields.setdefault(key.strip(), value.strip())
+    except OSError:
+        pass
+    name = fields.get("model name") or platform.processor() or platform.machine()
+    generation = [f"{key.split()[-1]} {fields[key]}" for key in ("cpu family", "model") if key in fields]
+    capability = torch.backends.cpu.get_cpu_capability()
+    return f"{name} ({', '.join(generation)}; {capability})" if generation else f"{name} ({capability})"
 
 
 def write_results(name: str, payload: dict, markdown: str, out_dir: Path | None = None) -> tuple[Path, Path]:
