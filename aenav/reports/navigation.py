@@ -479,7 +479,9 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 "10 and 11 trained by `run.sh forecast-ablation` into the row's folder. Row 12 searches settled "
                 "grids three steps deep, as the tracked planners do (`static_horizon=3`: "
                 "`levers/static_horizon/`). Since the configuration searches them one step deep, rows 0, 1 and 12 "
-                "were evaluated in full, rows 2–11 again on the static suite alone (the row's command plus "
+                "were evaluated in full, and row 8 too once its forecaster had been trained again (its weights, "
+                "not committed then, were lost with a machine; `levers/forecast_arch/run.py`); rows 2–7 and 9–11 "
+                "again on the static suite alone (the row's command plus "
                 "`--redo '*/static'`); their moving suites are those of the three-step search, which plans "
                 "otherwise only for the robots whose grid stays the same for their first five steps "
                 f"({settled_share(root)}), and rows 0 and 1 have the same moving figures under either.", "",

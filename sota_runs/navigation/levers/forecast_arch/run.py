@@ -13,7 +13,11 @@ favours: ``forecast.speed_mix`` draws several per batch): each row trains
 ``UPDATES`` updates (``aenav train-forecast``, one thread, two rows at a time), and the committed
 ``sota_runs/navigation/forecast/seed0`` (6,000 updates) is measured beside them. Training-like
 sequences only (``forecast.eval_seed``, scatter maps), never the evaluation suites. Each row keeps
-its ``metrics.json`` and ``.hydra/`` (its ``forecast.pt`` is not committed: ``train`` makes it again).
+its ``metrics.json`` and ``.hydra/``; its ``forecast.pt`` is committed only where another command reads it
+(``frames_mixed_speeds``: the fallback lever; the two narrow rows: ``sota_runs/run.sh performance-route`` and the
+forecast ablation). ``train`` trains the rows without a ``metrics.json``: delete a row's folder to train it again
+(on another CPU the same seed trains to slightly other weights: the narrow rows, retrained on 2026-12-24 when
+their weights had been lost with a machine, moved their held-out BCE by about 1 %).
 """
 
 from __future__ import annotations
