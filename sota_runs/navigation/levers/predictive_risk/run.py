@@ -18,6 +18,7 @@ import json
 import sys
 import time
 from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from pathlib import Path
 
 import torch
@@ -53,22 +54,23 @@ def committed_shield(planner) -> SafetyShield:
     return SafetyShield(planner, depth=3)
 
 
-def timed_row(name: str, planner, shielded: bool, speed: float) -> dict:
+def timed_row(name: str, planner, shielded: bool, speed: float, seeds: tuple[int, ...] = SEEDS) -> dict:
     """One row of a lever that times its rows: ``planner`` (behind the committed shield when
     ``shielded``) on every seed's episodes at ``speed``."""
     name += "+shield" if shielded else ""
     clock = time.time()
     policy = committed_shield(planner) if shielded else planner
-    per_seed = {seed: rates(policy, speed, seed) for seed in SEEDS}
+    per_seed = {seed: rates(policy, speed, seed) for seed in seeds}
     print(name, speed, {s: r["success"] for s, r in per_seed.items()}, flush=True)
     return {"planner": name, "speed": speed, "seeds": per_seed, "seconds": round(time.time() - clock)}
 
 
-def named_row(make, name: str, speed: float) -> dict:
+def named_row(make, name: str, speed: float, seeds: tuple[int, ...] = SEEDS) -> dict:
     """One row of a lever whose rows are named policies (``make(name)``, bare: a shield is the name's), in a
-    worker of its own (one thread): ``partial(named_row, make)`` is such a lever's ``run_row``."""
+    worker of its own (one thread): ``partial(named_row, make)`` is such a lever's ``run_row`` (``seeds=``: on
+    other env seeds' episodes than the levers' two)."""
     torch.set_num_threads(1)
-    return timed_row(name, make(name), False, speed) | {"planner": name}
+    return timed_row(name, make(name), False, speed, seeds) | {"planner": name}
 
 
 def parse_jobs(doc: str) -> int:
@@ -119,14 +121,16 @@ def run_side_by_side(run_row, keys: list[tuple], jobs: int, each) -> None:
 
 
 def run_resumable(out: Path, command: str, title: str, order: list[tuple], run_row, jobs: int, *, note: str,
-                  shield: str, forecast: str) -> None:  # fmt: skip
-    """Every ``(name, speed)`` of ``order`` by ``run_row``, ``jobs`` at a time, written to ``out``'s
-    ``eval.{json,md}`` after each row. The rows of an earlier run there (same episodes and forecaster)
-    are kept with their own seconds, and only the rest is measured."""
+                  shield: str, forecast: str, seeds: tuple[int, ...] = SEEDS, extra=None) -> None:  # fmt: skip
+    """Every ``(name, speed)`` of ``order`` by ``run_row`` (on ``seeds``' episodes), ``jobs`` at a time, written
+    to ``out``'s ``eval.{json,md}`` after each row. The rows of an earlier run there (same episodes and
+    forecaster) are kept with their own seconds, and only the rest is measured. ``extra(rows)``: lines
+    added below the table."""
     done: dict[tuple, dict] = {}
     if (out / "eval.json").exists():
         kept = json.loads((out / "eval.json").read_text())
-        if kept.get("episodes") == EPISODES and kept.get("forecast") == forecast:
+        same = kept.get("episodes") == EPISODES and kept.get("forecast") == forecast
+        if same and kept.get("seeds", list(SEEDS)) == list(seeds):
             done = {(r["planner"], r["speed"]): r for r in kept["rows"] if (r["planner"], r["speed"]) in order}
     started = time.time()
 
@@ -134,15 +138,21 @@ def run_resumable(out: Path, command: str, title: str, order: list[tuple], run_r
         done[key] = row
         rows = [done[key] for key in order if key in done]
         result = {"command": command, "episodes": EPISODES, "forecast": forecast, "rows": rows}
-        write_lever(out, title, result, timed_table(command, time.time() - started, rows, note, shield=shield))
+        if seeds != SEEDS:
+            result["seeds"] = list(seeds)
+        lines = timed_table(command, time.time() - started, rows, note, shield=shield, seeds=seeds)
+        lines += extra(rows) if extra is not None else []
+        write_lever(out, title, result, lines)
 
-    run_side_by_side(run_row, [key for key in order if key not in done], jobs, each)
+    row = run_row if seeds == SEEDS else partial(run_row, seeds=seeds)  # such a lever's run_row is named_row's
+    run_side_by_side(row, [key for key in order if key not in done], jobs, each)
 
 
 def resumable_main(doc: str, script: str, title: str, order: list[tuple], run_row, *, shield: str, forecast: str,
-                   timings=None) -> None:  # fmt: skip
+                   timings=None, seeds: tuple[int, ...] = SEEDS, extra=None) -> None:  # fmt: skip
     """The command line of a lever (``script``: its ``run.py``) whose rows of ``order`` :func:`run_resumable`
-    runs, ``--jobs`` at a time; ``--latency`` runs its ``timings`` instead, where it has them."""
+    runs, ``--jobs`` at a time, on ``seeds``' episodes; ``--latency`` runs its ``timings``
+    instead, where it has them. ``extra(rows)``: lines the lever adds below its table."""
     if timings is not None and "--latency" in sys.argv[1:]:
         timings()
         return
@@ -150,28 +160,36 @@ def resumable_main(doc: str, script: str, title: str, order: list[tuple], run_ro
     out = Path(script).resolve().parent
     command = f"python {(out / 'run.py').relative_to(Path(__file__).resolve().parents[4])}"
     note = f"Forecaster `{forecast}/forecast.pt`; {jobs} row(s) at a time. "
-    run_resumable(out, command, title, order, run_row, jobs, note=note, shield=shield, forecast=forecast)
+    run_resumable(out, command, title, order, run_row, jobs, note=note, shield=shield, forecast=forecast,
+                  seeds=seeds, extra=extra)  # fmt: skip
     print(f"wrote {out / 'eval.md'}", file=sys.stderr)
 
 
 COMMITTED_SHIELD = "the shield is the committed one (three grids), the same help for every planner"
 
 
-def timed_table(
-    command: str, seconds: float, rows: list[dict], note: str = "", shield: str = COMMITTED_SHIELD
-) -> list[str]:
+def timed_table(command: str, seconds: float, rows: list[dict], note: str = "", shield: str = COMMITTED_SHIELD,
+                seeds: tuple[int, ...] = SEEDS) -> list[str]:  # fmt: skip
     """What a lever that times its rows writes under its title: the command, the episodes (``note``
     after them, ``shield`` says which one the shielded rows had), and a line per row with the seconds it took."""
+    every = "both seeds" if len(seeds) == 2 else f"the {len(seeds)} seeds"
     return [
         f"`{command}` (torch {torch.__version__}, one thread, {seconds:.0f} s on a shared machine). "
-        f"{EPISODES} episodes per env seed ({', '.join(map(str, SEEDS))}: training-like seeds, not the evaluation "
+        f"{EPISODES} episodes per env seed ({seed_list(seeds)}: training-like seeds, not the evaluation "
         f"suites), the same episodes for every row; {shield}. "
-        f"{note}Success (collision) in %, per seed, and their mean; seconds for both seeds.",
+        f"{note}Success (collision) in %, per seed, and their mean; seconds for {every}.",
         "",
-        "| planner | v_max (m/s) | " + " | ".join(f"seed {s}" for s in SEEDS) + " | mean success | seconds |",
-        "| --- | ---: | " + " | ".join("---:" for _ in SEEDS) + " | ---: | ---: |",
+        "| planner | v_max (m/s) | " + " | ".join(f"seed {s}" for s in seeds) + " | mean success | seconds |",
+        "| --- | ---: | " + " | ".join("---:" for _ in seeds) + " | ---: | ---: |",
         *(table_row(row) + f" | {row['seconds']} |" for row in rows),
     ]
+
+
+def seed_list(seeds: tuple[int, ...]) -> str:
+    """``"7, 8"``; a run of more than two consecutive seeds as ``"7–16"``."""
+    if len(seeds) > 2 and list(seeds) == list(range(seeds[0], seeds[0] + len(seeds))):
+        return f"{seeds[0]}–{seeds[-1]}"
+    return ", ".join(map(str, seeds))
 
 
 def main() -> None:
