@@ -59,9 +59,10 @@ def make(name: str):
 def paired(rows: list[dict]) -> list[str]:
     """Each row against the reference with the same help (bare or shielded), seed by seed on the same episodes."""
     by_key = {(r["planner"], r["speed"]): r for r in rows}
+    n = len(rows[0]["seeds"]) if rows else 0  # the lever's seeds (boxed_confirm/ passes its own)
     lines = ["", f"Against `{REFERENCE}` with the same help (bare rows against it bare, shielded rows against it "
              "behind the shield), on the same episodes: the mean over the seeds of the difference in success, in "
-             f"points, ± its standard error (the spread of the {len(SEEDS)} paired differences / √{len(SEEDS)}).", "",
+             f"points, ± its standard error (the spread of the {n} paired differences / √{n}).", "",
              "| planner | v_max (m/s) | against | difference (points) |", "| --- | ---: | --- | ---: |"]  # fmt: skip
     for row in rows:
         against = ("shield:" if row["planner"].startswith("shield:") else "") + REFERENCE
