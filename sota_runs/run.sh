@@ -64,9 +64,9 @@ performance_route() {  # the route, predictive-frame and forecast planners alone
   # (sota_runs/benchmarks/route/) and at one (route_1thread/: one robot's small ops may do as well on one); the
   # forecast planner on static maps too (settled grids searched one step deep, levers/static_horizon/; and three
   # deep, as the tracked planners do), beside the tracked planner at three steps and at one there (like with like:
-  # on a settled grid the forecast is not read); and the forecast planner with the narrower forecasters of levers/forecast_arch/
-  # (a 10-cell receptive field; 16 channels)
-  local threads out arch=sota_runs/navigation/levers/forecast_arch
+  # on a settled grid the forecast is not read); and the forecast planner with the wider forecasters of the forecast
+  # ablation (the former configuration's: 32 channels, a 15-cell receptive field; 32 channels, the same 10 cells)
+  local threads out rows=sota_runs/navigation/forecast_ablation
   for threads in 2 1; do
     out=sota_runs/benchmarks/route
     [ "$threads" = 1 ] && out=sota_runs/benchmarks/route_1thread
@@ -83,8 +83,8 @@ performance_route() {  # the route, predictive-frame and forecast planners alone
       --moving "forecast=forecast:$PLANNERS/forecast/seed0" --moving "forecast+shield=shield:forecast:$PLANNERS/forecast/seed0" \
       --moving "predictive_tracked=predictive_tracked" --moving "predictive_tracked+shield=shield:predictive_tracked" \
       --moving "predictive_boxed=predictive_boxed" --moving "predictive_boxed+shield=shield:predictive_boxed" \
-      --moving "forecast_narrow+shield=shield:forecast:$arch/narrow_mixed_speeds" \
-      --moving "forecast_narrow_16+shield=shield:forecast:$arch/narrow_16_mixed_speeds"
+      --moving "forecast_wide+shield=shield:forecast:$rows/11_wide_forecaster" \
+      --moving "forecast_32+shield=shield:forecast:$rows/13_32_channels"
   done
 }
 
@@ -93,7 +93,8 @@ parts() {  # per part of a decision (aenav.bench.planner_parts): what to make fa
     --policy "route_td3+shield=shield:$PLANNERS/route/seed0/agent.pt" \
     --policy "forecast+shield=shield:forecast:$PLANNERS/forecast/seed0" \
     --moving "predictive_tracked+shield=shield:predictive_tracked" \
-    --moving "forecast+shield=shield:forecast:$PLANNERS/forecast/seed0"
+    --moving "forecast+shield=shield:forecast:$PLANNERS/forecast/seed0" \
+    --moving "forecast_wide+shield=shield:forecast:sota_runs/navigation/forecast_ablation/11_wide_forecaster"
 }
 
 case "${1:-all}" in

@@ -6,7 +6,9 @@ cannot prove safe, and that choice is where nearly every collision at 1 m/s come
 forecaster (:mod:`aenav.forecast`, learned from the task's own obstacle dynamics) says where they
 *probably* are: each node reached at depth d pays ``weight`` metres times the forecast probability
 that its cell is occupied one step later, when the robot's next step leaves from it. The bound
-still decides which branches survive; the forecast only ranks them.
+still decides which branches survive; the forecast only ranks them. Where it boxes a robot in (no
+branch survives the horizon), the search runs again with the bound's risk four times as heavy, as
+``predictive_boxed``'s does (:data:`BOXED_SCALE`).
 """
 
 from __future__ import annotations
@@ -26,6 +28,13 @@ STATIC_HORIZON = 1
 forecast reads nothing and the distance field routes, and one step down it solved every episode that three did on
 the generators' static maps (the paper's scatter, rooms, mazes; ``sota_runs/navigation/levers/static_horizon/``),
 at a fraction of the decision time. The classical tracked planners keep three steps there."""
+
+BOXED_SCALE = 4.0
+"""The second search of the robots the bound boxes in (``PredictivePlanner(boxed_scale=)``): the bound's risk four
+times as heavy there, as ``predictive_boxed`` weighs it. On 10,000 training-like episodes per speed it lifted the
+configuration at 1 m/s by 0.14 points alone and 0.19 behind the shield, to ``predictive_boxed``'s level
+(``sota_runs/navigation/levers/boxed_many/``), and with the narrow forecaster it kept that
+(``levers/narrow_boxed/``)."""
 
 WEIGHT = 1.0
 """Metres of cost-to-go per unit of forecast probability, chosen on training-like episodes, never the
@@ -50,6 +59,7 @@ class ForecastPlanner(TrackedPlanner):
         config = forecaster.config
         kwargs.setdefault("depth", max(8, config.depth))
         kwargs.setdefault("static_horizon", STATIC_HORIZON)
+        kwargs.setdefault("boxed_scale", BOXED_SCALE)
         if kwargs["depth"] < config.depth:
             raise ValueError(f"depth ({kwargs['depth']}) must hold the forecaster's {config.depth} grids")
         super().__init__(**kwargs)

@@ -227,7 +227,7 @@ def forecast_ablation_table(group: Path, baselines: dict) -> list[str]:
         spec, options = row_command(result["command"])
         lines.append(f"| {name} | `{spec}`{f' `{options}`' if options else ''} | "
                      + cells([result["suites"][s].get(policy) for s in suites]))  # fmt: skip
-    for reference in ("predictive_tracked+shield", ORACLE):
+    for reference in ("predictive_tracked+shield", "predictive_boxed+shield", ORACLE):
         found = [baselines["suites"].get(s, {}).get(reference) for s in suites]
         if any(found):
             label = shown(reference, baselines["privileged"])
@@ -427,16 +427,6 @@ def budget_line(name: str, runs: list[dict]) -> str:
     return f"- {name}: " + "; ".join(seed(r) for r in runs)
 
 
-def settled_share(root: Path) -> str:
-    """How many robots of the evaluation's moving suites ever see a settled grid, from
-    ``levers/static_horizon/settled.json`` (``settled.py``): ``"1 to 10 in 1000 per moving suite"``."""
-    found = read_json(root / "levers" / "static_horizon" / "settled.json")
-    if not found:
-        return "counted by `levers/static_horizon/settled.py`, not run yet"
-    counts = [n for by_suite in found["rows"].values() for n in by_suite.values()]
-    return f"{min(counts)} to {max(counts)} in {found['episodes']} per moving suite, `levers/static_horizon/settled.md`"
-
-
 def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
     baselines = load_evals(baselines_dir or root.parent / "baselines")
     commands = (root / "run.sh").read_text() if (root / "run.sh").is_file() else ""
@@ -466,25 +456,19 @@ def render(root: Path = ROOT, baselines_dir: Path | None = None) -> str:
                 "`final/forecast/seed0`), one `aenav evaluate` command each (`run.sh forecast-ablation`; the row's "
                 "policy spec and flags below), 1000 episodes per suite, the episodes of the final evaluation and "
                 "the baselines (each suite in the same place of `--suites`): success (collision). `weight=0` is "
-                "the tracked planner alone (`predictive_tracked`, but for the configuration's one-step search on "
-                "settled grids); the carry and the velocity bins are the tracked "
-                "bound's (`aenav.shield.tracked`, "
-                "`aenav.shield.binned`); `shield1` drops the shield's lookahead, `shield_untracked` its tracking; the "
-                "rows 7 and 8 swap the forecaster for `levers/forecast_arch/`'s, trained a quarter of the updates "
-                "(the narrow one with a 10-cell receptive field, for the latency targets). The training-side rows "
-                "swap it for one trained less one piece, the same seed and updates: 9, one v_max per batch of "
-                "sequences (`forecast/seed0`, the first forecaster: `forecast.speed_mix=1`); 10, trained on the "
-                "fastest suite's v_max alone (`forecast.v_max_low=1.0`); 11, with a 10-cell receptive field "
-                "(`forecast.dilations=[1,2,3,4]`: row 8's network at the full budget, for the latency targets); "
-                "10 and 11 trained by `run.sh forecast-ablation` into the row's folder. Row 12 searches settled "
-                "grids three steps deep, as the tracked planners do (`static_horizon=3`: "
-                "`levers/static_horizon/`). Since the configuration searches them one step deep, rows 0, 1 and 12 "
-                "were evaluated in full, and row 8 too once its forecaster had been trained again (its weights, "
-                "not committed then, were lost with a machine; `levers/forecast_arch/run.py`); rows 2–7 and 9–11 "
-                "again on the static suite alone (the row's command plus "
-                "`--redo '*/static'`); their moving suites are those of the three-step search, which plans "
-                "otherwise only for the robots whose grid stays the same for their first five steps "
-                f"({settled_share(root)}), and rows 0 and 1 have the same moving figures under either.", "",
+                "the tracked planner with the second search of the boxed-in robots (`predictive_boxed`, but for the "
+                "configuration's one-step search on settled grids); `boxed_scale=1` drops that second search "
+                "(`aenav.planners.forecast.BOXED_SCALE`); the carry and the velocity bins are the tracked "
+                "bound's (`aenav.shield.tracked`, `aenav.shield.binned`); `shield1` drops the shield's lookahead, "
+                "`shield_untracked` its tracking; row 7 swaps the forecaster for `levers/forecast_arch/`'s "
+                "`narrow_16_mixed_speeds`, the same network trained a quarter of the updates. The training-side rows "
+                "swap it for one trained as the configuration's less one piece, the same seed and updates, by "
+                "`run.sh forecast-ablation` into the row's folder: 9, one v_max per batch of sequences "
+                "(`forecast.speed_mix=1`); 10, the fastest suite's v_max alone (`forecast.v_max_low=1.0`); 11, the "
+                "former configuration's network, 32 channels at dilations 1, 2, 4, 8 (a 15-cell receptive field "
+                "against 10; the forecaster of the levers before `levers/narrow_boxed/`); 13, 32 channels at the "
+                "configuration's dilations. Row 12 searches settled grids three steps deep, as the tracked planners "
+                "do (`static_horizon=3`: `levers/static_horizon/`).", "",
                 *forecast_ablation_table(forecast_ablation, baselines), ""]  # fmt: skip
     final = root / "final"
     if final.is_dir():

@@ -69,16 +69,19 @@ final predictive_frame 2 experiment=predictive_td3
 LIST
 }
 
-train_forecaster() {  # dir seed [override...]: the final forecaster's training (6,000 updates, forecast.speed_mix=4)
+train_forecaster() {  # dir seed [override...]: the final forecaster's training (6,000 updates, forecast.speed_mix=4,
+  # levers/forecast_arch's narrow_16 network: 16 channels, dilations 1, 2, 3, 4); later overrides win
   local dir=$1 seed=$2
   shift 2
-  { $PY -m aenav.forecast.train forecast.seed="$seed" forecast.speed_mix=4 forecast.updates=6000 "$@" logger=none \
+  { $PY -m aenav.forecast.train forecast.seed="$seed" forecast.speed_mix=4 forecast.updates=6000 forecast.channels=16 \
+      "forecast.dilations=[1,2,3,4]" "$@" logger=none \
       progress=false hydra.run.dir="$dir" > "$dir.log" 2>&1 && rm -f "$dir.log" "$dir/train.log"; } \
     || echo "failed: $dir (see $dir.log)"
 }
 
-forecast() {  # issue 15's learned forecast of the obstacles for the tracked planner: levers/forecast_arch's frames_mixed_speeds,
-  # trained 6,000 updates, not its 1,500 (a lower held-out loss at every step and speed: forecast_arch/eval.md)
+forecast() {  # issue 15's learned forecast of the obstacles for the tracked planner: levers/forecast_arch's
+  # narrow_16_mixed_speeds, trained 6,000 updates, not its 1,500 (levers/narrow_boxed/: the former 32-channel network's
+  # success at a fraction of its batch time)
   for seed in 0 1 2; do
     local dir="$OUT/final/forecast/seed$seed"
     [ -f "$dir/metrics.json" ] && { echo "done already: $dir"; continue; }
@@ -113,18 +116,21 @@ LIST
 forecast_ablation() {  # the forecast configuration behind the shield less one piece per row (seed 0's forecaster),
   # each row one aenav evaluate command, the episodes of sota_runs/baselines/ and final/ (a suite's episodes depend on
   # its place in --suites: moving second, as there). The training-side rows swap in a forecaster trained as the final
-  # one (seed 0, 6,000 updates, forecast.speed_mix=4) less one piece: 9, the first forecaster (forecast/seed0, one v_max
-  # per batch of sequences: forecast.speed_mix=1); 10 and 11, trained here into the row's folder (two at a time)
+  # one (seed 0, train_forecaster) less one piece, trained here into the row's folder (two at a time): 9, one v_max per
+  # batch of sequences; 10, the fastest suite's v_max alone; 11, the former configuration's 32-channel network with
+  # dilations 1, 2, 4, 8 (the forecaster of the levers before levers/narrow_boxed/); 13, 32 channels
   local f=$OUT/final/forecast/seed0 arch=$OUT/levers/forecast_arch rows=$OUT/forecast_ablation
-  while read -r row override; do
-    local dir="$rows/$row"
+  while read -r -a line; do  # the row, then its overrides (an array: no glob expansion of [1,2,4,8])
+    local dir="$rows/${line[0]}"
     [ -f "$dir/forecast.pt" ] && continue
     mkdir -p "$dir"
-    train_forecaster "$dir" 0 "$override" &
+    train_forecaster "$dir" 0 "${line[@]:1}" &
     [ "$(jobs -r | wc -l)" -lt "${LANES:-2}" ] || wait -n
   done <<LIST
+9_no_speed_mix forecast.speed_mix=1
 10_one_speed forecast.v_max_low=1.0
-11_narrow_forecaster forecast.dilations=[1,2,3,4]
+11_wide_forecaster forecast.channels=32 forecast.dilations=[1,2,4,8]
+13_32_channels forecast.channels=32
 LIST
   wait
   while read -r row flags policy; do
@@ -143,12 +149,13 @@ LIST
 4_one_hull --track-bins=none shield:forecast:$f
 5_no_lookahead - shield1:forecast:$f
 6_shield_untracked - shield_untracked:forecast:$f
-7_forecaster_1500_updates - shield:forecast:$arch/frames_mixed_speeds
-8_narrow_forecaster_1500_updates - shield:forecast:$arch/narrow_mixed_speeds
-9_no_speed_mix - shield:forecast:$OUT/forecast/seed0
+7_forecaster_1500_updates - shield:forecast:$arch/narrow_16_mixed_speeds
+8_no_boxed_search - shield:forecast[boxed_scale=1]:$f
+9_no_speed_mix - shield:forecast:$rows/9_no_speed_mix
 10_one_speed - shield:forecast:$rows/10_one_speed
-11_narrow_forecaster - shield:forecast:$rows/11_narrow_forecaster
+11_wide_forecaster - shield:forecast:$rows/11_wide_forecaster
 12_static_horizon_3 - shield:forecast[static_horizon=3]:$f
+13_32_channels - shield:forecast:$rows/13_32_channels
 LIST
   wait
 }

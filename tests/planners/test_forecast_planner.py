@@ -9,7 +9,7 @@ from aenav.evaluation.policies import load_policy
 from aenav.evaluation.rollout import rollout
 from aenav.forecast import ForecastConfig, ForecastNet, save_forecaster
 from aenav.planners import TrackedPlanner
-from aenav.planners.forecast import STATIC_HORIZON, ForecastPlanner
+from aenav.planners.forecast import BOXED_SCALE, STATIC_HORIZON, ForecastPlanner
 from aenav.shield import SafetyShield
 from aenav.task import NavConfig, NavTask
 
@@ -20,10 +20,12 @@ def _episodes(policy, seed=11, batch=12):
     return rollout(NavTask(NavConfig(moving=True, v_max=1.0), seed=seed), policy, batch, record_obstacles=False)
 
 
-def test_weight_zero_is_the_tracked_planner():
+def test_weight_zero_is_the_tracked_planner_with_the_same_second_search():
     torch.manual_seed(0)
-    plain, ranked = _episodes(TrackedPlanner()), _episodes(ForecastPlanner(ForecastNet(SMALL), weight=0.0))
-    assert torch.equal(plain.path, ranked.path) and torch.equal(plain.outcome, ranked.outcome)
+    for scale in (BOXED_SCALE, 1.0):  # the default (predictive_boxed's), and none
+        plain = _episodes(TrackedPlanner(boxed_scale=scale))
+        ranked = _episodes(ForecastPlanner(ForecastNet(SMALL), weight=0.0, boxed_scale=scale))
+        assert torch.equal(plain.path, ranked.path) and torch.equal(plain.outcome, ranked.outcome)
 
 
 def test_the_forecast_changes_the_ranking():
@@ -33,7 +35,7 @@ def test_the_forecast_changes_the_ranking():
         net.net[-1].bias.fill_(5.0)  # every cell is forecast occupied: ranking by it moves no branch
         net.net[-1].weight.zero_()
     even = _episodes(ForecastPlanner(net, weight=4.0))
-    assert torch.equal(even.path, _episodes(TrackedPlanner()).path)
+    assert torch.equal(even.path, _episodes(TrackedPlanner(boxed_scale=BOXED_SCALE)).path)
     with torch.no_grad():
         net.net[-1].weight.normal_()  # a forecast that differs between cells does
     assert not torch.equal(_episodes(ForecastPlanner(net, weight=4.0)).path, even.path)
@@ -123,8 +125,8 @@ def test_boxed_weight_is_the_forecasts_weight_in_the_second_search_alone():
     same = _episodes(ForecastPlanner(net, boxed_scale=16.0), batch=24).path
     assert torch.equal(_episodes(ForecastPlanner(net, boxed_scale=16.0, boxed_weight=1.0), batch=24).path, same)
     assert not torch.equal(_episodes(ForecastPlanner(net, boxed_scale=16.0, boxed_weight=0.0), batch=24).path, same)
-    plain = _episodes(ForecastPlanner(net), batch=24).path
-    assert torch.equal(_episodes(ForecastPlanner(net, boxed_weight=0.0), batch=24).path, plain)
+    plain = _episodes(ForecastPlanner(net, boxed_scale=1.0), batch=24).path
+    assert torch.equal(_episodes(ForecastPlanner(net, boxed_scale=1.0, boxed_weight=0.0), batch=24).path, plain)
     with pytest.raises(ValueError, match="looks 2 steps ahead"):
         ForecastPlanner(ForecastNet(ForecastConfig(horizon=2, channels=4, dilations=[1])))
 
@@ -216,3 +218,12 @@ def test_the_forecast_planner_searches_settled_grids_one_step_deep_unless_told(t
     assert TrackedPlanner().static_horizon == TrackedPlanner().horizon == 3
     assert load_policy(f"forecast:{tmp_path}")[1].static_horizon == 1
     assert load_policy(f"forecast[static_horizon=3]:{tmp_path}")[1].static_horizon == 3
+
+
+def test_the_forecast_planner_searches_the_boxed_in_again_unless_told(tmp_path):
+    """Its own default (``BOXED_SCALE``, ``predictive_boxed``'s); the tracked planner has no second search."""
+    save_forecaster(ForecastNet(SMALL), tmp_path / "forecast.pt")
+    assert ForecastPlanner(ForecastNet(SMALL)).boxed_scale == BOXED_SCALE == 4.0
+    assert TrackedPlanner().boxed_scale == 1.0
+    assert load_policy(f"forecast:{tmp_path}")[1].boxed_scale == 4.0
+    assert load_policy(f"forecast[boxed_scale=1]:{tmp_path}")[1].boxed_scale == 1.0

@@ -27,7 +27,7 @@ from aenav.forecast import load_forecaster
 from aenav.planners import TrackedPlanner
 from aenav.planners.forecast import ForecastPlanner
 
-FORECAST = "sota_runs/navigation/final/forecast/seed0"
+FORECAST = "sota_runs/navigation/forecast_ablation/11_wide_forecaster"  # the forecaster of its time
 SCALES = (1, 4, 16, 100)  # 1: the planners' default (no second search)
 SPEEDS = (1.0, 0.5)
 SHIELD = "no row is shielded"

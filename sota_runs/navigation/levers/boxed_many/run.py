@@ -26,7 +26,7 @@ from pathlib import Path
 from aenav.evaluation.policies import load_policy
 from aenav.forecast import load_forecaster
 
-FORECAST = "sota_runs/navigation/final/forecast/seed0"
+FORECAST = "sota_runs/navigation/forecast_ablation/11_wide_forecaster"  # the forecaster of its time
 SEEDS = tuple(range(7, 17))
 SPEEDS = (1.0, 0.5)
 REFERENCE = "predictive_boxed"
@@ -37,11 +37,11 @@ from predictive_risk.run import named_row, resumable_main  # noqa: E402
 ROWS = {
     "predictive_tracked": "predictive_tracked",
     REFERENCE: REFERENCE,
-    "forecast": f"forecast:{FORECAST}",
+    "forecast": f"forecast[boxed_scale=1]:{FORECAST}",
     "forecast[boxed_scale=4]": f"forecast[boxed_scale=4]:{FORECAST}",
     "forecast[boxed_scale=16,boxed_weight=0]": f"forecast[boxed_scale=16,boxed_weight=0]:{FORECAST}",
     "shield:predictive_boxed": "shield:predictive_boxed",
-    "shield:forecast": f"shield:forecast:{FORECAST}",
+    "shield:forecast": f"shield:forecast[boxed_scale=1]:{FORECAST}",
     "shield:forecast[boxed_scale=4]": f"shield:forecast[boxed_scale=4]:{FORECAST}",
     "truth(boxed_scale=4, boxed_weight=4) *(privileged)*": None,
 }
@@ -56,20 +56,21 @@ def make(name: str):
     return load_policy(spec)[1]
 
 
-def paired(rows: list[dict]) -> list[str]:
-    """Each row against the reference with the same help (bare or shielded), seed by seed on the same episodes."""
+def paired(rows: list[dict], reference: str = REFERENCE, planners: set[str] | None = None) -> list[str]:
+    """Each row (of ``planners``; None: every one) against ``reference`` with the same help (bare or shielded),
+    seed by seed on the same episodes (``rows`` may hold reference rows that another lever measured on them)."""
     by_key = {(r["planner"], r["speed"]): r for r in rows}
     n = len(rows[0]["seeds"]) if rows else 0  # the lever's seeds (boxed_confirm/ passes its own)
-    lines = ["", f"Against `{REFERENCE}` with the same help (bare rows against it bare, shielded rows against it "
+    lines = ["", f"Against `{reference}` with the same help (bare rows against it bare, shielded rows against it "
              "behind the shield), on the same episodes: the mean over the seeds of the difference in success, in "
              f"points, ± its standard error (the spread of the {n} paired differences / √{n}).", "",
              "| planner | v_max (m/s) | against | difference (points) |", "| --- | ---: | --- | ---: |"]  # fmt: skip
     for row in rows:
-        against = ("shield:" if row["planner"].startswith("shield:") else "") + REFERENCE
-        reference = by_key.get((against, row["speed"]))
-        if reference is None or row["planner"] == against:
+        against = ("shield:" if row["planner"].startswith("shield:") else "") + reference
+        other = by_key.get((against, row["speed"]))
+        if other is None or row["planner"] == against or (planners is not None and row["planner"] not in planners):
             continue
-        ours, theirs = ({str(k): v["success"] for k, v in r["seeds"].items()} for r in (row, reference))  # JSON: str
+        ours, theirs = ({str(k): v["success"] for k, v in r["seeds"].items()} for r in (row, other))  # JSON: str
         diff = [100 * (ours[s] - theirs[s]) for s in sorted(ours.keys() & theirs.keys())]
         error = statistics.stdev(diff) / len(diff) ** 0.5 if len(diff) > 1 else float("nan")
         mean = statistics.mean(diff)

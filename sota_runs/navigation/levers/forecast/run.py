@@ -75,13 +75,15 @@ def speed_rows(path: Path, speed: float, specs: tuple, sound_steps: tuple[int, .
     rows = []
     for weight, shielded, fallback in specs:
         if weight == "truth":
-            planner = TruthRanked(forecaster, weight=4.0, fallback=fallback, sound_steps=0, static_horizon=3)
+            planner = TruthRanked(forecaster, weight=4.0, fallback=fallback, sound_steps=0, static_horizon=3,
+                                  boxed_scale=1.0)
             name = "truth-ranked(w=4" + (", fallback)" if fallback else ")") + " *(privileged)*"
             rows.append(timed_row(name, planner, shielded, speed))
             continue
         for steps in sound_steps if fallback else (0,):
             planner = ForecastPlanner(
-                forecaster, weight=weight, fallback=fallback, sound_steps=steps, track_bins=None, static_horizon=3
+                forecaster, weight=weight, fallback=fallback, sound_steps=steps, track_bins=None, static_horizon=3,
+                boxed_scale=1.0,
             )
             name = "predictive_tracked" if weight == 0 else f"forecast(w={weight:g}"
             name += "" if weight == 0 else (f", fallback={fallback:g}" if fallback else "")

@@ -14,8 +14,11 @@ favours: ``forecast.speed_mix`` draws several per batch): each row trains
 ``sota_runs/navigation/forecast/seed0`` (6,000 updates) is measured beside them. Training-like
 sequences only (``forecast.eval_seed``, scatter maps), never the evaluation suites. Each row keeps
 its ``metrics.json`` and ``.hydra/``; its ``forecast.pt`` is committed only where another command reads it
-(``frames_mixed_speeds``: the fallback lever; the two narrow rows: ``sota_runs/run.sh performance-route`` and the
-forecast ablation). ``train`` trains the rows without a ``metrics.json``: delete a row's folder to train it again
+(``frames_mixed_speeds``: the fallback lever; ``narrow_16_mixed_speeds``: the forecast ablation's row 7;
+``narrow_mixed_speeds``: the benchmarks before the configuration took the narrow network). The final forecasters are
+measured beside them: the configuration's (``narrow_16_mixed_speeds`` at 6,000 updates) and the former one's
+(``frames_mixed_speeds`` at 6,000, ``levers/narrow_boxed/``). ``train`` trains the rows without a ``metrics.json``:
+delete a row's folder to train it again
 (on another CPU the same seed trains to slightly other weights: the narrow rows, retrained on 2026-12-24 when
 their weights had been lost with a machine, moved their held-out BCE by about 1 %).
 """
@@ -52,7 +55,9 @@ ROWS = {
 """Row -> overrides of ``conf/forecast/default.yaml`` (``frames``: the committed architecture)."""
 COMMITTED = Path("sota_runs/navigation/forecast/seed0")
 FINAL = Path("sota_runs/navigation/final/forecast/seed0")
-"""The final reports' forecaster: ``frames_mixed_speeds`` trained 6,000 updates (``run.sh forecast``)."""
+"""The final reports' forecaster: ``narrow_16_mixed_speeds`` trained 6,000 updates (``run.sh forecast``)."""
+FORMER = Path("sota_runs/navigation/forecast_ablation/11_wide_forecaster")
+"""The final reports' forecaster until ``levers/narrow_boxed/``: ``frames_mixed_speeds`` trained 6,000 updates."""
 
 
 def train(row: str) -> None:
@@ -82,11 +87,14 @@ def numbers(run: Path) -> dict:
 def table() -> None:
     torch.set_num_threads(1)
     runs = {"committed (6,000 updates)": COMMITTED, **{row: OUT / row for row in ROWS},
-            "final seed 0 (`frames_mixed_speeds`, 6,000 updates)": FINAL}  # fmt: skip
+            "former final seed 0 (`frames_mixed_speeds`, 6,000 updates)": FORMER,
+            "final seed 0 (`narrow_16_mixed_speeds`, 6,000 updates)": FINAL}  # fmt: skip
     rows = []
     for name, run in runs.items():
         overrides = " ".join(f"`{o}`" for o in ROWS.get(name, [])) or "(none)"
-        named = {COMMITTED: "(committed)", FINAL: "`forecast.speed_mix=4` `forecast.updates=6000`"}
+        six = "`forecast.updates=6000`"
+        named = {COMMITTED: "(committed)", FORMER: f"`forecast.speed_mix=4` {six}",
+                 FINAL: " ".join(f"`{o}`" for o in ROWS["narrow_16_mixed_speeds"]) + f" {six}"}  # fmt: skip
         overrides = named.get(run, overrides)
         rows.append({"row": name, "overrides": overrides, **numbers(run)})
     command = "python sota_runs/navigation/levers/forecast_arch/run.py" + "".join(f" {a}" for a in sys.argv[1:])

@@ -23,7 +23,7 @@ from aenav.planners.forecast import ForecastPlanner
 
 SPEEDS = (0.5, 1.0)
 WEIGHTS = (0.5, 1.0)
-FORECAST = "sota_runs/navigation/final/forecast/seed0"
+FORECAST = "sota_runs/navigation/forecast_ablation/11_wide_forecaster"  # the forecaster of its time
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
 from predictive_risk.run import EPISODES, parse_jobs, run_side_by_side, timed_row, timed_table, write_lever  # noqa: E402
 
@@ -32,7 +32,7 @@ def run_row(weight: float, speed: float) -> dict:
     """One row, in a worker of its own (one thread)."""
     torch.set_num_threads(1)
     # one hull per source, three search steps on settled grids too: its time's planner
-    planner = ForecastPlanner.load(FORECAST, weight=weight, track_bins=None, static_horizon=3)
+    planner = ForecastPlanner.load(FORECAST, weight=weight, track_bins=None, static_horizon=3, boxed_scale=1.0)
     return timed_row(f"forecast(carry, w={weight:g})", planner, False, speed)
 
 

@@ -41,7 +41,7 @@ from aenav.task.obstacles import move_obstacles, rasterise
 from aenav.task.outcomes import outcome_index
 
 SEEDS, EPISODES, SPEED = (7, 8), 1000, 1.0
-FORECAST = "sota_runs/navigation/final/forecast/seed0"
+FORECAST = "sota_runs/navigation/forecast_ablation/11_wide_forecaster"  # the forecaster of its time
 BOXES = ((0.0, 0.0), (0.5, 0.0), (0.25, 0.1), (0.5, 0.1))
 """(dp, dv) of the privileged planner's boxes, in cells and cells per step."""
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder
@@ -59,7 +59,7 @@ class Recorded(ForecastPlanner):
 def anatomy(seed: int) -> dict:
     """Part 1 on one env seed: ``forecast``'s episodes, its decisions recorded."""
     task = NavTask(NavConfig(moving=True, v_max=SPEED), seed=seed)
-    planner = Recorded.load(FORECAST, static_horizon=3)
+    planner = Recorded.load(FORECAST, static_horizon=3, boxed_scale=1.0)
     state = task.reset(EPISODES)
     planner.reset(EPISODES)
     n, cell = task.config.grid_size, task.config.cell_size

@@ -25,7 +25,7 @@ from aenav.planners import TrackedPlanner
 from aenav.planners.forecast import ForecastPlanner
 from aenav.shield import SafetyShield
 
-FORECAST = "sota_runs/navigation/final/forecast/seed0"
+FORECAST = "sota_runs/navigation/forecast_ablation/11_wide_forecaster"  # the forecaster of its time
 WIDTHS = ((8, 16), (16, 16), (8, 64), (16, 64))  # (branching, beam); (8, 16): the planners' default
 SHIELD = "`+shield` is the committed shield (`SafetyShield()`: tracked, carried, binned), the same help for every row"
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
@@ -47,7 +47,7 @@ ROWS = {
 def make(name: str):
     kind, branching, beam, shielded = ROWS[name]
     if kind == "forecast":
-        planner = ForecastPlanner.load(FORECAST, branching=branching, beam=beam, static_horizon=3)
+        planner = ForecastPlanner.load(FORECAST, branching=branching, beam=beam, static_horizon=3, boxed_scale=1.0)
     else:
         planner = TrackedPlanner(branching=branching, beam=beam)
     return SafetyShield(planner) if shielded else planner

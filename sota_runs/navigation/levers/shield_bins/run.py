@@ -31,7 +31,7 @@ from aenav.shield import SafetyShield
 
 SPEEDS = (0.5, 1.0)
 BINS = 8
-FORECAST = "sota_runs/navigation/final/forecast/seed0"
+FORECAST = "sota_runs/navigation/forecast_ablation/11_wide_forecaster"  # the forecaster of its time
 SHIELD = ("`+shield` is the committed shield (`SafetyShield()`, one hull per source), "
           f"`+shield(track_bins={BINS})` the same shield with the binned bound")  # fmt: skip
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
@@ -57,7 +57,7 @@ def make(name: str):
     elif kind == "tracked":
         planner = TrackedPlanner(track_bins=bins)
     else:
-        planner = ForecastPlanner.load(FORECAST, track_bins=bins, static_horizon=3)
+        planner = ForecastPlanner.load(FORECAST, track_bins=bins, static_horizon=3, boxed_scale=1.0)
     return planner if shield is False else SafetyShield(planner, track_bins=shield)
 
 

@@ -41,7 +41,8 @@ def main() -> None:
     if args.forecast:
         # at the weight of its time (2; aenav.planners.forecast.WEIGHT until levers/forecast_carry/ chose 1)
         planners["forecast(carry)"] = lambda: ForecastPlanner.load(args.forecast, carry=True, weight=2.0,
-                                                                   track_bins=None, static_horizon=3)  # fmt: skip
+                                                                   track_bins=None, static_horizon=3,
+                                                                   boxed_scale=1.0)  # fmt: skip
     command = "python sota_runs/navigation/levers/shield_tracked/run.py" + (
         f" --forecast {args.forecast}" if args.forecast else ""
     )

@@ -30,7 +30,7 @@ from aenav.planners.forecast import ForecastPlanner
 from aenav.shield import SafetyShield
 from aenav.task import NavConfig, NavTask
 
-FORECAST = "sota_runs/navigation/final/forecast/seed0"
+FORECAST = "sota_runs/navigation/forecast_ablation/11_wide_forecaster"  # the forecaster of its time
 KINDS = ("predictive_tracked", "forecast")
 HORIZONS = (3, 2, 1)  # 3: the planners' search everywhere (static_horizon=None)
 MAPS = ("scatter", "rooms", "mazes")
@@ -45,7 +45,7 @@ ROWS = {f"{kind}(static_horizon={h}){'+shield' * shielded}": (kind, h, shielded)
 
 def make(name: str):
     kind, horizon, shielded = ROWS[name]
-    planner = (ForecastPlanner.load(FORECAST, static_horizon=horizon) if kind == "forecast"
+    planner = (ForecastPlanner.load(FORECAST, static_horizon=horizon, boxed_scale=1.0) if kind == "forecast"
                else TrackedPlanner(static_horizon=horizon))  # fmt: skip
     return SafetyShield(planner) if shielded else planner
 

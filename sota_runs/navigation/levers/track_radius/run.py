@@ -27,7 +27,7 @@ from aenav.planners.forecast import ForecastPlanner
 from aenav.shield import SafetyShield
 
 SPEEDS = (0.5, 1.0)
-FORECAST = "sota_runs/navigation/final/forecast/seed0"
+FORECAST = "sota_runs/navigation/forecast_ablation/11_wide_forecaster"  # the forecaster of its time
 SHIELD = (
     "every shielded row has the shield with the tracked, carried bound (`SafetyShield(depth=8, carry=True)`) at "
     "the track radius its name gives; the same rows behind the committed shield and the radius it needs (6 cells) "
@@ -42,7 +42,8 @@ def _tracked(radius: int | None):
 
 
 def _forecast(weight: float):
-    return lambda: ForecastPlanner.load(FORECAST, carry=True, weight=weight, track_bins=None, static_horizon=3)
+    return lambda: ForecastPlanner.load(FORECAST, carry=True, weight=weight, track_bins=None, static_horizon=3,
+                                         boxed_scale=1.0)
 
 
 ROWS = {  # name: (planner factory, the shield's track_radius, or no shield)

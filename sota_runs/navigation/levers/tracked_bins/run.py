@@ -34,7 +34,7 @@ from aenav.shield import SafetyShield
 
 SPEEDS = (0.5, 1.0)
 BINS = 8
-FORECAST = "sota_runs/navigation/final/forecast/seed0"
+FORECAST = "sota_runs/navigation/forecast_ablation/11_wide_forecaster"  # the forecaster of its time
 SHIELD = "the shield is the committed one (`SafetyShield()`: the tracked bound, one hull per source) for every row"
 sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the risk lever's episodes and rates
 from predictive_risk.run import resumable_main, timed_row, write_latency  # noqa: E402
@@ -55,7 +55,7 @@ def make(kind: str, bins: int | None) -> TrackedPlanner:
     """A row's planner: the tracked one, or ``forecast`` (seed 0), with ``bins`` velocity bins (None: one hull)."""
     if kind == "tracked":
         return TrackedPlanner(track_bins=bins)
-    return ForecastPlanner.load(FORECAST, track_bins=bins, static_horizon=3)
+    return ForecastPlanner.load(FORECAST, track_bins=bins, static_horizon=3, boxed_scale=1.0)
 
 
 def run_row(name: str, speed: float) -> dict:

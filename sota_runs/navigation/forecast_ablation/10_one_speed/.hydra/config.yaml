@@ -1,12 +1,12 @@
 forecast:
   depth: 8
   horizon: 3
-  channels: 32
+  channels: 16
   dilations:
   - 1
   - 2
+  - 3
   - 4
-  - 8
   velocity_bank: 0
   grid_size: 40
   map_kind: scatter

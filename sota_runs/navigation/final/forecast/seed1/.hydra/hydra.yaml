@@ -116,12 +116,14 @@ hydra:
     - forecast.seed=1
     - forecast.speed_mix=4
     - forecast.updates=6000
+    - forecast.channels=16
+    - forecast.dilations=[1,2,3,4]
     - logger=none
     - progress=false
   job:
     name: train
     chdir: null
-    override_dirname: forecast.seed=1,forecast.speed_mix=4,forecast.updates=6000,logger=none,progress=false
+    override_dirname: forecast.channels=16,forecast.dilations=[1,2,3,4],forecast.seed=1,forecast.speed_mix=4,forecast.updates=6000,logger=none,progress=false
     id: ???
     num: ???
     config_name: train_forecast

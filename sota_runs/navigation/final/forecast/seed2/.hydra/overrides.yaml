@@ -1,5 +1,7 @@
 - forecast.seed=2
 - forecast.speed_mix=4
 - forecast.updates=6000
+- forecast.channels=16
+- forecast.dilations=[1,2,3,4]
 - logger=none
 - progress=false

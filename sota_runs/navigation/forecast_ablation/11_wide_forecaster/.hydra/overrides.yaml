@@ -1,0 +1,5 @@
+- forecast.seed=0
+- forecast.speed_mix=4
+- forecast.updates=6000
+- logger=none
+- progress=false
