@@ -46,9 +46,8 @@ TRAIN = ["forecast.seed=0", "forecast.speed_mix=4", "forecast.updates=6000", "fo
 """The configuration's training (``sota_runs/navigation/run.sh``'s ``train_forecaster``) with the narrow network."""
 CONFIGURATION = "forecast"
 CANDIDATE = "forecast[boxed_scale=4]"
-ROWS = {f"{CANDIDATE}, narrow": f"{CANDIDATE}:{CANDIDATE_FORECAST}", REFERENCE: REFERENCE}
-ROWS |= {f"shield:{name}": f"shield:{spec}" for name, spec in ROWS.items()}
-ROWS.pop(f"shield:{REFERENCE}")
+ROWS = {f"{CANDIDATE}, narrow": f"{CANDIDATE}:{CANDIDATE_FORECAST}", REFERENCE: REFERENCE,
+        f"shield:{CANDIDATE}, narrow": f"shield:{CANDIDATE}:{CANDIDATE_FORECAST}"}  # fmt: skip
 """Row name -> its policy spec, as in ``boxed_many/``; ``predictive_boxed`` bare is measured again (the check)."""
 CHECK = 1.0
 """The speed of the check."""
@@ -56,8 +55,12 @@ MEASURED = {CONFIGURATION, CANDIDATE, REFERENCE}
 """``boxed_many/``'s rows (bare and shielded) that the candidate is set against."""
 
 
+def built(spec: str):
+    return load_policy(spec)[1]
+
+
 def make(name: str):
-    return load_policy(ROWS[name])[1]
+    return built(ROWS[name])
 
 
 def measured_there() -> list[dict]:
@@ -70,8 +73,8 @@ def against(rows: list[dict]) -> list[str]:
     """The check, then the candidate's rows against the configuration, its wide twin and ``predictive_boxed``."""
     there = measured_there()
     check = {(r["planner"], r["speed"]): r["seeds"] for r in there}
-    same = [row["speed"] for row in rows if row["planner"] == REFERENCE
-            and {str(k): v for k, v in row["seeds"].items()} == check[(REFERENCE, row["speed"])]]  # fmt: skip
+    same = any(row["planner"] == REFERENCE and {str(k): v for k, v in row["seeds"].items()} == check[(REFERENCE, CHECK)]
+               for row in rows)  # fmt: skip
     lines = ["", f"The check: `{REFERENCE}` measured here equals its rows in `boxed_many/eval.json` at "
              f"{CHECK:g} m/s: {'yes' if same else 'NO'}."]  # fmt: skip
     ours = {row["planner"] for row in rows if row["planner"] != REFERENCE}
@@ -92,9 +95,8 @@ def train() -> None:
 
 def timings() -> None:
     """``--latency``: the configuration and the candidate, behind the shield, at 1 m/s (one thread)."""
-    makers = {f"shield:{CONFIGURATION}": partial(load_policy, f"shield:{CONFIGURATION}[boxed_scale=1]:{FORECAST}"),
-              f"shield:{CANDIDATE}, narrow": partial(load_policy, ROWS[f"shield:{CANDIDATE}, narrow"])}  # fmt: skip
-    makers = {name: (lambda make=make: make()[1]) for name, make in makers.items()}
+    makers = {f"shield:{CONFIGURATION}": partial(built, f"shield:{CONFIGURATION}[boxed_scale=1]:{FORECAST}"),
+              f"shield:{CANDIDATE}, narrow": partial(make, f"shield:{CANDIDATE}, narrow")}  # fmt: skip
     command = "python sota_runs/navigation/levers/narrow_boxed/run.py --latency"
     write_latency(HERE, command, "Latency of the configuration and of the candidate", makers)
 
