@@ -8,7 +8,8 @@
 #   planners     the same, for the navigating planners (and the forecast planner) alone (after a change to them or
 #                to aenav.shield)
 #   performance  inference latency and the side-by-side benchmark; run alone (they time things)
-#   performance-route  the inference latency of the route and forecast planners alone (sota_runs/benchmarks/route/, route_1thread/)
+#   performance-route  the inference latency of the route and forecast planners alone (sota_runs/benchmarks/route/,
+#                route_1thread/; route_kept_memory/: the same code, freed memory kept by the C allocator)
 #   parts        where the shielded route, tracked and forecast planners' decision time goes (sota_runs/benchmarks/parts/)
 #   figures      Figures 3-4 per grid, Figure 7, success against speed
 #   report       sota_runs/README.md from all of the above
@@ -86,6 +87,20 @@ performance_route() {  # the route, predictive-frame and forecast planners alone
       --moving "forecast_wide+shield=shield:forecast:$rows/11_wide_forecaster" \
       --moving "forecast_32+shield=shield:forecast:$rows/13_32_channels"
   done
+  kept_memory
+}
+
+kept_memory() {  # the same code, glibc's malloc told to keep what is freed for the next call instead of handing it back
+  # to the system (a batch decision allocates hundreds of MB and would fault them in again at every call): the
+  # configuration and the classical planners of its table at two threads (sota_runs/benchmarks/route_kept_memory/)
+  MALLOC_MMAP_THRESHOLD_=1073741824 MALLOC_TRIM_THRESHOLD_=2147483648 \
+    $PY -m aenav.bench.inference --no-baselines --repeats 3 --threads 2 --out sota_runs/benchmarks/route_kept_memory \
+      --policy "route_td3+shield=shield:$PLANNERS/route/seed0/agent.pt" \
+      --policy "forecast+shield=shield:forecast:$PLANNERS/forecast/seed0" \
+      --moving "route_td3_moving+shield=shield:$PLANNERS/route_moving/seed0/agent.pt" \
+      --moving "forecast+shield=shield:forecast:$PLANNERS/forecast/seed0" \
+      --moving "predictive_tracked+shield=shield:predictive_tracked" \
+      --moving "predictive_boxed+shield=shield:predictive_boxed"
 }
 
 parts() {  # per part of a decision (aenav.bench.planner_parts): what to make faster first

@@ -32,6 +32,19 @@ def test_machine_names_the_cpu_generation_and_the_kernels_vector_instructions(mo
     assert common.machine()["cpu"].endswith(f"({capability})")
 
 
+def test_a_timings_command_names_the_allocator_settings_it_ran_with(monkeypatch):
+    """A batch decision's time depends on how the C allocator returns memory: a command that was
+    timed under such settings reproduces only with them, so it names them first."""
+    for name in common.ALLOCATOR_VARIABLES:
+        monkeypatch.delenv(name, raising=False)
+    argv = ["--threads", str(torch.get_num_threads())]  # bench_args sets torch's threads: left as they are
+    assert common.bench_args("aenav.bench.x", None, argv)[1] == f"python -m aenav.bench.x {' '.join(argv)}"
+    monkeypatch.setenv("MALLOC_TRIM_THRESHOLD_", "2147483648")
+    monkeypatch.setenv("MALLOC_MMAP_THRESHOLD_", "1073741824")
+    _, command = common.bench_args("aenav.bench.x", None, argv)
+    assert command.startswith("MALLOC_MMAP_THRESHOLD_=1073741824 MALLOC_TRIM_THRESHOLD_=2147483648 python -m ")
+
+
 @pytest.mark.parametrize("flag", ["--policy", "--moving"])
 def test_inference_refuses_a_policy_without_a_label(tmp_path, flag):
     from aenav.bench import inference

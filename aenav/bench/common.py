@@ -37,7 +37,18 @@ def bench_args(
     parser.add_argument("--out", default=None, help="output folder (default sota_runs/benchmarks)")
     args = parser.parse_args(argv)
     torch.set_num_threads(args.threads)
-    return args, " ".join(["python -m", module, shlex.join(argv)]).rstrip()
+    return args, " ".join([*allocator_settings(), "python -m", module, shlex.join(argv)]).rstrip()
+
+
+ALLOCATOR_VARIABLES = ("MALLOC_MMAP_THRESHOLD_", "MALLOC_TRIM_THRESHOLD_", "GLIBC_TUNABLES", "LD_PRELOAD")
+"""The environment that changes how the C allocator hands memory back and forth to the system: a batch
+decision's time depends on it (``sota_runs/benchmarks/route_kept_memory/``)."""
+
+
+def allocator_settings() -> list[str]:
+    """The :data:`ALLOCATOR_VARIABLES` set in this process's environment, as ``NAME=value`` words: a
+    timing's command line names them, since it reproduces only with them."""
+    return [f"{name}={shlex.quote(os.environ[name])}" for name in ALLOCATOR_VARIABLES if name in os.environ]
 
 
 def median_rate(run: Callable[[], None], items_per_call: int, calls: int, repeats: int, warmup: int = 3) -> dict:

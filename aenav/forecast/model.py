@@ -88,14 +88,20 @@ class ForecastNet(nn.Module):
         each robot's cell ``centre`` ``[B, 2]`` (row, column), 0 beyond the map. Each convolution runs
         unpadded on the window that the next one needs, its cells beyond the map zeroed as the whole
         grid's padding zeroes them: the same sums at a fraction of the cells (the search reads the
-        forecast only a few cells around each robot)."""
-        x = self.features(forecast_inputs(frames, seen))
-        n = x.shape[-1]
+        forecast only a few cells around each robot). Without a velocity bank, each input plane is a
+        function of its own cell, so the inputs are made from the window's frames alone: the same
+        convolutions' inputs, at the window's cells instead of the map's. The batch runs in one pass, not
+        cut into smaller ones: the convolutions round by batch size, so cut, the decisions would change."""
+        n = frames.shape[-1]
         margin = sum(_half_width(m) for m in self.net if isinstance(m, nn.Conv2d))
         origin = centre - radius - margin  # the map cell of the window's first cell, per robot
         side = 2 * (radius + margin) + 1
-        inside = _inside(origin, side, n, x.dtype)  # every layer's window is this one, shrunk
-        x = _zero_beyond(_crop(x, origin, side), inside, 0)
+        inside = _inside(origin, side, n, frames.dtype)  # every layer's window is this one, shrunk
+        if self.config.velocity_bank:  # its motion evidence reads cells beyond the window: made on the whole grid
+            x = _crop(self.features(forecast_inputs(frames, seen)), origin, side)
+        else:
+            x = forecast_inputs(_crop(frames, origin, side), seen).contiguous(memory_format=torch.channels_last)
+        x = _zero_beyond(x, inside, 0)
         shrunk = 0
         for layer in self.net:
             if isinstance(layer, nn.Conv2d):

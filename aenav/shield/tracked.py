@@ -344,8 +344,26 @@ def _steps4(device: torch.device, dtype: torch.dtype) -> torch.Tensor:
         return torch.arange(4, device=device, dtype=dtype)
 
 
+REFINE_PARENTS = 2048
+"""Parents per pass of :func:`_refine`. Its temporaries are ``[P, 16, J]`` per face, and a batch of robots
+has tens of thousands of parents: at once, they take hundreds of MB per decision, which the allocator
+returns to the system and faults in again at every call. Passes of this many keep them a few MB."""
+
+
 def _refine(parents: torch.Tensor, axis: int, here: torch.Tensor, base: torch.Tensor, past: _Past, speed: float
             ) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+    """:func:`_refine_pass` in passes of :data:`REFINE_PARENTS` parents: the same values."""
+    if len(parents) <= REFINE_PARENTS:
+        return _refine_pass(parents, axis, here, base, past, speed)
+    starts = range(0, len(parents), REFINE_PARENTS)
+    passes = [_refine_pass(parents[i : i + REFINE_PARENTS], axis, here[i : i + REFINE_PARENTS],
+                           base[i : i + REFINE_PARENTS], past, speed) for i in starts]  # fmt: skip
+    parent = torch.cat([parent + i for (parent, _), i in zip(passes, starts, strict=True)])
+    return parent, torch.cat([children for _, children in passes])
+
+
+def _refine_pass(parents: torch.Tensor, axis: int, here: torch.Tensor, base: torch.Tensor, past: _Past, speed: float
+                 ) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
     """:func:`_split` ``parents`` ``[P, 8]`` along ``axis`` and keep the children that :func:`_consistent`
     keeps: each kept child's parent ``[C]`` (in the children's order) and its box ``[C, 8]``, the same
     values bit for bit. The 16 children of a parent share its other axis, and a child's place and

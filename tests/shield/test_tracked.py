@@ -6,6 +6,7 @@ from __future__ import annotations
 import pytest
 import torch
 
+import aenav.shield.tracked as tracked_module
 from aenav.evaluation.rollout import rollout
 from aenav.planners import PredictivePlanner, StraightLine, TrackedPlanner
 from aenav.planners.predictive import HORIZON
@@ -79,11 +80,14 @@ def test_the_consistency_test_reads_each_older_frame_where_the_box_puts_its_obst
     assert 0 < int(kept.sum()) < m  # the rule keeps some boxes and drops others here
 
 
+@pytest.mark.parametrize("passes", ["one pass", "passes of 7 parents"])
 @pytest.mark.parametrize("axis", [0, 1])
-def test_refine_keeps_the_children_that_the_box_by_box_test_keeps(axis):
+def test_refine_keeps_the_children_that_the_box_by_box_test_keeps(axis, passes, monkeypatch):
     """The trackers' hot loop computes per parent what its 16 children share: it must keep exactly
     the children that :func:`_split` and :func:`_consistent` keep, in their order and bit for bit,
-    near the border (reflections), at the speed limit and far from both."""
+    near the border (reflections), at the speed limit and far from both; in one pass or in several."""
+    if passes != "one pass":
+        monkeypatch.setattr(tracked_module, "REFINE_PARENTS", 7)
     gen = torch.Generator().manual_seed(5 + axis)
     n, history = 12, 6
     frames = torch.rand(history + 1, 3, n, n, generator=gen) < 0.35
