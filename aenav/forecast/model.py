@@ -97,11 +97,7 @@ class ForecastNet(nn.Module):
         origin = centre - radius - margin  # the map cell of the window's first cell, per robot
         side = 2 * (radius + margin) + 1
         inside = _inside(origin, side, n, frames.dtype)  # every layer's window is this one, shrunk
-        if self.config.velocity_bank:  # its motion evidence reads cells beyond the window: made on the whole grid
-            x = _crop(self.features(forecast_inputs(frames, seen)), origin, side)
-        else:
-            x = forecast_inputs(_crop(frames, origin, side), seen).contiguous(memory_format=torch.channels_last)
-        x = _zero_beyond(x, inside, 0)
+        x = _zero_beyond(self._window_features(frames, seen, origin, side), inside, 0)
         shrunk = 0
         for layer in self.net:
             if isinstance(layer, nn.Conv2d):
@@ -110,6 +106,14 @@ class ForecastNet(nn.Module):
             else:  # in place where it can: these windows are fresh, and large in a batch
                 x = _zero_beyond(x.relu_() if isinstance(layer, nn.ReLU) else layer(x), inside, shrunk)
         return _zero_beyond(torch.sigmoid(x), inside, shrunk)
+
+    def _window_features(self, frames: torch.Tensor, seen: torch.Tensor, origin: torch.Tensor, side: int
+                         ) -> torch.Tensor:  # fmt: skip
+        """:meth:`features` at each robot's window of ``side`` cells from ``origin`` (channels last), cells
+        beyond the map not zeroed yet."""
+        if self.config.velocity_bank:  # its motion evidence reads cells beyond the window: made on the whole grid
+            return _crop(self.features(forecast_inputs(frames, seen)), origin, side)
+        return forecast_inputs(_crop(frames, origin, side), seen).contiguous(memory_format=torch.channels_last)
 
 
 def _half_width(conv: nn.Conv2d) -> int:
