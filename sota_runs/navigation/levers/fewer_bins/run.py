@@ -4,7 +4,7 @@ With the narrow forecaster (``levers/narrow_boxed/``) the binned tracker is the 
 decision (``sota_runs/benchmarks/parts/``), and its work grows with the boxes each source keeps, one per velocity
 bin (``aenav.shield.binned``, 8 per cell per step and axis). Here the configuration (``final/forecast/seed0``) and
 its shield track with 4 (``aenav evaluate --track-bins 4``'s ``load_policy(..., track_bins=4)``) on
-``narrow_boxed/``'s 1 m/s episodes (``boxed_many/``'s env seeds 7–16, 1,000 each: training-like, never the
+``narrow_boxed/``'s 1 and 0.5 m/s episodes (``boxed_many/``'s env seeds 7–16, 1,000 each: training-like, never the
 evaluation suites nor the MovingAI maps), paired seed by seed with its candidate rows, which are the configuration
 (the same forecaster, bit for bit, and second search).
 
@@ -12,7 +12,8 @@ evaluation suites nor the MovingAI maps), paired seed by seed with its candidate
     python sota_runs/navigation/levers/fewer_bins/run.py --latency    # -> fewer_bins/latency.{md,json}
 
 A measurement, not a candidate yet: the configuration would take it only with no loss beyond two standard errors
-at 0.5 m/s as well, and every evaluation made again.
+at 0.5 m/s as well, and every evaluation made again (the 0.5 m/s rows were run after the 1 m/s ones, with this
+criterion written before them).
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ def make(name: str, bins: int | None = BINS):
 def against(rows: list[dict]) -> list[str]:
     """Each row against the configuration with the same help, on the same episodes."""
     there = json.loads((HERE.parent / "narrow_boxed" / "eval.json").read_text())["rows"]
-    there = [r for r in there if r["planner"].removeprefix("shield:") == CONFIGURATION and r["speed"] == 1.0]
+    there = [r for r in there if r["planner"].removeprefix("shield:") == CONFIGURATION]
     return paired(rows + there, CONFIGURATION, set(ROWS))
 
 
@@ -61,8 +62,8 @@ run_row = partial(named_row, make)
 
 
 def main() -> None:
-    order = [(name, 1.0) for name in ROWS]
-    title = f"Half the velocity bins ({BINS}): what the bound loses at 1 m/s"
+    order = [(name, speed) for speed in (1.0, 0.5) for name in ROWS]
+    title = f"Half the velocity bins ({BINS}): what the bound loses at 1 and 0.5 m/s"
     resumable_main(__doc__, __file__, title, order, run_row, shield="rows named shield: are behind the shield of "
                    "the evaluation (`shield:`), with the same bins", forecast=FORECAST, timings=timings, seeds=SEEDS,
                    extra=against)  # fmt: skip
