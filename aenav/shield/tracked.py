@@ -347,7 +347,8 @@ def _steps4(device: torch.device, dtype: torch.dtype) -> torch.Tensor:
 REFINE_PARENTS = 2048
 """Parents per pass of :func:`_refine`. Its temporaries are ``[P, 16, J]`` per face, and a batch of robots
 has tens of thousands of parents: at once, they take hundreds of MB per decision, which the allocator
-returns to the system and faults in again at every call. Passes of this many keep them a few MB."""
+returns to the system and faults in again at every call. Passes of this many keep them a few MB
+(``sota_runs/benchmarks/passes/``: about a fifth off a batch decision)."""
 
 
 def _refine(parents: torch.Tensor, axis: int, here: torch.Tensor, base: torch.Tensor, past: _Past, speed: float
