@@ -112,8 +112,14 @@ class ForecastNet(nn.Module):
         """:meth:`features` at each robot's window of ``side`` cells from ``origin`` (channels last), cells
         beyond the map not zeroed yet."""
         if self.config.velocity_bank:  # its motion evidence reads cells beyond the window: made on the whole grid
-            return _crop(self.features(forecast_inputs(frames, seen)), origin, side)
+            return self._whole_map_features(frames, seen, origin, side)
         return forecast_inputs(_crop(frames, origin, side), seen).contiguous(memory_format=torch.channels_last)
+
+    def _whole_map_features(self, frames: torch.Tensor, seen: torch.Tensor, origin: torch.Tensor, side: int
+                            ) -> torch.Tensor:  # fmt: skip
+        """:meth:`_window_features` made on the whole map, then cut (``sota_runs/benchmarks/passes/`` times
+        the window's path against this one)."""
+        return _crop(self.features(forecast_inputs(frames, seen)), origin, side)
 
 
 def _half_width(conv: nn.Conv2d) -> int:

@@ -29,7 +29,7 @@ from aenav.bench.common import allocator_settings, bench_args, machine, write_re
 from aenav.evaluation.metrics import latency
 from aenav.evaluation.policies import load_policy
 from aenav.evaluation.rollout import decide
-from aenav.forecast.model import ForecastNet, _crop, forecast_inputs
+from aenav.forecast.model import ForecastNet
 from aenav.task import NavConfig, NavTask
 
 HERE = Path(__file__).resolve().parent
@@ -39,12 +39,6 @@ ROWS = {"forecast+shield": f"shield:forecast:{FORECAST}", "predictive_boxed+shie
 FIGURES = ("one_robot_p50_ms", "one_robot_p99_ms", "per_robot_at_1024_us")
 
 
-def _whole_map(self: ForecastNet, frames: torch.Tensor, seen: torch.Tensor, origin: torch.Tensor, side: int
-               ) -> torch.Tensor:  # fmt: skip
-    """The forecaster's window features as they were made before: on the whole map, then cut."""
-    return _crop(self.features(forecast_inputs(frames, seen)), origin, side)
-
-
 @contextmanager
 def path(name: str) -> Iterator[None]:
     """The code as it is ("after"), or with the paths it replaced ("before")."""
@@ -52,7 +46,7 @@ def path(name: str) -> Iterator[None]:
         yield
         return
     with mock.patch.object(tracked_module, "REFINE_PARENTS", sys.maxsize), \
-         mock.patch.object(ForecastNet, "_window_features", _whole_map):  # fmt: skip
+         mock.patch.object(ForecastNet, "_window_features", ForecastNet._whole_map_features):  # fmt: skip
         yield
 
 
