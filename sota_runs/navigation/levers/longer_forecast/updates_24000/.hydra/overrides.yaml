@@ -1,0 +1,7 @@
+- forecast.seed=0
+- forecast.speed_mix=4
+- forecast.updates=24000
+- forecast.channels=16
+- forecast.dilations=[1,2,3,4]
+- logger=none
+- progress=false
