@@ -18,7 +18,6 @@ criterion written before them).
 
 from __future__ import annotations
 
-import json
 import sys
 from functools import partial
 from pathlib import Path
@@ -27,13 +26,12 @@ from aenav.evaluation.policies import load_policy
 
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE.parent))  # the levers' folder
-from boxed_many.run import SEEDS, paired  # noqa: E402
+from boxed_many.run import SEEDS  # noqa: E402
+from narrow_boxed.run import against_adopted  # noqa: E402
 from predictive_risk.run import named_row, resumable_main, write_latency  # noqa: E402
 
 FORECAST = "sota_runs/navigation/final/forecast/seed0"
 BINS = 4
-CONFIGURATION = "forecast[boxed_scale=4], narrow"
-"""``narrow_boxed/``'s name for the configuration's rows (bare; ``shield:`` before it behind the shield)."""
 ROWS = {f"forecast[track_bins={BINS}]": f"forecast:{FORECAST}", f"shield:forecast[track_bins={BINS}]":
         f"shield:forecast:{FORECAST}"}  # fmt: skip
 """Row name -> its policy spec, loaded with ``track_bins=BINS``."""
@@ -45,9 +43,7 @@ def make(name: str, bins: int | None = BINS):
 
 def against(rows: list[dict]) -> list[str]:
     """Each row against the configuration with the same help, on the same episodes."""
-    there = json.loads((HERE.parent / "narrow_boxed" / "eval.json").read_text())["rows"]
-    there = [r for r in there if r["planner"].removeprefix("shield:") == CONFIGURATION]
-    return paired(rows + there, CONFIGURATION, set(ROWS))
+    return against_adopted(rows, set(ROWS))
 
 
 def timings() -> None:

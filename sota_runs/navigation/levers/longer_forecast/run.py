@@ -41,16 +41,15 @@ from aenav.forecast import load_forecaster
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parents[3]
 sys.path.insert(0, str(HERE.parent))  # the levers' folder
-from boxed_many.run import SEEDS, SPEEDS, paired  # noqa: E402
+from boxed_many.run import SEEDS, SPEEDS  # noqa: E402
 from forecast.run import TruthRanked  # noqa: E402
+from narrow_boxed.run import against_adopted  # noqa: E402
 from predictive_risk.run import named_row, resumable_main  # noqa: E402
 
 UPDATES = (24_000, 48_000)
 CONFIGURATION_UPDATES = 6_000
 TRAIN = ["forecast.seed=0", "forecast.speed_mix=4", "forecast.channels=16", "forecast.dilations=[1,2,3,4]"]
 """The configuration's training (``sota_runs/navigation/run.sh``'s ``train_forecaster``) but for its update count."""
-CONFIGURATION = "forecast[boxed_scale=4], narrow"
-"""``narrow_boxed/``'s name for the configuration's rows (bare; ``shield:`` before it behind the shield)."""
 CONFIGURATION_FORECAST = "sota_runs/navigation/final/forecast/seed0"
 
 
@@ -109,9 +108,7 @@ def accuracy() -> list[str]:
 
 def against(rows: list[dict]) -> list[str]:
     """The forecasters' accuracy, then each row against the configuration with the same help, on the same episodes."""
-    there = json.loads((HERE.parent / "narrow_boxed" / "eval.json").read_text())["rows"]
-    there = [r for r in there if r["planner"].removeprefix("shield:") == CONFIGURATION]
-    return accuracy() + paired(rows + there, CONFIGURATION, set(ROWS))
+    return accuracy() + against_adopted(rows, set(ROWS))
 
 
 def train() -> None:

@@ -69,6 +69,17 @@ def measured_there() -> list[dict]:
     return [r for r in rows if r["planner"].removeprefix("shield:") in MEASURED]
 
 
+ADOPTED = f"{CANDIDATE}, narrow"
+"""The rows that became the configuration (bare; ``shield:`` before it behind the shield): later levers on these
+episodes pair theirs with them (:func:`against_adopted`)."""
+
+
+def against_adopted(rows: list[dict], planners: set[str]) -> list[str]:
+    """``planners``' rows against the configuration with the same help, on these episodes (its rows measured here)."""
+    there = json.loads((HERE / "eval.json").read_text())["rows"]
+    return paired(rows + [r for r in there if r["planner"].removeprefix("shield:") == ADOPTED], ADOPTED, planners)
+
+
 def against(rows: list[dict]) -> list[str]:
     """The check, then the candidate's rows against the configuration, its wide twin and ``predictive_boxed``."""
     there = measured_there()
