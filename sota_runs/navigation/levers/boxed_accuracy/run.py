@@ -7,7 +7,8 @@ cell of a map; what the fallback needs is recall of the cells that obstacles wil
 robot, at exactly those decisions, while leaving out as much of the rest of the bound as it can. This measures that,
 passively: the configuration (bare; its decisions are its own, the true future is only read) on training-like
 episodes (env seeds 7 and 8, 1,000 each at 1 m/s; never the evaluation suites nor the MovingAI maps), with the
-configuration's forecaster and ``longer_forecast/``'s 48,000-update one. At each boxed-in decision and each step
+configuration's forecaster and ``longer_forecast/``'s 48,000-update one. At each boxed-in decision (those of an
+episode's first three grids, whose bound has no tracks yet, apart) and each step
 ahead k, within the search's reach of the robot: the bound's cells, the cells obstacles truly occupy k steps later
 (all inside the bound, which is sound, but the robot's own cell one step ahead: the bound frees it, as the robot
 must leave it, and an obstacle entering it is a collision no heading escapes), and, per threshold, the share of
@@ -42,6 +43,9 @@ SEEDS = (7, 8)
 EPISODES = 1000
 SPEED = 1.0
 THRESHOLDS = (0.01, 0.003, 0.001)
+PHASES = ("the first three grids", "later")
+"""The boxed-in decisions apart: until a fourth grid the bound is the three-grid one alone (no tracks yet), then the
+tracked one."""
 FORECASTERS = {"6,000 updates (the configuration's)": "sota_runs/navigation/final/forecast/seed0",
                "48,000 updates": "sota_runs/navigation/levers/longer_forecast/updates_48000"}  # fmt: skip
 
@@ -54,7 +58,7 @@ class Recorded(ForecastPlanner):
 
     def __init__(self, forecaster, **kwargs) -> None:
         super().__init__(forecaster, **kwargs)
-        self.totals: dict[str, float] = {}
+        self.totals: dict[str, dict[str, float]] = {phase: {} for phase in PHASES}
 
     def act_privileged(self, state: NavState, config: NavConfig) -> torch.Tensor:
         obstacles, velocities, ahead = state.obstacles, state.velocities, []
@@ -78,7 +82,11 @@ class Recorded(ForecastPlanner):
             (index[None, None, :] - centre[:, 1, None, None]).abs() <= reach
         )  # [R, N, N]
         own = (index[None, :, None] == centre[:, 0, None, None]) & (index[None, None, :] == centre[:, 1, None, None])
-        add = self._add
+        totals = self.totals[PHASES[0] if len(self.history.frames) <= 3 else PHASES[1]]
+
+        def add(key: str, value) -> None:
+            totals[key] = totals.get(key, 0.0) + float(value)
+
         add("decisions", rows.numel())
         for k, bound in enumerate(blocked):
             inside = (bound[rows] > 0.5) & near
@@ -95,9 +103,6 @@ class Recorded(ForecastPlanner):
                 add(f"k{k + 1}_{tau:g}_bound_flagged", (inside & flagged).sum())
                 add(f"k{k + 1}_{tau:g}_all_flagged", (truth & ~flagged).flatten(1).any(1).logical_not().sum())
 
-    def _add(self, key: str, value) -> None:
-        self.totals[key] = self.totals.get(key, 0.0) + float(value)
-
 
 def measure(name: str) -> dict:
     """One forecaster's totals over every seed's episodes (one process and thread)."""
@@ -112,19 +117,22 @@ def measure(name: str) -> dict:
 
 
 def table(rows: list[dict]) -> list[str]:
-    head = " | ".join(f"τ = {t:g}: recall / bound flagged / decisions with every one flagged" for t in THRESHOLDS)
-    lines = [f"| forecaster | step k | bound cells per decision | truly occupied | in the robot's cell (freed) | "
-             f"outside the bound | {head} |",
-             "| --- | ---: | ---: | ---: | ---: | ---: | " + " | ".join("---:" for _ in THRESHOLDS) + " |"]  # fmt: skip
-    for row in rows:
-        t, d = row["totals"], row["totals"]["decisions"]
-        for k in range(1, 4):
+    columns = ["forecaster", "decisions", "boxed-in decisions", "step k", "bound cells per decision", "truly occupied",
+               "in the robot's cell (freed)", "outside the bound",
+               *(f"τ = {t:g}: recall / bound flagged / decisions with every one flagged"
+                 for t in THRESHOLDS)]  # fmt: skip
+    lines = ["| " + " | ".join(columns) + " |", "| --- | --- |" + " ---: |" * (len(columns) - 2)]
+    for row, phase in ((row, phase) for row in rows for phase in PHASES):
+        t = row["totals"][phase]
+        d = t.get("decisions", 0)
+        for k in range(1, 4) if d else ():
             cells = [f"{100 * t[f'k{k}_{tau:g}_truth_flagged'] / t[f'k{k}_truth']:.1f}% / "
                      f"{100 * t[f'k{k}_{tau:g}_bound_flagged'] / t[f'k{k}_bound']:.1f}% / "
                      f"{100 * t[f'k{k}_{tau:g}_all_flagged'] / d:.1f}%" for tau in THRESHOLDS]  # fmt: skip
-            lines.append(f"| {row['forecaster']} | {k} | {t[f'k{k}_bound'] / d:.1f} | {t[f'k{k}_truth'] / d:.2f} | "
-                         f"{int(t[f'k{k}_truth_in_own_cell'])} | {int(t[f'k{k}_truth_outside_bound'])} | "
-                         + " | ".join(cells) + " |")  # fmt: skip
+            first = [row["forecaster"], phase, f"{int(d):,}", str(k), f"{t[f'k{k}_bound'] / d:.1f}",
+                     f"{t[f'k{k}_truth'] / d:.2f}", str(int(t[f"k{k}_truth_in_own_cell"])),
+                     str(int(t[f"k{k}_truth_outside_bound"]))]  # fmt: skip
+            lines.append("| " + " | ".join(first + cells) + " |")
     return lines
 
 
@@ -135,14 +143,14 @@ def main() -> None:
     command = "python sota_runs/navigation/levers/boxed_accuracy/run.py"
     (HERE / "eval.json").write_text(json.dumps({"command": command, "episodes": EPISODES, "seeds": list(SEEDS),
                                                 "speed": SPEED, "rows": rows}, indent=1))  # fmt: skip
-    decisions = ", ".join(f"{int(r['totals']['decisions']):,} with {r['forecaster']}" for r in rows)
     success = "; ".join(f"{r['forecaster']}: " + ", ".join(f"seed {s} {100 * v:.1f}%" for s, v in r["success"].items())
                         for r in rows)  # fmt: skip
     lines = [f"# {__doc__.splitlines()[0]}", "",
              f"`{command}` (torch {torch.__version__}, one thread per forecaster). The configuration bare at "
              f"{SPEED:g} m/s, env seeds {', '.join(map(str, SEEDS))} ({EPISODES} episodes each; success {success}); "
-             f"boxed-in decisions: {decisions}. Cells within the search's reach of the robot; per decision: "
-             "summed over the boxed-in decisions, divided by their count.", "", *table(rows)]  # fmt: skip
+             "decisions: those of the first three grids of an episode (the three-grid bound alone) apart from the "
+             "later ones (the tracked bound). Cells within the search's reach of the robot; per decision: summed over "
+             "the boxed-in decisions, divided by their count.", "", *table(rows)]  # fmt: skip
     (HERE / "eval.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {HERE / 'eval.md'}", file=sys.stderr)
 
