@@ -8,18 +8,23 @@ robot, at exactly those decisions, while leaving out as much of the rest of the 
 passively: the configuration (bare; its decisions are its own, the true future is only read) on training-like
 episodes (env seeds 7 and 8, 1,000 each at 1 m/s; never the evaluation suites nor the MovingAI maps), with the
 configuration's forecaster and ``longer_forecast/``'s 48,000-update one. At each boxed-in decision (those of an
-episode's first three grids, whose bound has no tracks yet, apart) and each step
-ahead k, within the search's reach of the robot: the bound's cells, the cells obstacles truly occupy k steps later
+episode's first three grids, whose bound has no tracks yet, apart) and each step ahead k, within the search's reach
+of the robot: the bound's cells, the cells obstacles truly occupy k steps later
 (all inside the bound, which is sound, but the robot's own cell one step ahead: the bound frees it, as the robot
 must leave it, and an obstacle entering it is a collision no heading escapes), and, per threshold, the share of
 those the forecast flags (recall), the share of the bound's cells it flags, and the share of decisions where it
 flags every one (a fallback that trusts the forecast can be wrong only where it misses one).
 
     python sota_runs/navigation/levers/boxed_accuracy/run.py [--jobs 2]   # -> boxed_accuracy/eval.{md,json}
+    python sota_runs/navigation/levers/boxed_accuracy/run.py --forecaster mine=PATH --out DIR   # a new forecaster
+
+The second form scores any ``forecast.pt`` the same way: the gate for a forecaster meant as a constraint, before
+any success row.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 from concurrent.futures import ProcessPoolExecutor
@@ -36,9 +41,6 @@ from aenav.task import NavConfig, NavState, NavTask
 from aenav.task.obstacles import move_obstacles
 
 HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parent))  # the levers' folder
-from predictive_risk.run import parse_jobs  # noqa: E402
-
 SEEDS = (7, 8)
 EPISODES = 1000
 SPEED = 1.0
@@ -104,10 +106,10 @@ class Recorded(ForecastPlanner):
                 add(f"k{k + 1}_{tau:g}_all_flagged", (truth & ~flagged).flatten(1).any(1).logical_not().sum())
 
 
-def measure(name: str) -> dict:
+def measure(name: str, path: str) -> dict:
     """One forecaster's totals over every seed's episodes (one process and thread)."""
     torch.set_num_threads(1)
-    planner = Recorded(load_forecaster(FORECASTERS[name]))
+    planner = Recorded(load_forecaster(path))
     success = {}
     for seed in SEEDS:
         episodes = rollout(NavTask(NavConfig(moving=True, v_max=SPEED), seed=seed), planner, EPISODES,
@@ -136,12 +138,38 @@ def table(rows: list[dict]) -> list[str]:
     return lines
 
 
+def parse() -> argparse.Namespace:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--jobs", type=int, default=1, help="forecasters measured at once, one process and thread each")
+    parser.add_argument("--forecaster", action="append", metavar="LABEL=PATH",
+                        help="score this forecast.pt (or its run dir), not the committed two; repeatable")  # fmt: skip
+    parser.add_argument("--out", type=Path, default=HERE, help="folder of eval.{md,json} (default: this lever's)")
+    args = parser.parse_args()
+    if args.jobs < 1:
+        parser.error(f"--jobs must be ≥ 1, got {args.jobs}")
+    chosen = {}
+    for given in args.forecaster or []:
+        label, _, path = given.partition("=")
+        if not label or not path:
+            parser.error(f"--forecaster is LABEL=PATH, got {given!r}")
+        if not Path(path).exists():
+            parser.error(f"--forecaster {given!r}: no such file or folder {path!r}")
+        chosen[label] = path
+    args.forecasters = chosen or FORECASTERS
+    return args
+
+
 def main() -> None:
-    jobs = parse_jobs(__doc__)
-    with ProcessPoolExecutor(jobs) as pool:
-        rows = list(pool.map(measure, FORECASTERS))
-    command = "python sota_runs/navigation/levers/boxed_accuracy/run.py"
-    (HERE / "eval.json").write_text(json.dumps({"command": command, "episodes": EPISODES, "seeds": list(SEEDS),
+    args = parse()
+    with ProcessPoolExecutor(args.jobs) as pool:
+        rows = list(pool.map(measure, args.forecasters, args.forecasters.values()))
+    command = (
+        "python sota_runs/navigation/levers/boxed_accuracy/run.py"
+        + "".join(f" --forecaster {label}={path}" for label, path in args.forecasters.items() if args.forecaster)
+        + ("" if args.out == HERE else f" --out {args.out}")
+    )
+    args.out.mkdir(parents=True, exist_ok=True)
+    (args.out / "eval.json").write_text(json.dumps({"command": command, "episodes": EPISODES, "seeds": list(SEEDS),
                                                 "speed": SPEED, "rows": rows}, indent=1))  # fmt: skip
     success = "; ".join(f"{r['forecaster']}: " + ", ".join(f"seed {s} {100 * v:.1f}%" for s, v in r["success"].items())
                         for r in rows)  # fmt: skip
@@ -151,8 +179,8 @@ def main() -> None:
              "decisions: those of the first three grids of an episode (the three-grid bound alone) apart from the "
              "later ones (the tracked bound). Cells within the search's reach of the robot; per decision: summed over "
              "the boxed-in decisions, divided by their count.", "", *table(rows)]  # fmt: skip
-    (HERE / "eval.md").write_text("\n".join(lines) + "\n")
-    print(f"wrote {HERE / 'eval.md'}", file=sys.stderr)
+    (args.out / "eval.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {args.out / 'eval.md'}", file=sys.stderr)
 
 
 if __name__ == "__main__":
