@@ -18,7 +18,7 @@ import torch
 from tensordict import TensorDict
 
 from aenav.artifacts import output_dir
-from aenav.bench.common import bench_args, machine, median_rate, write_results
+from aenav.bench.common import bench_args, command_line, machine, median_rate, write_results
 from aenav.encoders.config import AEConfig
 from aenav.encoders.training import build_model, make_update
 from aenav.encoders.transforms import GridEncoder
@@ -105,8 +105,7 @@ def main(argv: list[str] | None = None) -> None:
     lines = [
         "# Autoencoder throughput",
         "",
-        f"Command: `{command}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
-        f"{facts['torch_threads']} torch threads · {facts['date']}",
+        command_line(command, facts),
         "",
         f"The paper's autoencoder ({' → '.join(str(a) for a, _ in linear_shapes(model))} → {model.input_dim}), "
         f"{flop_per_sample(model) / 1e6:.2f} MFLOP per training sample. Training = the project's update "

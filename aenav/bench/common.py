@@ -107,6 +107,12 @@ def machine() -> dict:
     }
 
 
+def command_line(command: str, facts: dict) -> str:
+    """A benchmark report's line under its title: the command and the :func:`machine` it ran on."""
+    return (f"Command: `{command}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
+            f"{facts['torch_threads']} torch threads · {facts['date']}")  # fmt: skip
+
+
 def _cpu() -> str:
     """``"AMD EPYC (family 26, model 2; AVX512)"``: the first processor's entry in /proc/cpuinfo, where
     there is one, and torch's CPU capability."""

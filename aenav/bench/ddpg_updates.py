@@ -14,7 +14,7 @@ Adam and a ``torch._foreach_lerp_`` soft update, sampling by index from plain fl
 from __future__ import annotations
 
 from aenav.agents import AgentConfig
-from aenav.bench.common import bench_args, interleaved_rates, machine, paired_ratio, write_results
+from aenav.bench.common import bench_args, command_line, interleaved_rates, machine, paired_ratio, write_results
 from aenav.bench.update_workloads import (
     bare_torch,
     bare_torch_td3,
@@ -59,8 +59,7 @@ def main(argv: list[str] | None = None) -> None:
     lines = [
         "# Gradient updates/s: this pipeline vs bare torch",
         "",
-        f"Command: `{command}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
-        f"{facts['torch_threads']} torch threads · {facts['date']}",
+        command_line(command, facts),
         "",
         f"DDPG: the paper's networks (actor 14 → 1024 → 256 → 1, critic 15 → 256 → 1), batch {ddpg.batch_size}. "
         f"TD3: `experiment=local_td3` (observation {obs}, actor {td3.actor_hidden}, twin critics {td3.critic_hidden}, "

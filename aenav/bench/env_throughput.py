@@ -13,7 +13,7 @@ Each figure is the median of ``--repeats`` timings.
 
 from __future__ import annotations
 
-from aenav.bench.common import bench_args, machine, write_results
+from aenav.bench.common import bench_args, command_line, machine, write_results
 from aenav.bench.env_workloads import bench_core, bench_env_rollout, bench_env_step, bench_gym
 
 BATCHES = (1, 64, 1024, 4096)
@@ -52,8 +52,7 @@ def main(argv: list[str] | None = None) -> None:
     lines = [
         "# Env throughput (robot-steps/s)",
         "",
-        f"Command: `{command}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
-        f"{facts['torch_threads']} torch threads · {facts['date']}",
+        command_line(command, facts),
         "",
         f"Median of {repeats} timings; min–max in brackets. `core` = `NavTask.step`; `NavEnv.step` = the TorchRL "
         "env without resets; `NavEnv rollout` = `step_and_maybe_reset` with random headings (episodes end after a "

@@ -24,7 +24,7 @@ import tempfile
 from pathlib import Path
 
 from aenav.agents import AgentConfig, build_ddpg
-from aenav.bench.common import bench_args, machine, write_results
+from aenav.bench.common import bench_args, command_line, machine, write_results
 from aenav.encoders.checkpoint import AECheckpoint
 from aenav.encoders.config import AEConfig, ObsConfig
 from aenav.encoders.training import build_model
@@ -107,8 +107,7 @@ def main(argv: list[str] | None = None) -> None:
     lines = [
         "# Inference latency (observation tensors → heading)",
         "",
-        f"Command: `{command}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
-        f"{facts['torch_threads']} torch threads · {facts['date']}",
+        command_line(command, facts),
         "",
         f"One robot: {calls} calls (p50, p99). B = 1024: median of {max(calls // 10, 3)} calls (fewer, at least 3, "
         f"where they add up to {BATCH_BUDGET_S:g} s). Each figure is the "

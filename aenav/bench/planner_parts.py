@@ -26,7 +26,7 @@ from contextlib import contextmanager
 
 from torch.utils._python_dispatch import TorchDispatchMode
 
-from aenav.bench.common import bench_args, machine, write_results
+from aenav.bench.common import bench_args, command_line, machine, write_results
 from aenav.evaluation.metrics import BATCH_BUDGET_S, timed_calls
 from aenav.evaluation.policies import add_track_bins, load_policy
 from aenav.task import NavConfig, NavTask
@@ -242,8 +242,7 @@ def main(argv: list[str] | None = None) -> None:
     header = [
         "# Where a planner's decision time goes",
         "",
-        f"Command: `{command}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
-        f"{facts['torch_threads']} torch threads · {facts['date']}",
+        command_line(command, facts),
         "",
         "Inclusive wall time of each part, counted under the parts that called it (`shield › bounds`: the "
         "bounds that the shield asks for; a row includes the rows of its chain below it, and `› rest` is what "

@@ -19,7 +19,7 @@ from omegaconf import OmegaConf
 
 from aenav.agents import AgentConfig
 from aenav.artifacts import output_dir
-from aenav.bench.common import bench_args, interleaved_rates, machine, write_results
+from aenav.bench.common import bench_args, command_line, interleaved_rates, machine, write_results
 from aenav.bench.env_workloads import bench_env_rollout, bench_env_step, bench_gym
 from aenav.bench.sb3_ddpg import first_reaching, train_pipeline, train_sb3
 from aenav.bench.update_workloads import bare_torch, paper_env, paper_layout, pipeline
@@ -69,8 +69,7 @@ def markdown(payload: dict) -> str:
     facts, run = payload["machine"], payload["run"]
     lines = [
         "# Performance side by side", "",
-        f"Command: `{payload['command']}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
-        f"{facts['torch_threads']} torch threads · {facts['date']}", "",
+        command_line(payload['command'], facts), "",
         "## Env robot-steps/s", "", "| maps | implementation | robot-steps/s (median) | range |",
         "| --- | --- | ---: | --- |",
     ]  # fmt: skip

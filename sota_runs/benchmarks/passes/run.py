@@ -25,7 +25,7 @@ from unittest import mock
 import torch
 
 import aenav.shield.tracked as tracked_module
-from aenav.bench.common import allocator_settings, bench_args, machine, write_results
+from aenav.bench.common import allocator_settings, bench_args, command_line, machine, write_results
 from aenav.evaluation.metrics import latency
 from aenav.evaluation.policies import load_policy
 from aenav.evaluation.rollout import decide
@@ -94,8 +94,7 @@ def main(argv: list[str] | None = None) -> None:
     lines = [
         "# The batch decision's cheaper paths against the paths they replaced",
         "",
-        f"Command: `{command}` · {facts['cpu']} · {facts['cores']} cores · torch {facts['torch']} · "
-        f"{facts['torch_threads']} torch threads · {facts['date']}",
+        command_line(command, facts),
         "",
         'Moving maps (v_max 1 m/s). "before": the tracker\'s refinement in one pass over every parent, the '
         'forecaster\'s window inputs made on the whole map and then cut; "after": the code as committed. Each of '
