@@ -38,9 +38,11 @@ from aenav.planners.forecast import ForecastPlanner
 from aenav.planners.predictive import boxed_rows
 from aenav.shield.history import reach_in_cells
 from aenav.task import NavConfig, NavState, NavTask
-from aenav.task.obstacles import move_obstacles
 
 HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE.parent))  # the levers' folder
+from forecast.run import true_future  # noqa: E402
+
 SEEDS = (7, 8)
 EPISODES = 1000
 SPEED = 1.0
@@ -63,12 +65,7 @@ class Recorded(ForecastPlanner):
         self.totals: dict[str, dict[str, float]] = {phase: {} for phase in PHASES}
 
     def act_privileged(self, state: NavState, config: NavConfig) -> torch.Tensor:
-        obstacles, velocities, ahead = state.obstacles, state.velocities, []
-        task = NavTask(config)
-        for _ in range(self.horizon):
-            obstacles, velocities = move_obstacles(obstacles, velocities, config.dt, config.map_size)
-            ahead.append(task.occupancy(obstacles, state.active, state.walls))
-        self._truth = torch.stack(ahead, 1) > 0.5  # [B, horizon, N, N]
+        self._truth = true_future(state, config, self.horizon) > 0.5  # [B, horizon, N, N]
         return self.act(state.grid, state.position, state.target)
 
     def _boxed_in(self, task, position, target, blocked, cost, penalty, heading, survived, moving) -> None:

@@ -50,18 +50,23 @@ sys.path.insert(0, str(Path(__file__).parents[1]))  # the levers' folder: the ri
 from predictive_risk.run import EPISODES, timed_row, timed_table  # noqa: E402
 
 
+def true_future(state: NavState, config: NavConfig, steps: int) -> torch.Tensor:
+    """``[B, steps, N, N]``: the grids of the next ``steps`` steps, the obstacles rolled forward (privileged)."""
+    task = NavTask(config)
+    obstacles, velocities, ahead = state.obstacles, state.velocities, []
+    for _ in range(steps):
+        obstacles, velocities = move_obstacles(obstacles, velocities, config.dt, config.map_size)
+        ahead.append(task.occupancy(obstacles, state.active, state.walls))
+    return torch.stack(ahead, 1)
+
+
 class TruthRanked(ForecastPlanner):
     """Privileged: ranks by the true grids of the next steps (obstacles rolled forward), not a forecast."""
 
     privileged = True
 
     def act_privileged(self, state: NavState, config: NavConfig) -> torch.Tensor:
-        task = NavTask(config)
-        obstacles, velocities, ahead = state.obstacles, state.velocities, []
-        for _ in range(self.forecaster.config.horizon):
-            obstacles, velocities = move_obstacles(obstacles, velocities, config.dt, config.map_size)
-            ahead.append(task.occupancy(obstacles, state.active, state.walls))
-        self._truth = torch.stack(ahead, 1)
+        self._truth = true_future(state, config, self.forecaster.config.horizon)
         return self.act(state.grid, state.position, state.target)
 
     def ahead(self, history, rows, position):
