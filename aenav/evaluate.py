@@ -16,7 +16,8 @@ command. The default compares like
 with like: each classical planner bare and behind the same shield.
 Suites: ``static`` (the paper's maps), ``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``speeds`` (v_max 0, 0.25, 0.5, 0.75, 1.0
 m/s: the dynamic-environment sweep of ``sota_runs/``), ``movingai`` (the four MovingAI maps of
-``aenav/evaluation/maps``, copied from the project's shared maps, padded). Every
+``aenav/evaluation/maps``, copied from the project's shared maps, padded), ``walled`` (generated rooms and mazes
+whose obstacles move over the walls at 0.5 and 1 m/s: no training run draws them). Every
 policy meets the same episodes. Writes ``eval.json`` and ``eval.md`` to ``--out``. An evaluation
 saves its results so far to ``--out``'s ``eval.partial.json`` after each policy's suite; the same
 command run again resumes from it (another command is refused until the file is deleted), and the
@@ -45,7 +46,7 @@ def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--policy", default=DEFAULT_POLICIES, help="comma-separated planners and/or agent.pt")
     parser.add_argument("--suites", default="static,moving,movingai",
-                        help="comma-separated: static, moving, speeds, movingai")  # fmt: skip
+                        help="comma-separated: static, moving, speeds, movingai, walled")  # fmt: skip
     parser.add_argument("--episodes", type=int, default=1000)
     parser.add_argument("--out", default="outputs/eval")
     parser.add_argument("--maps-dir", default=None, help="folder of MovingAI .map files (default: the four shipped)")

@@ -54,6 +54,15 @@ def test_speeds_suite_sweeps_v_max_from_static_up():
     assert [s.task.config.v_max for s in suites[1:]] == [0.25, 0.5, 0.75, 1.0]
 
 
+def test_walled_suite_moves_obstacles_over_generated_walls():
+    suites = make_suites(["walled"])
+    assert [s.name for s in suites] == ["rooms_0.5", "rooms_1", "mazes_0.5", "mazes_1"]
+    for suite in suites:
+        state = suite.task.reset(4)
+        assert suite.task.config.moving and state.walls.flatten(1).any(1).all()
+        assert (state.grid >= state.walls).all()  # the walls are in every grid, the obstacles over them
+
+
 def test_policies_can_be_named_and_bad_names_are_refused(tmp_path):
     main(["--policy", "line=straight", "--suites", "static", "--episodes", "4", "--out", str(tmp_path)])
     assert set(json.loads((tmp_path / "eval.json").read_text())["suites"]["static"]) == {"line"}

@@ -14,6 +14,8 @@ from aenav.task import NavConfig, NavTask, load_map, place_centered
 SUITE_SEED = 2_000_000_000
 SPEEDS = (0.0, 0.25, 0.5, 0.75, 1.0)
 """The obstacle speeds (v_max, m/s) of the ``speeds`` suite: the dynamic-environment sweep."""
+WALLED = (("rooms", 0.5), ("rooms", 1.0), ("mazes", 0.5), ("mazes", 1.0))
+"""The ``walled`` suite: generated maps (``env.map_kind``) whose K obstacles move over their walls (v_max, m/s)."""
 
 
 def speed_suite(speed: float) -> str:
@@ -36,7 +38,8 @@ def make_suites(names: list[str], *, grid_size: int = 40, maps_dir: Path | None 
     """``static`` (the paper's maps), ``moving`` (v_max 0.25, 0.5, 1.0 m/s), ``speeds`` (the
     paper's maps at each v_max of ``SPEEDS``, 0 included: the dynamic-environment sweep),
     ``movingai`` (each MovingAI map of ``maps_dir`` padded to the grid, random start/target
-    pairs). A suite's episodes depend on its position in ``names``."""
+    pairs), ``walled`` (generated rooms and mazes whose obstacles move over the walls, :data:`WALLED`:
+    no training run draws these seeds). A suite's episodes depend on its position in ``names``."""
     suites: list[Suite] = []
     for k, name in enumerate(names):
         seed = SUITE_SEED + 1000 * k
@@ -59,6 +62,10 @@ def make_suites(names: list[str], *, grid_size: int = 40, maps_dir: Path | None 
                 grid = place_centered(load_map(path), grid_size, name=path.name)
                 task = NavTask(NavConfig(grid_size=grid_size), maps=grid, device=device, seed=seed + j)
                 suites.append(Suite(f"movingai/{path.stem}", task))
+        elif name == "walled":
+            for j, (kind, speed) in enumerate(WALLED):
+                cfg = NavConfig(grid_size=grid_size, moving=True, v_max=speed, map_kind=kind)
+                suites.append(Suite(f"{kind}_{speed:g}", NavTask(cfg, device=device, seed=seed + j)))
         else:
-            raise ValueError(f"unknown suite {name!r}: choose from static, moving, speeds, movingai")
+            raise ValueError(f"unknown suite {name!r}: choose from static, moving, speeds, movingai, walled")
     return suites

@@ -5,7 +5,8 @@ privileged hook (:func:`aenav.evaluation.rollout.decide`) and plans against the 
 which TASK.md's dynamics make deterministic: the obstacles are moved ``horizon`` steps ahead by
 the task's own motion and rasterisation, and a heading tree search (:mod:`aenav.planners.search`)
 checks every step against the grid of its own time by the task's own collision rule. Cost-to-go:
-the octile distance field on maps that do not move, the straight-line distance where they do.
+the octile distance field on maps that do not move, the straight-line distance where they do, the
+field over the map's walls where obstacles move among them (generated maps: the true walls).
 Its success on a suite estimates the share of episodes that any planner can solve there.
 """
 
@@ -14,7 +15,7 @@ from __future__ import annotations
 import torch
 
 from aenav.planners.astar import FieldCache
-from aenav.planners.search import check_search, euclidean_cost, field_cost, search_headings
+from aenav.planners.search import check_search, euclidean_cost, field_cost, per_row_cost, search_headings
 from aenav.task import NavConfig, NavState, NavTask
 from aenav.task.obstacles import move_obstacles
 
@@ -29,14 +30,17 @@ class OraclePlanner:
         check_search(horizon=horizon, branching=branching, beam=beam)
         self.horizon, self.branching, self.beam = horizon, branching, beam
         self._fields = FieldCache(moves=True)
+        self._wall_fields = FieldCache(moves=True)
         self._tasks: dict[tuple, NavTask] = {}
 
     def reset(self, batch_size: int | None = None) -> None:
         self._fields.clear()
+        self._wall_fields.clear()
 
     def keep(self, mask: torch.Tensor) -> None:
         """Follow only the robots of ``mask`` (see :func:`~aenav.evaluation.rollout.rollout`)."""
         self._fields.keep(mask)
+        self._wall_fields.keep(mask)
 
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         raise TypeError(
@@ -53,6 +57,11 @@ class OraclePlanner:
                 obstacles, velocities = move_obstacles(obstacles, velocities, config.dt, config.map_size)
                 grids.append(task.occupancy(obstacles, state.active, state.walls))
             cost = euclidean_cost(state.target)
+            walled = state.walls.flatten(1).any(1) if state.walls.numel() else None
+            if walled is not None and bool(walled.any()):
+                self._wall_fields.get(state.walls, state.target, config.cell_size, wanted=walled)
+                walls = field_cost(self._wall_fields.moves, state.target, config.cell_size, goal=self._wall_fields.goal)
+                cost = per_row_cost(walled, walls, cost)
         else:
             grids = [state.grid] * self.horizon
             self._fields.get(state.grid, state.target, config.cell_size)

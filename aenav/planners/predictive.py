@@ -9,7 +9,9 @@ plans in space-time against that predicted occupancy: a heading tree search
 steps ahead, replanned every step. Where no branch survives the whole horizon, the one that
 survives longest wins. A grid counts as moving until it is seen to stay (the shield's rule,
 :class:`~aenav.shield.history.GridHistory`); on a grid that stays, the bound is the grid itself
-and the cost-to-go is the octile distance field (replanning A*'s), else the straight-line distance.
+and the cost-to-go is the octile distance field (replanning A*'s), else the straight-line distance,
+or, where the tracked planners take cells for walls (:mod:`aenav.shield.walls`), the distance field
+over those walls alone: the moving obstacles are the search's, the walls the field's.
 """
 
 from __future__ import annotations
@@ -17,10 +19,11 @@ from __future__ import annotations
 import torch
 
 from aenav.planners.astar import FieldCache
-from aenav.planners.search import check_search, euclidean_cost, field_cost, search_headings
+from aenav.planners.search import check_search, euclidean_cost, field_cost, per_row_cost, search_headings
 from aenav.shield.binned import BINS
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import velocity_signs
+from aenav.shield.walls import WALL_AFTER
 from aenav.task import NavTask
 from aenav.task.config import check_real
 from aenav.task.core import rules_for
@@ -44,7 +47,7 @@ class PredictivePlanner:
                  map_size: float = 4.0, step_size: float = 0.1, risk: float = 0.0,
                  depth: int = 3, carry: bool = False, track_radius: int | None = None,
                  track_bins: int | None = None, boxed_scale: float = 1.0,
-                 static_horizon: int | None = None) -> None:  # fmt: skip
+                 static_horizon: int | None = None, walls: int | None = None) -> None:  # fmt: skip
         check_search(horizon=horizon, branching=branching, beam=beam)
         check_real("risk", risk, positive=False)
         check_real("boxed_scale", boxed_scale, positive=True)
@@ -67,12 +70,15 @@ class PredictivePlanner:
         then weighs how much room to dodge each leaves more than how near the target it ends (1: no second
         search; ``levers/boxed/``)."""
         self.map_size, self.step_size = map_size, step_size
-        self.history = GridHistory(settle, depth, carry=carry, track_radius=track_radius, track_bins=track_bins)
+        self.history = GridHistory(settle, depth, carry=carry, track_radius=track_radius, track_bins=track_bins,
+                                   walls=walls)  # fmt: skip
         """``depth`` grids remembered (3: the committed planner; more also tests motion hypotheses against
         the older ones, :mod:`aenav.shield.tracked`, carried from grid to grid with ``carry``, for the
         obstacles within ``track_radius`` cells, kept per velocity bin with ``track_bins``:
-        :mod:`aenav.shield.binned`)."""
+        :mod:`aenav.shield.binned`; the cells still for ``walls`` grids in a wall's shape taken for walls,
+        :mod:`aenav.shield.walls`, None: never)."""
         self._fields = FieldCache(moves=True)
+        self._wall_fields = FieldCache(moves=True)  # over the walls alone, for the robots whose obstacles move
         self.searched: list[torch.Tensor] = []
         """What the last plan searched against, step ``k`` of the horizon each ``[R, N, N]`` (float 0/1,
         for the robots it planned for): the bound ``k`` steps ahead near each robot, the grid where it stays."""
@@ -80,11 +86,13 @@ class PredictivePlanner:
     def reset(self, batch_size: int | None = None) -> None:
         self.history.reset()
         self._fields.clear()
+        self._wall_fields.clear()
 
     def keep(self, mask: torch.Tensor) -> None:
         """Follow only the robots of ``mask`` (see :func:`~aenav.evaluation.rollout.rollout`)."""
         self.history.keep(mask)
         self._fields.keep(mask)
+        self._wall_fields.keep(mask)
 
     def restart(self, rows: torch.Tensor) -> None:
         """New episodes for the robots ``rows`` (indices) while the others go on."""
@@ -116,6 +124,21 @@ class PredictivePlanner:
         cache.get(grid, target, cell, wanted=~moving)
         return field_cost(cache.moves, target, cell, goal=cache.goal)
 
+    def _wall_field(self, history: GridHistory, target: torch.Tensor, moving: torch.Tensor):
+        """The robots whose obstacles move among walls (``[B]`` bool) and the distance field's cost-to-go
+        over what has stood still there (:attr:`GridHistory.still`: the walls, and the pieces too short to be
+        taken for one), or None where no robot's obstacles do."""
+        still = history.still
+        if still is None:
+            return None
+        walled = moving & still.flatten(1).any(1)
+        if not bool(walled.any()):
+            return None
+        cache = self._wall_fields if history is self.history else FieldCache(moves=True)  # act_rows: its own
+        cell = self._task(still.shape[-1]).config.cell_size
+        cache.get(still.float(), target, cell, wanted=walled)
+        return walled, field_cost(cache.moves, target, cell, goal=cache.goal)
+
     def _plan(self, history: GridHistory, moving: torch.Tensor, grid: torch.Tensor, position: torch.Tensor,
               target: torch.Tensor, field) -> torch.Tensor:  # fmt: skip
         """Headings ``[B]``; ``field``: :meth:`_field`'s cost-to-go for the robots whose grid has settled."""
@@ -130,7 +153,7 @@ class PredictivePlanner:
         else:
             blocked = [grid] * self.horizon
         self.searched = blocked
-        cost = self._cost_to_go(target, moving, field, any_moving)
+        cost = self._cost_to_go(target, moving, field, any_moving, self._wall_field(history, target, moving))
         penalty = self._risk(history, blocked, moving, cell) if any_moving else None
         if self.static_horizon < self.horizon and any_moving and not moving.all():
             heading, survived = self._search_settled_apart(task, position, target, blocked, grid, cost, penalty, moving)
@@ -201,6 +224,9 @@ class PredictivePlanner:
         ``boxed``: for the second search of the robots the bound boxes in (a subclass's own terms may differ)."""
         if self.risk == 0:
             return None
+        walls = history.walls  # they do not move: no risk (a door is as safe as the room)
+        if walls is not None:
+            blocked = [torch.where(walls, 0.0, b) for b in blocked]
 
         sums: dict[int, torch.Tensor] = {}  # each bound's 3×3 sums, made once for all the nodes that read it
 
@@ -232,30 +258,18 @@ class PredictivePlanner:
             raise ValueError("the motion estimate needs at least two grids: call act on two steps first")
         return velocity_signs(self.history.frames)
 
-    def _cost_to_go(self, target: torch.Tensor, moving: torch.Tensor, field, any_moving: bool):
+    def _cost_to_go(self, target: torch.Tensor, moving: torch.Tensor, field, any_moving: bool, walled=None):
         """The distance field (``field``: :meth:`_field`'s) for robots whose grid stays, the straight line for
-        the others (one of the two alone where the batch's robots all take it: ``any_moving``, ``moving.any()``)."""
+        the others (one of the two alone where the batch's robots all take it: ``any_moving``, ``moving.any()``),
+        or for those among walls the field over the walls (``walled``: :meth:`_wall_field`'s)."""
         straight = euclidean_cost(target)
+        if walled is not None:
+            straight = per_row_cost(*walled, straight)
         if field is None:
             return straight
         if not any_moving:
             return field
-
-        def either(points: torch.Tensor, rows: torch.Tensor, of_field, otherwise) -> torch.Tensor:
-            out = otherwise(points, rows)
-            use = (~moving[rows]).nonzero().squeeze(1)
-            if use.numel():
-                out[use] = of_field(points[use], rows[use])
-            return out
-
-        def cost(points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
-            return either(points, rows, field, straight)
-
-        def guide(points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
-            return either(points, rows, field.guide, straight.guide)
-
-        cost.guide = guide  # type: ignore[attr-defined]
-        return cost
+        return per_row_cost(~moving, field, straight)
 
     def _task(self, grid_size: int) -> NavTask:
         return rules_for(grid_size, self.map_size, self.step_size)
@@ -286,8 +300,9 @@ class TrackedPlanner(RiskAwarePlanner):
 
     name = "predictive_tracked"
 
-    def __init__(self, depth: int = 8, carry: bool = True, track_bins: int | None = BINS, **kwargs) -> None:
-        super().__init__(depth=depth, carry=carry, track_bins=track_bins, **kwargs)
+    def __init__(self, depth: int = 8, carry: bool = True, track_bins: int | None = BINS,
+                 walls: int | None = WALL_AFTER, **kwargs) -> None:  # fmt: skip
+        super().__init__(depth=depth, carry=carry, track_bins=track_bins, walls=walls, **kwargs)
 
 
 class BoxedPlanner(TrackedPlanner):

@@ -149,6 +149,27 @@ def euclidean_cost(target: torch.Tensor) -> CostToGo:
     return cost
 
 
+def per_row_cost(use: torch.Tensor, chosen: CostToGo, otherwise: CostToGo) -> CostToGo:
+    """``chosen`` (and its guide) for the robots of ``use`` (``[B]`` bool), ``otherwise`` for the rest: each
+    robot's cost-to-go its own, whichever its neighbours in the batch take."""
+
+    def either(points: torch.Tensor, rows: torch.Tensor, of_chosen, of_otherwise) -> torch.Tensor:
+        out = of_otherwise(points, rows)
+        pick = use[rows].nonzero().squeeze(1)
+        if pick.numel():
+            out[pick] = of_chosen(points[pick], rows[pick])
+        return out
+
+    def cost(points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
+        return either(points, rows, chosen, otherwise)
+
+    def guide(points: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
+        return either(points, rows, chosen.guide, otherwise.guide)  # type: ignore[attr-defined]
+
+    cost.guide = guide  # type: ignore[attr-defined]
+    return cost
+
+
 NEIGHBOURS = tuple((di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1))
 """The 3×3 moves (row, column offsets) that :func:`field_cost` weighs, in the order its ties break."""
 

@@ -40,6 +40,7 @@ import torch
 from aenav.evaluation.rollout import HeadingPolicy, act_with_state, is_privileged
 from aenav.shield.binned import BINS
 from aenav.shield.history import GridHistory, reach_in_cells, tracked_radius
+from aenav.shield.walls import WALL_AFTER
 from aenav.task import NavConfig, NavState, NavTask
 from aenav.task.config import check_int
 from aenav.task.core import rules_for
@@ -59,7 +60,7 @@ class HeadingFilter:
     def __init__(self, *, candidates: int = 36, lookahead: bool = True, map_size: float = NavConfig.map_size,
                  step_size: float = NavConfig.step_size, depth: int = 3, carry: bool = False,
                  track_radius: int | None = None, track_steps: int | None = None,
-                 track_bins: int | None = None) -> None:  # fmt: skip
+                 track_bins: int | None = None, walls: int | None = None) -> None:  # fmt: skip
         if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 2:
             raise ValueError(f"candidates must be an integer ≥ 2, got {candidates!r}")
         if not isinstance(lookahead, bool):
@@ -71,12 +72,14 @@ class HeadingFilter:
         self.offsets = self.offsets * (2 * math.pi / candidates)
         if track_steps is not None:
             check_int("track_steps", track_steps, minimum=1)
-        self.history = GridHistory(depth=depth, carry=carry, track_radius=track_radius, track_bins=track_bins)
+        self.history = GridHistory(depth=depth, carry=carry, track_radius=track_radius, track_bins=track_bins,
+                                   walls=walls)  # fmt: skip
         """``depth`` grids remembered: beyond three, the bound also tests motion hypotheses against
         the older ones (:mod:`aenav.shield.tracked`), carried from grid to grid with ``carry``, for the
         obstacles within ``track_radius`` cells (:class:`GridHistory`), and at least for those that a
         search of ``track_steps`` steps tracks on the grid at hand; kept per velocity bin with
-        ``track_bins`` (:mod:`aenav.shield.binned`)."""
+        ``track_bins`` (:mod:`aenav.shield.binned`); the cells still for ``walls`` grids in a wall's shape
+        taken for walls (:mod:`aenav.shield.walls`; None: never)."""
         self.track_steps = track_steps
 
     def reset(self, batch_size: int | None = None) -> None:
@@ -162,9 +165,10 @@ class SafetyShield(HeadingFilter):
 
     def __init__(self, policy: HeadingPolicy, *, candidates: int = 36, lookahead: bool = True, depth: int = 8,
                  carry: bool = True, track_radius: int | None = None,
-                 track_steps: int | None = TRACK_STEPS, track_bins: int | None = BINS) -> None:  # fmt: skip
+                 track_steps: int | None = TRACK_STEPS, track_bins: int | None = BINS,
+                 walls: int | None = WALL_AFTER) -> None:  # fmt: skip
         super().__init__(candidates=candidates, lookahead=lookahead, depth=depth, carry=carry,
-                         track_radius=track_radius, track_steps=track_steps, track_bins=track_bins,
+                         track_radius=track_radius, track_steps=track_steps, track_bins=track_bins, walls=walls,
                          map_size=getattr(policy, "map_size", NavConfig.map_size),
                          step_size=getattr(policy, "step_size", NavConfig.step_size))  # fmt: skip
         self.policy = policy

@@ -12,8 +12,12 @@ import torch
 from aenav.shield.binned import track_binned
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import LEVELS, PRIOR_LEVELS, Tracks, summed, track
+from aenav.shield.walls import wall_cells
 from aenav.task.config import check_int
 from aenav.task.window import paste_around, window_around
+
+_UNMADE = object()
+"""What :attr:`GridHistory.walls` holds until it is first asked for after a grid."""
 
 
 class GridHistory:
@@ -21,10 +25,12 @@ class GridHistory:
     obstacles may move: until its grid is seen to stay the same for ``settle`` steps in a row, and
     for the whole episode once it has changed. A grid of another shape starts a new batch. (A slow
     obstacle can stay in its cell for several steps, so ``settle = 1``, the shield's rule, can take
-    a moving map for a still one.)"""
+    a moving map for a still one.) With ``walls``, the cells it takes for walls (:mod:`aenav.shield.walls`)
+    leave the longer history's motion sources and stay occupied in its bounds."""
 
     def __init__(self, settle: int = 1, depth: int = 3, levels: int = LEVELS, carry: bool = False,
-                 track_radius: int | None = None, track_bins: int | None = None) -> None:  # fmt: skip
+                 track_radius: int | None = None, track_bins: int | None = None,
+                 walls: int | None = None) -> None:  # fmt: skip
         check_int("settle", settle, minimum=1)
         check_int("depth", depth, minimum=3)
         check_int("levels", levels, minimum=0)
@@ -34,6 +40,8 @@ class GridHistory:
             check_int("track_radius", track_radius, minimum=0)
         if track_bins is not None:
             check_int("track_bins", track_bins, minimum=1)
+        if walls is not None:
+            check_int("walls", walls, minimum=1)
         self.settle, self.depth, self.levels, self.carry = settle, depth, levels, carry
         """``levels``: the refinements of the longer history's motion hypotheses (:func:`track`);
         ``carry``: each grid's hypotheses start from the last grid's, moved a step on (``prior``), where
@@ -45,6 +53,11 @@ class GridHistory:
         self.track_bins = track_bins
         """The longer history's hypotheses kept per velocity bin, ``track_bins`` per cell per step and axis, and
         carried box by box (:mod:`aenav.shield.binned`); None: one hull per source (:func:`track`)."""
+        self.wall_after = walls
+        """Grids of an episode after which its still runs are taken for walls (:func:`wall_cells`; None:
+        never). They count only where the longer history tracks (``depth`` > 3)."""
+        self._walls: torch.Tensor | object | None = None  # :attr:`walls` once made for the newest grid, else _UNMADE
+        self._still: torch.Tensor | None = None  # [B, N, N]: occupied in every grid of the episode so far
         self.prior_levels = PRIOR_LEVELS  # the refinements of a carried hull (a lever may change it)
         self.frames: list[torch.Tensor] = []
         self.moving: torch.Tensor | None = None
@@ -62,19 +75,24 @@ class GridHistory:
 
     def reset(self) -> None:
         self.frames, self.moving, self._changed, self._seen, self._fresh = [], None, None, None, None
+        self._walls, self._still = None, None
         self._tracks, self._tracks_at, self._tables, self._made = None, None, {}, None
 
     def state_dict(self) -> dict:
         """What the history holds (a training checkpoint of a shielded env saves it)."""
         return {"frames": [f.cpu() for f in self.frames], "moving": self.moving, "changed": self._changed,
-                "seen": self._seen, "fresh": self._fresh}  # fmt: skip
+                "seen": self._seen, "fresh": self._fresh, "still": self._still}  # fmt: skip
 
     def load_state_dict(self, state: dict, device: torch.device | str = "cpu") -> None:
         self._tracks = self._tracks_at = None  # not saved: the next bound starts its hypotheses afresh
         self.frames = [f.to(device) for f in state["frames"]]
-        self.moving, self._changed, self._seen, self._fresh = (
-            None if state[k] is None else state[k].to(device) for k in ("moving", "changed", "seen", "fresh")
+        keys = ("moving", "changed", "seen", "fresh", "still")
+        self.moving, self._changed, self._seen, self._fresh, self._still = (
+            None if state.get(k) is None else state[k].to(device) for k in keys
         )
+        if self._still is None and self.frames:  # saved before walls were inferred: still since the newest grid
+            self._still = self.frames[-1] > 0.5
+        self._walls = _UNMADE
 
     @property
     def seen(self) -> torch.Tensor:
@@ -89,7 +107,8 @@ class GridHistory:
         self.frames = [f[mask] for f in self.frames]
         if self.moving is not None:
             self.moving, self._changed = self.moving[mask], self._changed[mask]
-            self._seen, self._fresh = self._seen[mask], self._fresh[mask]
+            self._seen, self._fresh, self._still = self._seen[mask], self._fresh[mask], self._still[mask]
+            self._walls = _UNMADE
         if self._tracks is not None:
             self._tracks, self._tracks_at = self._tracks.rows(mask), self._tracks_at[mask]
 
@@ -102,6 +121,7 @@ class GridHistory:
         self.frames = [f.index_fill(0, rows, 1.0) for f in self.frames]
         self._changed, self._seen = self._changed.index_fill(0, rows, False), self._seen.index_fill(0, rows, 0)
         self._fresh = self._fresh.index_fill(0, rows, True)
+        self._walls = _UNMADE
 
     def update(self, grid: torch.Tensor, rows: torch.Tensor | None = None) -> torch.Tensor:
         """Remember ``grid`` ``[B, N, N]``; returns ``moving`` ``[B]``. With ``rows`` (indices),
@@ -117,14 +137,40 @@ class GridHistory:
             self.frames, self.moving = [], torch.ones(batch, dtype=torch.bool, device=device)
             self._seen = torch.zeros(batch, dtype=torch.long, device=device)
             self._changed = torch.zeros(batch, dtype=torch.bool, device=device)
+            self._still = grid > 0.5
         else:
             differs = (self.frames[-1] != grid).flatten(1).any(1) & ~self._fresh
             self._changed = self._changed | differs
             self.moving = self._changed | (self._seen < self.settle)
+            occupied = grid > 0.5
+            self._still = torch.where(self._fresh[:, None, None], occupied, self._still & occupied)
         self._seen = self._seen + 1
         self._fresh = torch.zeros_like(self._changed)
         self.frames = [*self.frames[1 - self.depth :], grid.clone()]
+        self._walls = _UNMADE
         return self.moving
+
+    @property
+    def still(self) -> torch.Tensor | None:
+        """``[B, N, N]`` bool: where :attr:`walls` has some, the cells occupied in every grid of the episode so
+        far (walls, the pieces too short to be taken for one, and obstacles standing still), else None: what a
+        route among the walls goes around."""
+        walls = self.walls
+        return None if walls is None else self._still & walls.flatten(1).any(1)[:, None, None]
+
+    @property
+    def walls(self) -> torch.Tensor | None:
+        """``[B, N, N]`` bool: the cells taken for walls (:func:`wall_cells`) around the robots whose obstacles
+        move and that have seen :attr:`wall_after` grids, or None where there are none. Made when first asked
+        for after each grid (the bounds ask only where obstacles move)."""
+        if self._walls is _UNMADE:
+            self._walls = None
+            if self.wall_after is not None and self._seen is not None and self.depth > 3:
+                old = (self._seen >= self.wall_after) & self.moving & ~self._fresh
+                if bool(old.any()):
+                    walls = wall_cells(self._still & old[:, None, None])
+                    self._walls = walls if bool(walls.any()) else None
+        return self._walls
 
     def _update_rows(self, grid: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
         # Missing older frames are all occupied: the bound of no history, as after a restart.
@@ -139,17 +185,23 @@ class GridHistory:
         self._changed = self._changed.index_copy(0, rows, changed)
         self._seen = self._seen.index_copy(0, rows, seen)
         self.moving = self.moving.index_copy(0, rows, moving)
+        occupied = grid[rows] > 0.5
+        still = torch.where(self._fresh[rows, None, None], occupied, self._still[rows] & occupied)
+        self._still = self._still.index_copy(0, rows, still)
         self._fresh = self._fresh.index_fill(0, rows, False)
+        self._walls = _UNMADE
         return moving
 
     def subset(self, rows: torch.Tensor) -> GridHistory:
         """The memory of the robots ``rows`` alone (a view for planning part of the batch)."""
-        part = GridHistory(self.settle, self.depth, self.levels, self.carry, self.track_radius, self.track_bins)
+        part = GridHistory(self.settle, self.depth, self.levels, self.carry, self.track_radius, self.track_bins,
+                           self.wall_after)  # fmt: skip
         part.prior_levels = self.prior_levels
         part.frames = [f[rows] for f in self.frames]
         if self.moving is not None:
             part.moving, part._changed = self.moving[rows], self._changed[rows]
-            part._seen, part._fresh = self._seen[rows], self._fresh[rows]
+            part._seen, part._fresh, part._still = self._seen[rows], self._fresh[rows], self._still[rows]
+            part._walls = _UNMADE
         if self._tracks is not None:
             mask = torch.zeros_like(self._tracks_at, dtype=torch.bool).index_fill(0, rows, True)
             if mask.sum() == len(rows) and bool((rows[1:] > rows[:-1]).all()):  # ascending, once each
@@ -172,11 +224,14 @@ class GridHistory:
         centre = (position / cell_size).floor().long().clamp(0, n - 1).flip(-1)  # (row, column); a robot off
         cells = torch.arange(n, device=centre.device)  # the map (its episode over) is seen from the nearest cell
         near = (cells - centre[:, :1]).abs()[:, :, None].maximum((cells - centre[:, 1:]).abs()[:, None, :])
-        tracks = sources = prior = None
+        tracks = sources = prior = walls = None
         if len(self.frames) > 3:  # where a longer history puts the obstacles near the robot
             least = self.track_radius if track_radius is None else track_radius
             sources = near <= max(tracked_radius(reach, max(steps)), least or 0)
             prior = self._prior(n) if self.carry else None
+            walls = self.walls
+            if walls is not None:  # no obstacle is tracked in a wall: it stays where it is (module doc)
+                sources = sources & ~walls
         levels = (self.levels, self.prior_levels, self.track_bins)
         call = (list(self.frames), centre, tuple(steps), reach, exempt_own_cell, sources, prior, levels)
         peer = self._peers_call(call)
@@ -198,6 +253,9 @@ class GridHistory:
             if self.carry:
                 self._tracks, self._tracks_at = tracks, self._seen.clone()
             out = [a & b for a, b in zip(out, tracks.bound(tuple(steps)), strict=True)]
+        if walls is not None:
+            held = walls & (near <= reach)
+            out = [b | held for b in out]
         self._made = {"call": call, "tracks": tracks, "out": out}
         return out
 

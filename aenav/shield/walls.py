@@ -1,0 +1,53 @@
+"""Which occupied cells a planner that sees only grids takes for walls where obstacles move.
+
+From grids alone a line of occupied cells is also a file of obstacles sliding along it: every
+cell behind each of them is occupied in every frame, so the trackers' sound hypotheses
+(:mod:`aenav.shield.tracked`) let a wall's end slide into the door beside it, and every door and
+corridor stays shut while obstacles move (generated rooms and mazes under moving obstacles:
+``sota_runs/navigation/levers/walls/``). A planner that knows its map takes the walls as
+static; one that sees only grids infers them. A wall here is a cell occupied in every grid of the
+episode so far, at least ``after`` of them, in a straight run of at least :data:`RUN` such cells
+along a row or a column, or joined to one through at most :data:`GROW` more such cells (a wall's
+short pieces between a door and a junction). A scattered obstacle standing still is one such cell,
+and four in a line are rare on the paper's maps.
+
+Walls are taken as occupied at every step ahead and are no motion sources. That is unsound where an
+obstacle hides in one (on generated maps obstacles pass through walls, so one can step out of a
+wall unforeseen) or where obstacles that stood still in a line move off: the price of doors that
+open.
+"""
+
+from __future__ import annotations
+
+import torch
+import torch.nn.functional as F
+
+RUN = 4
+"""Cells in a straight run of still cells that make a wall (the cell beyond the map's border counts as one)."""
+
+GROW = 2
+"""Steps (8-neighbours, through still cells) by which a wall takes in the still cells joined to it."""
+
+WALL_AFTER = 12
+"""Grids of an episode after which the tracked planners and the shield take its still runs for walls
+(``walls=``). Chosen on training-like scatter maps (env seeds 7-11, 1,000 episodes each, every grid of 200
+steps): after 8 grids, runs of obstacles that stood still were taken for walls in 35 of 5,000 episodes at
+0.1 m/s and 1 at 0.25; after 12, in 8 at 0.1 m/s and none at 0.25 or 0.5
+(``sota_runs/navigation/levers/walls/false_walls.md``)."""
+
+
+def wall_cells(still: torch.Tensor) -> torch.Tensor:
+    """``[B, N, N]`` bool: the cells of ``still`` (occupied in every grid so far, ``[B, N, N]`` bool) that
+    lie in a row or column run of :data:`RUN` of them, grown by :data:`GROW` steps within ``still``."""
+    x = still[:, None].float()  # [B, 1, N, N]
+    ring = F.pad(x, (1, 1, 1, 1), value=1.0)  # the map's border counts as a wall's cell (a piece ending on it)
+    walls = torch.zeros_like(ring)
+    for kernel in ((1, RUN), (RUN, 1)):
+        # a run's start: RUN still cells from there (a min over the window), then every cell of it
+        start = -F.max_pool2d(-ring, kernel, stride=1)
+        pad = (RUN - 1, RUN - 1, 0, 0) if kernel[0] == 1 else (0, 0, RUN - 1, RUN - 1)
+        walls = walls.maximum(F.max_pool2d(F.pad(start, pad), kernel, stride=1))
+    walls = walls[..., 1:-1, 1:-1] * x
+    for _ in range(GROW):
+        walls = F.max_pool2d(walls, 3, stride=1, padding=1) * x
+    return walls[:, 0] > 0.5

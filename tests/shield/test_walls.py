@@ -1,0 +1,117 @@
+"""Walls under moving obstacles: which still cells are taken for walls, and what that opens."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+import torch
+
+from aenav.evaluation import rollout
+from aenav.planners import TrackedPlanner
+from aenav.shield import SafetyShield
+from aenav.shield.history import GridHistory
+from aenav.shield.walls import RUN, WALL_AFTER, wall_cells
+from aenav.task import NavConfig, NavTask
+
+N = 40
+
+
+def _still(*cells: tuple[int, slice | int, slice | int]) -> torch.Tensor:
+    still = torch.zeros(1, 10, 10, dtype=torch.bool)
+    for _, rows, cols in cells:
+        still[0, rows, cols] = True
+    return still
+
+
+def test_a_run_is_a_wall_and_a_scattered_cell_is_not():
+    still = _still((0, 2, slice(1, 1 + RUN)), (0, 7, 7), (0, 5, slice(4, 4 + RUN - 1)))
+    walls = wall_cells(still)[0]
+    assert walls[2, 1 : 1 + RUN].all()
+    assert not walls[7, 7] and not walls[5].any()
+
+
+def test_a_piece_ending_on_the_border_and_a_stub_joined_to_a_wall_are_walls():
+    still = _still((0, 5, slice(0, RUN - 1)), (0, 2, slice(3, 3 + RUN)), (0, 3, 3 + RUN))
+    walls = wall_cells(still)[0]
+    assert walls[5, : RUN - 1].all()  # the border's cell beyond makes the run
+    assert walls[3, 3 + RUN]  # diagonal to the run's end: joined
+    assert not wall_cells(_still((0, 8, slice(0, RUN - 2))))[0].any()
+
+
+def _room_grids(steps: int, door: tuple[int, int] = (18, 20)) -> list[torch.Tensor]:
+    """A wall along row 20 with a door at columns ``door``, and one obstacle sliding along row 5 (so the map moves)."""
+    grids = []
+    for t in range(steps):
+        grid = torch.zeros(1, N, N)
+        grid[0, 20] = 1.0
+        grid[0, 20, door[0] : door[1]] = 0.0
+        grid[0, 5, 2 + t] = 1.0
+        grids.append(grid)
+    return grids
+
+
+def _history(walls: int | None, grids: list[torch.Tensor]) -> GridHistory:
+    history = GridHistory(depth=8, carry=True, walls=walls)
+    for grid in grids:
+        history.update(grid)
+    return history
+
+
+def test_walls_come_after_enough_grids_and_only_of_cells_still_since_the_first():
+    grids = _room_grids(WALL_AFTER + 2)
+    for grid in grids[1:]:
+        grid[0, 30, 5:15] = 1.0  # a wall's shape, but free in the first grid
+    history = GridHistory(depth=8, walls=WALL_AFTER)
+    for k, grid in enumerate(grids, 1):
+        history.update(grid)
+        assert (history.walls is not None) == (k >= WALL_AFTER)
+    assert history.walls[0, 20, :18].all() and history.walls[0, 20, 20:].all()
+    assert not history.walls[0, 30].any() and not history.walls[0, 5].any()
+    history.restart(torch.tensor([0]))
+    assert history.walls is None  # a new episode has seen no grid of its own
+
+
+def test_a_map_that_stays_has_no_walls():
+    history = GridHistory(depth=8, settle=1, walls=WALL_AFTER)
+    for _ in range(WALL_AFTER + 2):
+        history.update(_room_grids(1)[0])  # the same grid each time: nothing moves
+    assert not history.moving.any() and history.walls is None
+
+
+def test_without_walls_a_door_beside_a_wall_is_shut_and_with_them_open():
+    grids = _room_grids(WALL_AFTER + 2)
+    position = torch.tensor([[1.85, 1.85]])  # row 18, column 18: below the door
+    for walls, door_held in ((None, True), (WALL_AFTER, False)):
+        bounds = _history(walls, grids).bounds_around(position, (1, 2, 3), cell_size=0.1, reach=5)
+        # the wall's end may slide into the door (a file of obstacles along it), unless it is a wall
+        assert bool(bounds[0][0, 20, 18] | bounds[2][0, 20, 19]) == door_held
+        assert all(b[0, 20, 13:18].all() and b[0, 20, 20:24].all() for b in bounds)  # the wall itself stays
+
+
+def test_the_tracked_planner_heads_for_the_door_not_into_the_wall():
+    grids = _room_grids(WALL_AFTER + 2, door=(35, 37))
+    position, target = torch.tensor([[0.55, 1.55]]), torch.tensor([[0.55, 2.55]])  # the target is behind the wall
+    headings = {}
+    for walls in (None, WALL_AFTER):
+        planner = TrackedPlanner(walls=walls)
+        for grid in grids:
+            heading = planner.act(grid, position, target)
+        headings[walls] = float(heading)
+    assert math.sin(headings[None]) > 0.7  # the straight line: north, into the wall
+    assert math.cos(headings[WALL_AFTER]) > 0.5  # down the field over the walls: east, towards the door
+
+
+def test_where_no_wall_is_inferred_the_headings_are_those_without_walls():
+    config = NavConfig(moving=True, v_max=1.0)
+    runs = []
+    for walls in (None, WALL_AFTER):
+        planner = SafetyShield(TrackedPlanner(walls=walls), walls=walls)
+        runs.append(rollout(NavTask(config, seed=5), planner, 16, record_obstacles=False))
+    assert torch.equal(runs[0].path, runs[1].path)
+
+
+@pytest.mark.parametrize("walls", [0, -1, 2.5, True])
+def test_bad_wall_settings_name_themselves(walls):
+    with pytest.raises(ValueError, match="walls"):
+        GridHistory(depth=8, walls=walls)
