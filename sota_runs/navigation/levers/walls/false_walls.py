@@ -45,7 +45,7 @@ def inferred(task: NavTask, afters: tuple[int, ...]) -> dict[int, tuple[int, int
     histories = {a: GridHistory(depth=8, walls=a) for a in afters}
     steps = dict.fromkeys(afters, 0)
     hit = {a: torch.zeros(EPISODES, dtype=torch.bool) for a in afters}
-    still = torch.zeros(EPISODES)  # the robots stay out of the way: heading 0 is ignored once an episode ends
+    heading = torch.zeros(EPISODES)  # the robots' headings do not move the obstacles: any will do
     for _ in range(task.config.max_steps + 1):
         for a, history in histories.items():
             history.update(state.grid)
@@ -53,7 +53,7 @@ def inferred(task: NavTask, afters: tuple[int, ...]) -> dict[int, tuple[int, int
                 some = history.walls.flatten(1).any(1)
                 steps[a] += int(some.sum())
                 hit[a] |= some
-        state, _ = task.step(state, still)
+        state, _ = task.step(state, heading)
     return {a: (int(hit[a].sum()), steps[a]) for a in afters}
 
 
