@@ -47,8 +47,13 @@ class PredictivePlanner:
                  map_size: float = 4.0, step_size: float = 0.1, risk: float = 0.0,
                  depth: int = 3, carry: bool = False, track_radius: int | None = None,
                  track_bins: int | None = None, boxed_scale: float = 1.0,
-                 static_horizon: int | None = None, walls: int | None = None) -> None:  # fmt: skip
+                 static_horizon: int | None = None, walls: int | None = None, hidden: bool = True) -> None:  # fmt: skip
         check_search(horizon=horizon, branching=branching, beam=beam)
+        if not isinstance(hidden, bool):
+            raise ValueError(f"hidden must be true or false, got {hidden!r}")
+        self.hidden = hidden
+        """Among walls, the search also avoids where the obstacles tracked into them may step out
+        (:mod:`aenav.shield.hidden`)."""
         check_real("risk", risk, positive=False)
         check_real("boxed_scale", boxed_scale, positive=True)
         if static_horizon is not None:
@@ -148,7 +153,7 @@ class PredictivePlanner:
         any_moving = bool(moving.any())
         if any_moving:
             reach = reach_in_cells(self.horizon, self.step_size, cell)
-            bounds = history.bounds_around(position, steps, cell_size=cell, reach=reach)
+            bounds = history.bounds_around(position, steps, cell_size=cell, reach=reach, hidden=self.hidden)
             blocked = [torch.where(moving[:, None, None], b, grid > 0.5).float() for b in bounds]
         else:
             blocked = [grid] * self.horizon

@@ -34,6 +34,7 @@ from aenav.shield.tracked import (
     _neighbours,
     _Past,
     _refine,
+    _unwalled,
     check_track,
 )
 from aenav.task.config import check_int
@@ -65,7 +66,8 @@ class BinnedTracks(Tracks):
 
 def track_binned(frames: Sequence[torch.Tensor], *, sources: torch.Tensor | None = None, speed: float = 1.0,
                  levels: int = LEVELS, prior: Tracks | None = None, prior_levels: int = PRIOR_LEVELS,
-                 tables: Sequence[torch.Tensor] | None = None, bins: int = BINS) -> BinnedTracks:  # fmt: skip
+                 tables: Sequence[torch.Tensor] | None = None, bins: int = BINS,
+                 walls: torch.Tensor | None = None) -> BinnedTracks:  # fmt: skip
     """:func:`~aenav.shield.tracked.track`, a source's hypotheses kept per velocity bin (module doc).
     A ``prior`` that is not :class:`BinnedTracks` of the same ``bins`` is not carried."""
     check_track(frames, speed, levels, prior_levels, prior, tables)
@@ -81,7 +83,7 @@ def track_binned(frames: Sequence[torch.Tensor], *, sources: torch.Tensor | None
         return BinnedTracks(cells, unit, boxes, batch, n, warm, bins)
     cold = unit
     if isinstance(prior, BinnedTracks) and prior.bins == bins:
-        warm, piece_unit, pieces = _carried_pieces(cells, grids[-2], prior, n)
+        warm, piece_unit, pieces = _carried_pieces(cells, _unwalled(grids[-2], walls), prior, n)
         cold = (~warm).nonzero().squeeze(1)
         unit, boxes = _merge(torch.cat([piece_unit, cold]), torch.cat([pieces, boxes[cold]]), bins, speed)
     past = _Past.of(grids, tables, boxes.dtype)

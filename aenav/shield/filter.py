@@ -24,7 +24,9 @@ planner proved safe by the same tracks, where three grids alone would turn them
 (``sota_runs/navigation/levers/track_radius``). Around a planner that tracks them itself (``predictive_tracked``,
 ``forecast``) it takes the planner's tracks and bounds of the grid at hand, so they are made once per
 decision (:attr:`GridHistory.peer`: only where their inputs are the same, so the steps are those of its own).
-``SafetyShield(policy, depth=3)`` is the
+Among walls (:mod:`aenav.shield.walls`) it first also keeps clear of where the obstacles tracked
+into a wall can step out (:mod:`aenav.shield.hidden`; ``hidden=false``: not), relaxing that before
+the rest. ``SafetyShield(policy, depth=3)`` is the
 three-grid shield; :class:`HeadingFilter`, which training applies, keeps three grids (cheaper).
 
     policy = SafetyShield(aenav.Policy.load("agent.pt"))
@@ -60,11 +62,16 @@ class HeadingFilter:
     def __init__(self, *, candidates: int = 36, lookahead: bool = True, map_size: float = NavConfig.map_size,
                  step_size: float = NavConfig.step_size, depth: int = 3, carry: bool = False,
                  track_radius: int | None = None, track_steps: int | None = None,
-                 track_bins: int | None = None, walls: int | None = None) -> None:  # fmt: skip
+                 track_bins: int | None = None, walls: int | None = None, hidden: bool = True) -> None:  # fmt: skip
         if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 2:
             raise ValueError(f"candidates must be an integer ≥ 2, got {candidates!r}")
         if not isinstance(lookahead, bool):
             raise ValueError(f"lookahead must be true or false, got {lookahead!r}")
+        if not isinstance(hidden, bool):
+            raise ValueError(f"hidden must be true or false, got {hidden!r}")
+        self.hidden = hidden
+        """Among walls, keep clear of where the obstacles tracked into them may step out (:mod:`aenav.shield.hidden`)
+        wherever some heading can: the strictest checks, relaxed before the others."""
         self.lookahead, self.map_size, self.step_size = lookahead, map_size, step_size
         k = torch.arange(1, candidates)
         # 0, +δ, −δ, +2δ, −2δ, …: the first safe one is the smallest turn.
@@ -81,6 +88,9 @@ class HeadingFilter:
         ``track_bins`` (:mod:`aenav.shield.binned`); the cells still for ``walls`` grids in a wall's shape
         taken for walls (:mod:`aenav.shield.walls`; None: never)."""
         self.track_steps = track_steps
+        self.checks: list[str] = []
+        """The checks of the last :meth:`filter`, strictest first (``level`` indexes them): also clear of the
+        hidden obstacles (:mod:`aenav.shield.hidden`), with the lookahead, the bound alone, the plain grid."""
 
     def reset(self, batch_size: int | None = None) -> None:
         """New episodes: forget the previous grids."""
@@ -97,14 +107,27 @@ class HeadingFilter:
         task = self._task(grid.shape[-1])
         moving = self.history.update(grid)
         levels: list[tuple[torch.Tensor, torch.Tensor | None]] = []
+        self.checks = []
         if moving.any():
             near, later = self._bounds(task, position)
-            near = torch.where(moving[:, None, None], near, grid > 0.5).float()
+            hidden = self.history.hidden_bounds if self.hidden else None
+
+            def seen(bound: torch.Tensor) -> torch.Tensor:
+                return torch.where(moving[:, None, None], bound, grid > 0.5).float()
+
+            if hidden is not None:  # first also clear of the hidden obstacles, now, then now alone
+                clear = seen(near | hidden[0])
+                stricter = [(clear, seen(later | hidden[1])), (clear, seen(later))]
+                levels += stricter if self.lookahead else [(clear, None)]
+                self.checks += ["hidden, lookahead", "hidden now, lookahead"] if self.lookahead else ["hidden"]
+            near = seen(near)
             if self.lookahead:
-                later = torch.where(moving[:, None, None], later, grid > 0.5).float()
-                levels.append((near, later))
+                levels.append((near, seen(later)))
+                self.checks.append("lookahead")
             levels.append((near, None))
+            self.checks.append("bound")
         levels.append((grid, None))
+        self.checks.append("grid")
         heading = heading.clone()
         pending = torch.arange(heading.numel(), device=heading.device)
         # Which check passed each robot's heading (len(levels): none did), for diagnostics.
@@ -135,7 +158,8 @@ class HeadingFilter:
         if self.track_steps is not None:  # the planner's tracks: its proved-safe steps pass (module doc)
             searched = tracked_radius(reach_in_cells(self.track_steps, self.step_size, cell), self.track_steps)
             radius = max(self.history.track_radius or 0, searched)
-        return self.history.bounds_around(position, (1, 2), cell_size=cell, reach=reach, track_radius=radius)
+        return self.history.bounds_around(position, (1, 2), cell_size=cell, reach=reach, track_radius=radius,
+                                          hidden=False)  # fmt: skip
 
     def _safe(self, task: NavTask, view: torch.Tensor, then: torch.Tensor | None,
               position: torch.Tensor, rows: torch.Tensor, heading: torch.Tensor) -> torch.Tensor:  # fmt: skip
@@ -166,9 +190,10 @@ class SafetyShield(HeadingFilter):
     def __init__(self, policy: HeadingPolicy, *, candidates: int = 36, lookahead: bool = True, depth: int = 8,
                  carry: bool = True, track_radius: int | None = None,
                  track_steps: int | None = TRACK_STEPS, track_bins: int | None = BINS,
-                 walls: int | None = WALL_AFTER) -> None:  # fmt: skip
+                 walls: int | None = WALL_AFTER, hidden: bool = True) -> None:  # fmt: skip
         super().__init__(candidates=candidates, lookahead=lookahead, depth=depth, carry=carry,
                          track_radius=track_radius, track_steps=track_steps, track_bins=track_bins, walls=walls,
+                         hidden=hidden,
                          map_size=getattr(policy, "map_size", NavConfig.map_size),
                          step_size=getattr(policy, "step_size", NavConfig.step_size))  # fmt: skip
         self.policy = policy

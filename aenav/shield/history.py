@@ -10,6 +10,7 @@ from functools import partial
 import torch
 
 from aenav.shield.binned import track_binned
+from aenav.shield.hidden import Hidden, hide
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import LEVELS, PRIOR_LEVELS, Tracks, summed, track
 from aenav.shield.walls import wall_cells
@@ -58,7 +59,13 @@ class GridHistory:
         never). They count only where the longer history tracks (``depth`` > 3)."""
         self._walls: torch.Tensor | object | None = None  # :attr:`walls` once made for the newest grid, else _UNMADE
         self._still: torch.Tensor | None = None  # [B, N, N]: occupied in every grid of the episode so far
+        self._hidden: Hidden | None = None  # obstacles tracked into walls (:mod:`aenav.shield.hidden`)
+        self._hidden_at: torch.Tensor | None = None  # [B]: grids seen when they were made
+        self._hidden_for: torch.Tensor | None = None  # the newest frame they were made for
         self.prior_levels = PRIOR_LEVELS  # the refinements of a carried hull (a lever may change it)
+        self.warm_walls = True
+        """Among :attr:`walls`, a source beside a wall may start from the carried hulls (its wall cells fed it
+        nothing untracked: :func:`track`'s ``walls``); False: from scratch, as before (a lever may change it)."""
         self.frames: list[torch.Tensor] = []
         self.moving: torch.Tensor | None = None
         self._changed: torch.Tensor | None = None
@@ -72,10 +79,13 @@ class GridHistory:
         :meth:`bounds_around` had the inputs that this one's would have, its tracks (and bounds) are taken,
         not made again."""
         self._made: dict | None = None  # the last bounds_around call's inputs and results, for a peer to take
+        self.hidden_bounds: list[torch.Tensor] | None = None
+        """Per step of the last :meth:`bounds_around`, where the obstacles tracked into walls may be (None: none)."""
 
     def reset(self) -> None:
         self.frames, self.moving, self._changed, self._seen, self._fresh = [], None, None, None, None
         self._walls, self._still = None, None
+        self._hidden = self._hidden_at = self._hidden_for = None
         self._tracks, self._tracks_at, self._tables, self._made = None, None, {}, None
 
     def state_dict(self) -> dict:
@@ -111,6 +121,9 @@ class GridHistory:
             self._walls = _UNMADE
         if self._tracks is not None:
             self._tracks, self._tracks_at = self._tracks.rows(mask), self._tracks_at[mask]
+        if self._hidden_at is not None:
+            self._hidden = None if self._hidden is None else self._hidden.rows(mask)
+            self._hidden_at, self._hidden_for = self._hidden_at[mask], self.frames[-1] if self.frames else None
 
     def restart(self, rows: torch.Tensor) -> None:
         """New episodes for the robots ``rows`` (indices) while the others go on (an env's partial
@@ -196,20 +209,26 @@ class GridHistory:
         """The memory of the robots ``rows`` alone (a view for planning part of the batch)."""
         part = GridHistory(self.settle, self.depth, self.levels, self.carry, self.track_radius, self.track_bins,
                            self.wall_after)  # fmt: skip
-        part.prior_levels = self.prior_levels
+        part.prior_levels, part.warm_walls = self.prior_levels, self.warm_walls
         part.frames = [f[rows] for f in self.frames]
         if self.moving is not None:
             part.moving, part._changed = self.moving[rows], self._changed[rows]
             part._seen, part._fresh, part._still = self._seen[rows], self._fresh[rows], self._still[rows]
             part._walls = _UNMADE
-        if self._tracks is not None:
+        ascending = len(rows) == len(set(rows.tolist())) and bool((rows[1:] > rows[:-1]).all())  # once each
+        if self._tracks is not None and ascending:
             mask = torch.zeros_like(self._tracks_at, dtype=torch.bool).index_fill(0, rows, True)
-            if mask.sum() == len(rows) and bool((rows[1:] > rows[:-1]).all()):  # ascending, once each
-                part._tracks, part._tracks_at = self._tracks.rows(mask), self._tracks_at[rows]
+            part._tracks, part._tracks_at = self._tracks.rows(mask), self._tracks_at[rows]
+        if self._hidden_at is not None and ascending:
+            mask = torch.zeros_like(self._hidden_at, dtype=torch.bool).index_fill(0, rows, True)
+            part._hidden = None if self._hidden is None else self._hidden.rows(mask)
+            part._hidden_at = self._hidden_at[rows]
+            part._hidden_for = part.frames[-1] if self._hidden_for is self.frames[-1] else None
         return part
 
     def bounds_around(self, position: torch.Tensor, steps: tuple[int, ...], *, cell_size: float, reach: int,
-                      exempt_own_cell: bool = True, track_radius: int | None = None) -> list[torch.Tensor]:  # fmt: skip
+                      exempt_own_cell: bool = True, track_radius: int | None = None,
+                      hidden: bool = True) -> list[torch.Tensor]:  # fmt: skip
         """``[B, N, N]`` bool per entry of ``steps``: where obstacles can be that many steps after
         the newest grid (:func:`reachable`), within ``reach`` cells of each robot (False beyond,
         where no planned step goes). Computed on windows around the robots, wide enough for the
@@ -217,9 +236,13 @@ class GridHistory:
         (it is already there: it must be free to leave). With more than three grids remembered, the
         bound is also intersected with the longer history's (:func:`~aenav.shield.tracked.tracked`, from
         the obstacles near each robot: within ``track_radius`` cells at least, :attr:`track_radius` if
-        None); both are sound, so their intersection is. Where the :attr:`peer`'s last call saw the same
-        grids from the same cells, tracked the same obstacles and looked at least as far, its bounds
-        are taken, cut to ``reach``: each is exact within its reach (module doc of :mod:`reachable`)."""
+        None); both are sound, so their intersection is. Among :attr:`walls`, the walls are occupied and the
+        obstacles that the tracks followed into one are carried on (:mod:`aenav.shield.hidden`): where
+        they may be is in the bounds with ``hidden``, and in :attr:`hidden_bounds` either way (None where
+        there are none), for a caller that avoids them only where it can. Where the :attr:`peer`'s last
+        call saw the same grids from the same cells, tracked the same obstacles and looked at least as
+        far, its bounds are taken, cut to ``reach``: each is exact within its reach (module doc of
+        :mod:`reachable`)."""
         n = self.frames[-1].shape[-1]
         centre = (position / cell_size).floor().long().clamp(0, n - 1).flip(-1)  # (row, column); a robot off
         cells = torch.arange(n, device=centre.device)  # the map (its episode over) is seen from the nearest cell
@@ -235,29 +258,63 @@ class GridHistory:
         levels = (self.levels, self.prior_levels, self.track_bins)
         call = (list(self.frames), centre, tuple(steps), reach, exempt_own_cell, sources, prior, levels)
         peer = self._peers_call(call)
+        ghosts = None
         if peer is not None:
             tracks = peer["tracks"]
             if self.carry and tracks is not None:
                 self._tracks, self._tracks_at = tracks, self._seen.clone()
+                if walls is not None and peer["walls"] is not None and torch.equal(walls, peer["walls"]):
+                    ghosts = self._take_hidden(peer["hidden"])  # the same tracks into the same walls
             if peer["out"] is not None:
                 within = near <= reach
                 out = [b & within for b in peer["out"][: len(steps)]]
-                self._made = {"call": call, "tracks": tracks, "out": out}
-                return out
+                apart = None if peer["apart"] is None else [b & within for b in peer["apart"][: len(steps)]]
+                self._made = {"call": call, "tracks": tracks, "out": out, "walls": walls, "hidden": ghosts,
+                              "apart": apart}  # fmt: skip
+                return self._with_hidden(out, apart, hidden)
+        if walls is not None and self.carry and ghosts is None:
+            ghosts = self._hidden_now(prior, walls)
         if sources is not None and tracks is None:
             tracker = track if self.track_bins is None else partial(track_binned, bins=self.track_bins)
             tracks = tracker(self.frames, sources=sources, levels=self.levels, prior=prior,
-                             prior_levels=self.prior_levels, tables=self._summed())  # fmt: skip
+                             prior_levels=self.prior_levels, tables=self._summed(),
+                             walls=walls if self.warm_walls else None)  # fmt: skip
         out = self._reachable_around(centre, steps, cell_size, reach, exempt_own_cell)
         if tracks is not None:
             if self.carry:
                 self._tracks, self._tracks_at = tracks, self._seen.clone()
             out = [a & b for a, b in zip(out, tracks.bound(tuple(steps)), strict=True)]
+        apart = None
         if walls is not None:
-            held = walls & (near <= reach)
+            within = near <= reach
+            held = walls & within
             out = [b | held for b in out]
-        self._made = {"call": call, "tracks": tracks, "out": out}
-        return out
+            if ghosts is not None and len(ghosts):
+                apart = [h & within for h in ghosts.bound(tuple(steps), len(centre), n)]
+        self._made = {"call": call, "tracks": tracks, "out": out, "walls": walls, "hidden": ghosts, "apart": apart}
+        return self._with_hidden(out, apart, hidden)
+
+    def _with_hidden(self, out: list[torch.Tensor], apart: list[torch.Tensor] | None, hidden: bool
+                     ) -> list[torch.Tensor]:  # fmt: skip
+        """:meth:`bounds_around`'s bounds ``out``, the hidden obstacles' ``apart`` OR-ed in with ``hidden``."""
+        self.hidden_bounds = apart
+        return out if apart is None or not hidden else [b | h for b, h in zip(out, apart, strict=True)]
+
+    def _hidden_now(self, prior: Tracks | None, walls: torch.Tensor) -> Hidden | None:
+        """The obstacles tracked into :attr:`walls` at the newest grid, made once per grid: those of the grid
+        before (for the robots that have seen just one grid since), moved on, and those that ``prior`` followed
+        into a wall."""
+        if self._hidden_for is self.frames[-1]:
+            return self._hidden
+        old = self._hidden
+        if old is not None:
+            ok = self._hidden_at == self._seen - 1 if len(self._hidden_at) == len(self._seen) else None
+            old = None if ok is None else old if bool(ok.all()) else old.rows(ok, renumber=False)
+        return self._take_hidden(hide(old, prior, self.frames, walls, self._summed()))
+
+    def _take_hidden(self, hidden: Hidden | None) -> Hidden | None:
+        self._hidden, self._hidden_at, self._hidden_for = hidden, self._seen.clone(), self.frames[-1]
+        return hidden
 
     def _reachable_around(self, centre: torch.Tensor, steps: tuple[int, ...], cell_size: float, reach: int,
                           exempt_own_cell: bool) -> list[torch.Tensor]:  # fmt: skip
@@ -295,10 +352,12 @@ class GridHistory:
             if torch.equal(sources, their_sources) and same_prior:
                 tracks = made["tracks"]
         if (sources is None) != (their_sources is None) or (sources is not None and tracks is None):
-            return {"tracks": tracks, "out": None}
+            return {"tracks": tracks, "out": None, "walls": made["walls"], "hidden": made["hidden"], "apart": None}
         takes = (centre.shape == their_centre.shape and torch.equal(centre, their_centre) and exempt == their_exempt
                  and steps == their_steps[: len(steps)] and reach <= their_reach)  # fmt: skip
-        return {"tracks": tracks, "out": made["out"] if takes else None}
+        out = made["out"] if takes else None
+        apart = made["apart"] if takes else None
+        return {"tracks": tracks, "out": out, "walls": made["walls"], "hidden": made["hidden"], "apart": apart}
 
     def _summed(self) -> list[torch.Tensor]:
         """The summed tables of the frames but the newest, each made once while it stays remembered (a

@@ -131,6 +131,7 @@ def track(
     prior: Tracks | None = None,
     prior_levels: int = PRIOR_LEVELS,
     tables: Sequence[torch.Tensor] | None = None,
+    walls: torch.Tensor | None = None,
 ) -> Tracks:
     """The motion hypotheses of :func:`tracked`, kept. With ``prior``, the tracks of the grid before
     the newest (the same robots; a robot left out of it starts afresh), a source whose obstacles were
@@ -138,7 +139,9 @@ def track(
     times; the others, as without one, ``levels`` times. Sound either way: a carried hull holds every
     obstacle that it held, moved one step on; a source that one of the cells around it may have fed
     untracked (a cell outside the last sources) or through a reflection starts afresh. ``tables``:
-    :func:`summed` of each frame but the newest, where the caller keeps them from call to call.
+    :func:`summed` of each frame but the newest, where the caller keeps them from call to call. ``walls``
+    ``[B, N, N]`` bool: cells taken for walls (:mod:`aenav.shield.walls`), where no obstacle moves unseen, so
+    a source beside one may still start from the carried hulls.
     :func:`aenav.shield.binned.track_binned` keeps each source's hypotheses per velocity bin instead."""
     check_track(frames, speed, levels, prior_levels, prior, tables)
     grids = torch.stack([f > 0.5 for f in frames])  # [H, B, N, N]
@@ -152,7 +155,7 @@ def track(
     need = torch.full((cells.shape[0],), levels, device=now.device)
     warm = torch.zeros(cells.shape[0], dtype=torch.bool, device=now.device)
     if prior is not None:
-        box, warm = _carried(cells, grids[-2], prior, n)
+        box, warm = _carried(cells, _unwalled(grids[-2], walls), prior, n)
         hull, need = torch.where(warm[:, None], box, hull), torch.where(warm, prior_levels, need)
     past = _Past.of(grids, tables, hull.dtype)
     here, base = cells[:, 1:, None].to(hull.dtype), past.base(cells)  # per source, once for every level
@@ -191,6 +194,11 @@ def _check_steps(steps: tuple[int, ...]) -> None:
     for k in steps:
         if isinstance(k, bool) or not isinstance(k, int) or k < 1:
             raise ValueError(f"steps must be positive integers, got {steps!r}")
+
+
+def _unwalled(grid: torch.Tensor, walls: torch.Tensor | None) -> torch.Tensor:
+    """``grid`` (bool) less ``walls`` (None: all of it): the occupied cells that may have fed a source untracked."""
+    return grid if walls is None else grid & ~walls
 
 
 _AROUND = torch.tensor([[dr, dc] for dr in (-1, 0, 1) for dc in (-1, 0, 1)])

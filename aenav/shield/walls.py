@@ -11,10 +11,12 @@ along a row or a column, or joined to one through at most :data:`GROW` more such
 short pieces between a door and a junction). A scattered obstacle standing still is one such cell,
 and four in a line are rare on the paper's maps.
 
-Walls are taken as occupied at every step ahead and are no motion sources. That is unsound where an
-obstacle hides in one (on generated maps obstacles pass through walls, so one can step out of a
-wall unforeseen) or where obstacles that stood still in a line move off: the price of doors that
-open.
+Walls are taken as occupied at every step ahead and are no motion sources, nor feeders of the sources
+beside them (a source there may start from the carried hulls, :func:`~aenav.shield.tracked.track`'s
+``walls``). That is unsound where an obstacle hides in one (on generated maps obstacles pass through
+walls) or where obstacles that stood still in a line move off: the price of doors that open. An
+obstacle tracked on its way into a wall is followed in there (:mod:`aenav.shield.hidden`), so where it
+can step out is known; one that was in a wall before the walls were inferred steps out unforeseen.
 """
 
 from __future__ import annotations

@@ -1,0 +1,84 @@
+"""Among walls: the carried hulls beside a wall, and obstacles followed into one, chosen on training-like episodes.
+
+Two pieces of ``aenav.shield`` act only where walls are inferred (``aenav.shield.walls``), so no committed
+figure on the paper's maps moves (``../false_walls.md``: no wall is inferred on any of their episodes):
+
+- *warm*: a source beside a wall may start from the carried hulls (``GridHistory.warm_walls``): a wall's cells
+  are no untracked feeders, as they are no motion sources. Before, every obstacle beside a wall was tracked from
+  scratch, and the wall's cells, occupied in every older frame, let it have come out of the wall at any speed.
+- *hidden*: an obstacle that the tracks follow into a wall is carried on in there (``aenav.shield.hidden``), and
+  the shield keeps clear of where it can step out wherever it can (``SafetyShield(hidden=)``). ``PLACE_WIDTH``
+  (cells): a hidden box whose place grows wider is dropped.
+
+Each row is ``shield:astar`` (the strongest planner among walls before these pieces: ``../with/eval.md``) on
+training-like episodes: env seeds 7-10 (one per map kind and speed), ``EPISODES`` each, never the ``walled``
+suite's. This chose ``PLACE_WIDTH``; the suite's figures are ``eval.md``.
+
+    python sota_runs/navigation/levers/walls/hidden/choose.py [--jobs 2]   # -> choose.{md,json}
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import torch
+
+import aenav.shield.hidden as hidden_module
+from aenav.evaluation.policies import load_policy
+from aenav.evaluation.rollout import rollout
+from aenav.evaluation.suites import WALLED
+from aenav.task import NavConfig, NavTask
+from aenav.task.outcomes import OUTCOMES
+
+HERE = Path(__file__).resolve().parent
+EPISODES = 200
+SEEDS = (7, 8, 9, 10)
+ROWS = (
+    ("neither (the code before)", "shield[hidden=false]:astar", False, hidden_module.PLACE_WIDTH),
+    ("warm", "shield[hidden=false]:astar", True, hidden_module.PLACE_WIDTH),
+    *((f"warm + hidden, PLACE_WIDTH = {w:g}", "shield:astar", True, w) for w in (1.5, 2.0, 3.0)),
+)
+
+
+def run(row: tuple[str, str, bool, float]) -> dict:
+    """One row: ``spec`` with the carried hulls beside walls or not, hidden boxes up to ``width`` cells wide."""
+    label, spec, warm, width = row
+    torch.set_num_threads(1)
+    hidden_module.PLACE_WIDTH = width
+    out = {"row": label, "policy": spec, "warm_walls": warm, "place_width": width, "suites": {}}
+    for seed, (kind, speed) in zip(SEEDS, WALLED, strict=True):
+        task = NavTask(NavConfig(moving=True, v_max=speed, map_kind=kind), seed=seed)
+        policy = load_policy(spec)[1]
+        policy.history.warm_walls = warm
+        episodes = rollout(task, policy, state=task.reset(EPISODES))
+        share = {o: float((episodes.outcome == i).float().mean()) for i, o in enumerate(OUTCOMES)}
+        out["suites"][f"{kind}_{speed:g}"] = share
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--jobs", type=int, default=1, help="processes (one thread each)")
+    args = parser.parse_args()
+    with ProcessPoolExecutor(args.jobs) as pool:
+        rows = list(pool.map(run, ROWS))
+    command = "python sota_runs/navigation/levers/walls/hidden/choose.py" + (f" --jobs {args.jobs}" * (args.jobs > 1))
+    (HERE / "choose.json").write_text(json.dumps({"command": command, "torch": torch.__version__, "rows": rows},
+                                                 indent=1))  # fmt: skip
+    names = list(rows[0]["suites"])
+    lines = [f"# {__doc__.splitlines()[0]}", "", f"`{command}` (torch {torch.__version__}): `shield:astar`, env seeds "
+             f"{', '.join(map(str, SEEDS))}, {EPISODES} episodes each; success (collision, timeout).", "",
+             "| row | " + " | ".join(names) + " |", "| --- |" + " ---: |" * len(names)]  # fmt: skip
+    for r in rows:
+        cells = [f"{s['success']:.1%} ({s['collision']:.1%}, {s['truncated']:.1%})" for s in r["suites"].values()]
+        lines.append(f"| {r['row']} | " + " | ".join(cells) + " |")
+    (HERE / "choose.md").write_text("\n".join(lines) + "\n")
+    print(f"wrote {HERE / 'choose.md'}", file=sys.stderr)
+
+
+if __name__ == "__main__":
+    main()
