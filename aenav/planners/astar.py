@@ -13,7 +13,7 @@ import math
 
 import torch
 
-from aenav.planners.search import field_moves
+from aenav.planners.search import field_cost, field_moves
 from aenav.task.octile import cell_of, distance_field
 from aenav.task.route import LOOKAHEAD, waypoint
 
@@ -54,6 +54,12 @@ class FieldCache:
         """Fields ``[B, N, N]`` towards each target's cell; only the rows of ``wanted`` (bool ``[B]``,
         default all) are brought up to date, the others may be stale."""
         return self.get_cells(grid, cell_of(target, cell_size, grid.shape[-1]), wanted, cell_size)
+
+    def cost(self, grid: torch.Tensor, target: torch.Tensor, cell_size: float, wanted: torch.Tensor | None = None):
+        """:meth:`get`, then the heading search's cost-to-go down the fields (:func:`~aenav.planners.search.field_cost`;
+        ``moves=True``)."""
+        self.get(grid, target, cell_size, wanted=wanted)
+        return field_cost(self.moves, target, cell_size, goal=self.goal)
 
     def get_cells(self, grid: torch.Tensor, goal: torch.Tensor, wanted: torch.Tensor | None = None,
                   cell_size: float | None = None) -> torch.Tensor:  # fmt: skip

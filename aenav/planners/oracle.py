@@ -15,7 +15,7 @@ from __future__ import annotations
 import torch
 
 from aenav.planners.astar import FieldCache
-from aenav.planners.search import check_search, euclidean_cost, field_cost, per_row_cost, search_headings
+from aenav.planners.search import check_search, euclidean_cost, per_row_cost, search_headings
 from aenav.task import NavConfig, NavState, NavTask
 from aenav.task.obstacles import move_obstacles
 
@@ -59,13 +59,11 @@ class OraclePlanner:
             cost = euclidean_cost(state.target)
             walled = state.walls.flatten(1).any(1) if state.walls.numel() else None
             if walled is not None and bool(walled.any()):
-                self._wall_fields.get(state.walls, state.target, config.cell_size, wanted=walled)
-                walls = field_cost(self._wall_fields.moves, state.target, config.cell_size, goal=self._wall_fields.goal)
+                walls = self._wall_fields.cost(state.walls, state.target, config.cell_size, wanted=walled)
                 cost = per_row_cost(walled, walls, cost)
         else:
             grids = [state.grid] * self.horizon
-            self._fields.get(state.grid, state.target, config.cell_size)
-            cost = field_cost(self._fields.moves, state.target, config.cell_size, goal=self._fields.goal)
+            cost = self._fields.cost(state.grid, state.target, config.cell_size)
         heading, _ = search_headings(task, state.position, state.target, grids, cost, branching=self.branching,
                                      beam=self.beam)  # fmt: skip
         return heading

@@ -19,13 +19,13 @@ from __future__ import annotations
 import torch
 
 from aenav.planners.astar import FieldCache
-from aenav.planners.search import check_search, euclidean_cost, field_cost, per_row_cost, search_headings
+from aenav.planners.search import check_search, euclidean_cost, per_row_cost, search_headings
 from aenav.shield.binned import BINS
 from aenav.shield.history import GridHistory, reach_in_cells
 from aenav.shield.reachable import velocity_signs
 from aenav.shield.walls import WALL_AFTER
 from aenav.task import NavTask
-from aenav.task.config import check_real
+from aenav.task.config import check_bool, check_real
 from aenav.task.core import rules_for
 from aenav.task.window import sum_around, window_around, window_sums
 
@@ -49,8 +49,7 @@ class PredictivePlanner:
                  track_bins: int | None = None, boxed_scale: float = 1.0,
                  static_horizon: int | None = None, walls: int | None = None, hidden: bool = True) -> None:  # fmt: skip
         check_search(horizon=horizon, branching=branching, beam=beam)
-        if not isinstance(hidden, bool):
-            raise ValueError(f"hidden must be true or false, got {hidden!r}")
+        check_bool("hidden", hidden)
         self.hidden = hidden
         """Among walls, the search also avoids where the obstacles tracked into them may step out
         (:mod:`aenav.shield.hidden`)."""
@@ -121,13 +120,11 @@ class PredictivePlanner:
         return self._plan(self.history.subset(rows), moving, grid, position, target, field)
 
     def _field(self, cache: FieldCache, grid: torch.Tensor, target: torch.Tensor, moving: torch.Tensor):
-        """The distance field's cost-to-go (:func:`field_cost`, from ``cache``, brought up to date for the
+        """The distance field's cost-to-go (:meth:`FieldCache.cost`, from ``cache``, brought up to date for the
         robots whose grid has settled), or None where every robot's grid moves."""
         if moving.all():
             return None
-        cell = self._task(grid.shape[-1]).config.cell_size
-        cache.get(grid, target, cell, wanted=~moving)
-        return field_cost(cache.moves, target, cell, goal=cache.goal)
+        return cache.cost(grid, target, self._task(grid.shape[-1]).config.cell_size, wanted=~moving)
 
     def _wall_field(self, history: GridHistory, target: torch.Tensor, moving: torch.Tensor):
         """The robots whose obstacles move among walls (``[B]`` bool) and the distance field's cost-to-go
@@ -140,9 +137,7 @@ class PredictivePlanner:
         if not bool(walled.any()):
             return None
         cache = self._wall_fields if history is self.history else FieldCache(moves=True)  # act_rows: its own
-        cell = self._task(still.shape[-1]).config.cell_size
-        cache.get(still.float(), target, cell, wanted=walled)
-        return walled, field_cost(cache.moves, target, cell, goal=cache.goal)
+        return walled, cache.cost(still.float(), target, self._task(still.shape[-1]).config.cell_size, wanted=walled)
 
     def _plan(self, history: GridHistory, moving: torch.Tensor, grid: torch.Tensor, position: torch.Tensor,
               target: torch.Tensor, field) -> torch.Tensor:  # fmt: skip

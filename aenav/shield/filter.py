@@ -44,7 +44,7 @@ from aenav.shield.binned import BINS
 from aenav.shield.history import GridHistory, reach_in_cells, tracked_radius
 from aenav.shield.walls import WALL_AFTER
 from aenav.task import NavConfig, NavState, NavTask
-from aenav.task.config import check_int
+from aenav.task.config import check_bool, check_int
 from aenav.task.core import rules_for
 
 _CHUNK = 1 << 18  # candidate segments tested at once (bounds the lookahead's memory)
@@ -65,10 +65,8 @@ class HeadingFilter:
                  track_bins: int | None = None, walls: int | None = None, hidden: bool = True) -> None:  # fmt: skip
         if isinstance(candidates, bool) or not isinstance(candidates, int) or candidates < 2:
             raise ValueError(f"candidates must be an integer ≥ 2, got {candidates!r}")
-        if not isinstance(lookahead, bool):
-            raise ValueError(f"lookahead must be true or false, got {lookahead!r}")
-        if not isinstance(hidden, bool):
-            raise ValueError(f"hidden must be true or false, got {hidden!r}")
+        check_bool("lookahead", lookahead)
+        check_bool("hidden", hidden)
         self.hidden = hidden
         """Among walls, keep clear of where the obstacles tracked into them may step out (:mod:`aenav.shield.hidden`)
         wherever some heading can: the strictest checks, relaxed before the others."""

@@ -69,13 +69,12 @@ def hide(hidden: Hidden | None, prior: Tracks | None, frames: list[torch.Tensor]
     those of the grid before, moved a step on, and the boxes of ``prior`` (the tracks made on the grid before)
     whose obstacle may have stepped into a wall, each refined ``levels`` times (module doc); None if none."""
     n = walls.shape[-1]
-    parts = [] if hidden is None else [(hidden.batch, hidden.boxes, hidden.batch < 0)]
+    parts = [] if hidden is None else [(hidden.batch, *_moved(hidden.boxes, n), hidden.batch < 0)]
     if prior is not None and len(prior.boxes):
         parts.append(_gone_in(prior, frames[-1] > 0.5, walls))
     if not parts or not sum(len(p[0]) for p in parts):
         return None
-    batch, boxes, new = (torch.cat(x) for x in zip(*parts, strict=True))
-    boxes, reflects = _moved(boxes, n)
+    batch, boxes, reflects, new = (torch.cat(x) for x in zip(*parts, strict=True))
     keep = _touches(boxes, batch, walls) & ~reflects  # only a box with a wall's cell in reach can hold one
     if not bool(keep.any()):
         return None
@@ -101,22 +100,23 @@ def hide(hidden: Hidden | None, prior: Tracks | None, frames: list[torch.Tensor]
 
 
 def _gone_in(prior: Tracks, now: torch.Tensor, walls: torch.Tensor) -> tuple[torch.Tensor, ...]:
-    """The boxes of ``prior`` that go into a wall (in map cells: robot ``[G]``, boxes ``[G, 8]``, and ``[G]``
-    True: new), those of a source out of the walls whose velocity is known closely (:data:`VELOCITY_WIDTH`)
-    and that is seen nowhere a step later: none of its boxes moved a step on reaches a cell occupied ``now``
-    out of the walls (there, it is tracked as any other)."""
+    """The boxes of ``prior`` that go into a wall, a step on (in map cells: robot ``[G]``, boxes ``[G, 8]``,
+    and ``[G]`` flags: may have reflected, new): those of a source out of the walls whose velocity is known
+    closely (:data:`VELOCITY_WIDTH`) and that is seen nowhere a step later: none of its boxes moved a step on
+    reaches a cell occupied ``now`` out of the walls (there, it is tracked as any other)."""
     cells = prior.cells[prior.source]
     boxes = prior.boxes.clone()
     boxes[:, [0, 1]] += cells[:, 1:2].to(boxes.dtype)
     boxes[:, [4, 5]] += cells[:, 2:3].to(boxes.dtype)
-    moved, _ = _moved(boxes, walls.shape[-1])
+    moved, reflects = _moved(boxes, walls.shape[-1])
     seen = torch.zeros(len(prior.cells), dtype=torch.bool, device=boxes.device)
     seen[prior.source[_touches(moved, cells[:, 0], now & ~walls)]] = True
     out = ~walls[prior.cells[:, 0], prior.cells[:, 1], prior.cells[:, 2]]  # a source in a wall is the wall
     box = prior.boxes.view(-1, 2, 4)
     sharp = ((box[..., 3] - box[..., 2]) <= VELOCITY_WIDTH).all(1)
     gone = (out & ~seen)[prior.source] & sharp
-    return cells[gone, 0], boxes[gone], torch.ones(int(gone.sum()), dtype=torch.bool, device=boxes.device)
+    return cells[gone, 0], moved[gone], reflects[gone], torch.ones(int(gone.sum()), dtype=torch.bool,
+                                                                   device=boxes.device)  # fmt: skip
 
 
 def _moved(boxes: torch.Tensor, n: int) -> tuple[torch.Tensor, torch.Tensor]:

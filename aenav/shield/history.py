@@ -14,7 +14,7 @@ from aenav.shield.hidden import Hidden, hide
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import LEVELS, PRIOR_LEVELS, Tracks, summed, track
 from aenav.shield.walls import wall_cells
-from aenav.task.config import check_int
+from aenav.task.config import check_bool, check_int
 from aenav.task.window import paste_around, window_around
 
 _UNMADE = object()
@@ -35,8 +35,7 @@ class GridHistory:
         check_int("settle", settle, minimum=1)
         check_int("depth", depth, minimum=3)
         check_int("levels", levels, minimum=0)
-        if not isinstance(carry, bool):
-            raise ValueError(f"carry must be a bool, got {carry!r}")
+        check_bool("carry", carry)
         if track_radius is not None:
             check_int("track_radius", track_radius, minimum=0)
         if track_bins is not None:

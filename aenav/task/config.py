@@ -125,6 +125,12 @@ def check_int(name: str, value: Any, *, minimum: int) -> None:
         raise ValueError(f"{name} must be an integer ≥ {minimum}, got {value!r}")
 
 
+def check_bool(name: str, value: Any) -> None:
+    """``value`` True or False, else a ValueError naming ``name``."""
+    if not isinstance(value, bool):
+        raise ValueError(f"{name} must be true or false, got {value!r}")
+
+
 def check_real(name: str, value: Any, *, positive: bool) -> None:
     """A finite real ``value`` > 0 (``positive``) or ≥ 0, else a ValueError naming ``name``."""
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
