@@ -16,13 +16,10 @@ is the same under any policy, and the count is exact for every planner. Two coun
 
 from __future__ import annotations
 
-import argparse
-import json
-import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import torch
+from jobs import pool_and_command, write
 
 from aenav.evaluation.suites import make_suites
 from aenav.shield.history import GridHistory
@@ -78,17 +75,13 @@ def suites(names: tuple[str, ...]) -> list[dict]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--jobs", type=int, default=1, help="processes (one thread each)")
-    args = parser.parse_args()
-    with ProcessPoolExecutor(args.jobs) as pool:
+    pool, command = pool_and_command(__doc__, __file__)
+    with pool:
         training = pool.map(training_like, SPEEDS)
         committed = pool.map(suites, SUITES)
         training, committed = list(training), [row for rows in committed for row in rows]
-    command = "python sota_runs/navigation/levers/walls/false_walls.py" + (f" --jobs {args.jobs}" * (args.jobs > 1))
     record = {"command": command, "episodes": EPISODES, "seeds": list(SEEDS), "training_like": training,
               "suites": committed}  # fmt: skip
-    (HERE / "false_walls.json").write_text(json.dumps(record, indent=1))
     total = len(SEEDS) * EPISODES
     lines = [f"# {__doc__.splitlines()[0]}", "", f"`{command}` (torch {torch.__version__}). Every grid of 200 steps "
              f"per episode; an episode counts where some wall is inferred at any of its grids.", "",
@@ -102,8 +95,7 @@ def main() -> None:
     lines += ["", f"The committed suites' episodes ({EPISODES:,} per suite) at `walls={WALL_AFTER}`:", "",
               "| `--suites` | suite | episodes with a wall | robot-steps |", "| --- | --- | ---: | ---: |"]  # fmt: skip
     lines += [f"| {r['suites']} | {r['suite']} | {r['episodes']} | {r['robot_steps']} |" for r in committed]
-    (HERE / "false_walls.md").write_text("\n".join(lines) + "\n")
-    print(f"wrote {HERE / 'false_walls.md'}", file=sys.stderr)
+    write(HERE, "false_walls", record, lines)
 
 
 if __name__ == "__main__":

@@ -10,13 +10,10 @@ classical planner and the shielded configuration on the ``walled`` suite's first
 
 from __future__ import annotations
 
-import argparse
-import json
-import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import torch
+from jobs import pool_and_command, write
 
 from aenav.evaluation.policies import load_policy
 from aenav.evaluation.rollout import rollout
@@ -54,19 +51,14 @@ def classify(spec: str) -> list[dict]:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--jobs", type=int, default=1, help="processes (one thread each)")
-    args = parser.parse_args()
-    with ProcessPoolExecutor(args.jobs) as pool:
+    pool, command = pool_and_command(__doc__, __file__)
+    with pool:
         rows = [row for rows in pool.map(classify, POLICIES) for row in rows]
-    command = "python sota_runs/navigation/levers/walls/ghosts.py" + (f" --jobs {args.jobs}" * (args.jobs > 1))
-    (HERE / "ghosts.json").write_text(json.dumps({"command": command, "rows": rows}, indent=1))
     lines = [f"# {__doc__.splitlines()[0]}", "", f"`{command}` (torch {torch.__version__}): the `walled` suite's first "
              f"{EPISODES} episodes each.", "", "| policy | suite | collisions | of them, out of a wall a step before |",
              "| --- | --- | ---: | ---: |"]  # fmt: skip
     lines += [f"| `{r['policy']}` | {r['suite']} | {r['collisions']} | {r['out_of_a_wall']} |" for r in rows]
-    (HERE / "ghosts.md").write_text("\n".join(lines) + "\n")
-    print(f"wrote {HERE / 'ghosts.md'}", file=sys.stderr)
+    write(HERE, "ghosts", {"command": command, "rows": rows}, lines)
 
 
 if __name__ == "__main__":

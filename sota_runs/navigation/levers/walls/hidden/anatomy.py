@@ -12,17 +12,17 @@ and whether any earlier grid showed it outside the walls.
 
 from __future__ import annotations
 
-import argparse
 import collections
-import json
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import torch
 
 from aenav.evaluation.policies import load_policy
 from aenav.evaluation.suites import make_suites
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the walls lever: its scripts' command line
+from jobs import pool_and_command, write
 
 HERE = Path(__file__).resolve().parent
 EPISODES = 200
@@ -75,14 +75,9 @@ def _cells(obstacles: torch.Tensor, cfg) -> torch.Tensor:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--jobs", type=int, default=1, help="processes (one thread each)")
-    args = parser.parse_args()
-    with ProcessPoolExecutor(args.jobs) as pool:
+    pool, command = pool_and_command(__doc__, __file__)
+    with pool:
         rows = [r for rows in pool.map(run, ROWS) for r in rows]
-    command = "python sota_runs/navigation/levers/walls/hidden/anatomy.py" + (f" --jobs {args.jobs}" * (args.jobs > 1))
-    (HERE / "anatomy.json").write_text(json.dumps({"command": command, "torch": torch.__version__, "rows": rows},
-                                                  indent=1))  # fmt: skip
     lines = [f"# {__doc__.splitlines()[0]}", "", f"`{command}` (torch {torch.__version__}): the `walled` suite's "
              f"first {EPISODES} episodes each. Collisions by the check that passed the fatal step; *in a wall*: the "
              "obstacle was in a wall a step before; *seen*: some earlier grid showed it outside the walls.", "",
@@ -97,8 +92,7 @@ def main() -> None:
         detail = "; ".join(f"{check}: {a} / {b} / {c}" for check, (a, b, c) in by.items())
         lines.append(f"| {r['row']} (`{r['policy']}`) | {r['suite']} | {r['success'] / r['episodes']:.1%} | {total} "
                      f"| {detail} |")  # fmt: skip
-    (HERE / "anatomy.md").write_text("\n".join(lines) + "\n")
-    print(f"wrote {HERE / 'anatomy.md'}", file=sys.stderr)
+    write(HERE, "anatomy", {"command": command, "torch": torch.__version__, "rows": rows}, lines)
 
 
 if __name__ == "__main__":

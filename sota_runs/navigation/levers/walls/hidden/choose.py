@@ -19,10 +19,7 @@ suite's. This chose ``PLACE_WIDTH``; the suite's figures are ``eval.md``.
 
 from __future__ import annotations
 
-import argparse
-import json
 import sys
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import torch
@@ -33,6 +30,9 @@ from aenav.evaluation.rollout import rollout
 from aenav.evaluation.suites import WALLED
 from aenav.task import NavConfig, NavTask
 from aenav.task.outcomes import OUTCOMES
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the walls lever: its scripts' command line
+from jobs import pool_and_command, write
 
 HERE = Path(__file__).resolve().parent
 EPISODES = 200
@@ -61,14 +61,9 @@ def run(row: tuple[str, str, bool, float]) -> dict:
 
 
 def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--jobs", type=int, default=1, help="processes (one thread each)")
-    args = parser.parse_args()
-    with ProcessPoolExecutor(args.jobs) as pool:
+    pool, command = pool_and_command(__doc__, __file__)
+    with pool:
         rows = list(pool.map(run, ROWS))
-    command = "python sota_runs/navigation/levers/walls/hidden/choose.py" + (f" --jobs {args.jobs}" * (args.jobs > 1))
-    (HERE / "choose.json").write_text(json.dumps({"command": command, "torch": torch.__version__, "rows": rows},
-                                                 indent=1))  # fmt: skip
     names = list(rows[0]["suites"])
     lines = [f"# {__doc__.splitlines()[0]}", "", f"`{command}` (torch {torch.__version__}): `shield:astar`, env seeds "
              f"{', '.join(map(str, SEEDS))}, {EPISODES} episodes each; success (collision, timeout).", "",
@@ -76,8 +71,7 @@ def main() -> None:
     for r in rows:
         cells = [f"{s['success']:.1%} ({s['collision']:.1%}, {s['truncated']:.1%})" for s in r["suites"].values()]
         lines.append(f"| {r['row']} | " + " | ".join(cells) + " |")
-    (HERE / "choose.md").write_text("\n".join(lines) + "\n")
-    print(f"wrote {HERE / 'choose.md'}", file=sys.stderr)
+    write(HERE, "choose", {"command": command, "torch": torch.__version__, "rows": rows}, lines)
 
 
 if __name__ == "__main__":
