@@ -9,7 +9,9 @@ static; one that sees only grids infers them. A wall here is a cell occupied in 
 episode so far, at least ``after`` of them, in a straight run of at least :data:`RUN` such cells
 along a row or a column, or joined to one through at most :data:`GROW` more such cells (a wall's
 short pieces between a door and a junction). A scattered obstacle standing still is one such cell,
-and four in a line are rare on the paper's maps.
+and four in a line are rare on the paper's maps. Where an episode has such a run, it is a map with
+walls, and a still piece of three or more cells (:data:`JOINED`) is a wall too: a wall's pieces between
+two doors are often shorter than a run, and read as a file of obstacles they shut both doors.
 
 Walls are taken as occupied at every step ahead and are no motion sources, nor feeders of the sources
 beside them (a source there may start from the carried hulls, :func:`~aenav.shield.tracked.track`'s
@@ -30,6 +32,12 @@ RUN = 4
 GROW = 2
 """Steps (8-neighbours, through still cells) by which a wall takes in the still cells joined to it."""
 
+JOINED: int | None = 2
+"""Still 8-neighbours (the map's border counts) that make a still cell a wall, where the episode has a run of
+:data:`RUN`: every piece of three or more cells has one with two (a chain's middle), and :data:`GROW` takes in
+the rest. Lone still cells and pairs off the border stay obstacles. None: runs alone (a lever may change it:
+``sota_runs/navigation/levers/walls/pieces/``)."""
+
 WALL_AFTER = 12
 """Grids of an episode after which the tracked planners and the shield take its still runs for walls
 (``walls=``). Chosen on training-like scatter maps (env seeds 7-11, 1,000 episodes each, every grid of 200
@@ -40,7 +48,8 @@ steps): after 8 grids, runs of obstacles that stood still were taken for walls i
 
 def wall_cells(still: torch.Tensor) -> torch.Tensor:
     """``[B, N, N]`` bool: the cells of ``still`` (occupied in every grid so far, ``[B, N, N]`` bool) that
-    lie in a row or column run of :data:`RUN` of them, grown by :data:`GROW` steps within ``still``."""
+    lie in a row or column run of :data:`RUN` of them, or (in the episodes with such a run) have :data:`JOINED`
+    still neighbours, grown by :data:`GROW` steps within ``still``."""
     x = still[:, None].float()  # [B, 1, N, N]
     ring = F.pad(x, (1, 1, 1, 1), value=1.0)  # the map's border counts as a wall's cell (a piece ending on it)
     walls = torch.zeros_like(ring)
@@ -50,6 +59,10 @@ def wall_cells(still: torch.Tensor) -> torch.Tensor:
         pad = (RUN - 1, RUN - 1, 0, 0) if kernel[0] == 1 else (0, 0, RUN - 1, RUN - 1)
         walls = walls.maximum(F.max_pool2d(F.pad(start, pad), kernel, stride=1))
     walls = walls[..., 1:-1, 1:-1] * x
+    if JOINED is not None:  # a map with walls: its short pieces too
+        neighbours = F.avg_pool2d(ring, 3, stride=1) * 9 - x  # [B, 1, N, N]: still 8-neighbours, the border's too
+        pieces = (neighbours > JOINED - 0.5) * x * walls.flatten(1).amax(1)[:, None, None, None]
+        walls = walls.maximum(pieces)
     for _ in range(GROW):
         walls = F.max_pool2d(walls, 3, stride=1, padding=1) * x
     return walls[:, 0] > 0.5

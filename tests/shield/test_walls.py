@@ -7,6 +7,7 @@ import math
 import pytest
 import torch
 
+import aenav.shield.walls as walls_module
 from aenav.evaluation import rollout
 from aenav.planners import TrackedPlanner
 from aenav.shield import SafetyShield
@@ -25,10 +26,11 @@ def _still(*cells: tuple[int, slice | int, slice | int]) -> torch.Tensor:
 
 
 def test_a_run_is_a_wall_and_a_scattered_cell_is_not():
-    still = _still((0, 2, slice(1, 1 + RUN)), (0, 7, 7), (0, 5, slice(4, 4 + RUN - 1)))
+    still = _still((0, 2, slice(1, 1 + RUN)), (0, 7, 7))
     walls = wall_cells(still)[0]
     assert walls[2, 1 : 1 + RUN].all()
-    assert not walls[7, 7] and not walls[5].any()
+    assert not walls[7, 7]
+    assert not wall_cells(_still((0, 5, slice(4, 4 + RUN - 1))))[0].any()  # short of a run, on a map without one
 
 
 def test_a_piece_ending_on_the_border_and_a_stub_joined_to_a_wall_are_walls():
@@ -37,6 +39,23 @@ def test_a_piece_ending_on_the_border_and_a_stub_joined_to_a_wall_are_walls():
     assert walls[5, : RUN - 1].all()  # the border's cell beyond makes the run
     assert walls[3, 3 + RUN]  # diagonal to the run's end: joined
     assert not wall_cells(_still((0, 8, slice(0, RUN - 2))))[0].any()
+
+
+def test_where_a_map_has_walls_its_short_pieces_are_walls_and_lone_still_cells_are_not():
+    # a wall, a piece of three between two doors, an L of three, a pair and a lone cell (off the border)
+    pieces = ((0, 1, slice(2, 2 + RUN)), (0, 3, slice(4, 7)), (0, 6, 2), (0, 6, 3), (0, 7, 2), (0, 8, slice(6, 8)),
+              (0, 5, 8))  # fmt: skip
+    walls = wall_cells(_still(*pieces))[0]
+    assert walls[3, 4:7].all() and walls[6, 2:4].all() and walls[7, 2]
+    assert not walls[8, 6:8].any() and not walls[5, 8]
+    without_run = wall_cells(_still(*pieces[1:]))[0]  # no run of RUN: a map of obstacles, none of them a wall
+    assert not without_run.any()
+
+
+def test_without_joined_pieces_only_the_runs_are_walls(monkeypatch):
+    monkeypatch.setattr(walls_module, "JOINED", None)
+    walls = wall_cells(_still((0, 1, slice(2, 2 + RUN)), (0, 3, slice(4, 7))))[0]
+    assert walls[1, 2 : 2 + RUN].all() and not walls[3].any()
 
 
 def _room_grids(steps: int, door: tuple[int, int] = (18, 20)) -> list[torch.Tensor]:
