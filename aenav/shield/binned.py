@@ -23,6 +23,7 @@ from collections.abc import Sequence
 
 import torch
 
+from aenav.shield.hidden import Hidden
 from aenav.shield.tracked import (
     _EPS,
     _FACES,
@@ -67,9 +68,13 @@ class BinnedTracks(Tracks):
 def track_binned(frames: Sequence[torch.Tensor], *, sources: torch.Tensor | None = None, speed: float = 1.0,
                  levels: int = LEVELS, prior: Tracks | None = None, prior_levels: int = PRIOR_LEVELS,
                  tables: Sequence[torch.Tensor] | None = None, bins: int = BINS,
-                 walls: torch.Tensor | None = None) -> BinnedTracks:  # fmt: skip
+                 walls: torch.Tensor | None = None, emerged: Hidden | None = None) -> BinnedTracks:  # fmt: skip
     """:func:`~aenav.shield.tracked.track`, a source's hypotheses kept per velocity bin (module doc).
-    A ``prior`` that is not :class:`BinnedTracks` of the same ``bins`` is not carried."""
+    A ``prior`` that is not :class:`BinnedTracks` of the same ``bins`` is not carried. ``emerged``: boxes (in map
+    cells, a step on) of obstacles that may have stepped out of a wall (:func:`~aenav.shield.hidden.emerged`),
+    carried as the prior's are, into the sources they reach: a source out of a wall starts from where the
+    obstacle followed in there is, not from scratch (not sound: another obstacle may have been in the wall
+    unseen, as :mod:`~aenav.shield.hidden` says)."""
     check_track(frames, speed, levels, prior_levels, prior, tables)
     check_int("bins", bins, minimum=1)
     grids = torch.stack([f > 0.5 for f in frames])  # [H, B, N, N]
@@ -83,7 +88,7 @@ def track_binned(frames: Sequence[torch.Tensor], *, sources: torch.Tensor | None
         return BinnedTracks(cells, unit, boxes, batch, n, warm, bins)
     cold = unit
     if isinstance(prior, BinnedTracks) and prior.bins == bins:
-        warm, piece_unit, pieces = _carried_pieces(cells, _unwalled(grids[-2], walls), prior, n)
+        warm, piece_unit, pieces = _carried_pieces(cells, _unwalled(grids[-2], walls), prior, n, emerged)
         cold = (~warm).nonzero().squeeze(1)
         unit, boxes = _merge(torch.cat([piece_unit, cold]), torch.cat([pieces, boxes[cold]]), bins, speed)
     past = _Past.of(grids, tables, boxes.dtype)
@@ -161,13 +166,18 @@ def _merge(unit: torch.Tensor, boxes: torch.Tensor, bins: int, speed: float, one
 _REACH = torch.tensor([[dr, dc] for dr in range(3) for dc in range(3)])
 """The cells a moved box can reach, from the cell of its lowest corner (it is under two cells wide)."""
 
+_REACH_HIDDEN = torch.tensor([[dr, dc] for dr in range(4) for dc in range(4)])
+"""The cells an emerged box can reach, from the cell of its lowest corner (it is under three cells wide: at most
+:data:`~aenav.shield.hidden.PLACE_WIDTH`, plus a step at :data:`~aenav.shield.hidden.VELOCITY_WIDTH`)."""
 
-def _carried_pieces(cells: torch.Tensor, before: torch.Tensor, prior: BinnedTracks, n: int
-                    ) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:  # fmt: skip
+
+def _carried_pieces(cells: torch.Tensor, before: torch.Tensor, prior: BinnedTracks, n: int,
+                    emerged: Hidden | None = None) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor]:  # fmt: skip
     """Whether each source may start from the carried boxes ``[M]`` (every occupied cell around it in
     the grid ``before`` was a source of ``prior``, none of whose boxes may have reflected since, and some
-    box reaches it), and the pieces for those that may: each box of ``prior`` moved a step on and cut
-    into the cells it reaches, as their sources ``[P]`` and boxes ``[P, 8]``."""
+    box, or some box of ``emerged``, reaches it), and the pieces for those that may: each box of ``prior``
+    moved a step on (and each of ``emerged``) cut into the cells it reaches, as their sources ``[P]`` and
+    boxes ``[P, 8]``."""
     _, index, known, unknown = _neighbours(cells, before, prior, n)
     box = prior.hull.view(-1, 2, 4)  # [U, axis, (place lo, hi, velocity lo, hi)]
     here = prior.cells[prior.unit, 1:].to(box.dtype)  # [U, 2]
@@ -176,21 +186,32 @@ def _carried_pieces(cells: torch.Tensor, before: torch.Tensor, prior: BinnedTrac
     reflects = torch.zeros(len(prior.cells) + 1, dtype=torch.bool, device=cells.device)  # a last one for index −1
     reflects[prior.unit[((lo <= 0) | (hi >= n)).any(1)]] = True
     reflected = (known & reflects[index]).any(1)
-    at = lo.floor().long()[:, None] + _REACH.to(cells.device)  # [U, 9, 2]
-    reached = (at <= hi.floor().long()[:, None]).all(-1) & ((at >= 0) & (at < n)).all(-1)
     spot = torch.full((before.numel(),), -1, dtype=torch.long, device=cells.device)
     spot[(cells[:, 0] * n + cells[:, 1]) * n + cells[:, 2]] = torch.arange(len(cells), device=cells.device)
-    batch = prior.cells[prior.unit, 0]
-    source = spot[(batch[:, None] * n + at[..., 0].clamp(0, n - 1)) * n + at[..., 1].clamp(0, n - 1)]  # [U, 9]
-    reached &= source >= 0
+    parts = [_cut(box, lo, hi, prior.cells[prior.unit, 0], spot, n, _REACH)]
+    if emerged is not None and len(emerged):  # in map cells already, a step on
+        ebox = emerged.boxes.view(-1, 2, 4)
+        parts.append(_cut(ebox, ebox[..., 0] - _EPS, ebox[..., 1] + _EPS, emerged.batch, spot, n, _REACH_HIDDEN))
+    source, pieces = (torch.cat(x) for x in zip(*parts, strict=True))
     reaches = torch.zeros(len(cells), dtype=torch.bool, device=cells.device)
-    reaches[source[reached]] = True
+    reaches[source] = True
     warm = ~unknown & ~reflected & reaches
+    use = warm[source]
+    return warm, source[use], pieces[use]
+
+
+def _cut(box: torch.Tensor, lo: torch.Tensor, hi: torch.Tensor, batch: torch.Tensor, spot: torch.Tensor, n: int,
+         reach: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:  # fmt: skip
+    """Boxes ``[U, 2, 4]`` whose obstacles are now within ``lo``..``hi`` ``[U, 2]`` (map cells), cut into the
+    sources' cells they reach (``spot``: each map cell's source, −1 for none; ``reach`` the cells from the lowest
+    corner's): the pieces' sources ``[P]`` and boxes ``[P, 8]``, places in their cells."""
+    at = lo.floor().long()[:, None] + reach.to(box.device)  # [U, R, 2]
+    reached = (at <= hi.floor().long()[:, None]).all(-1) & ((at >= 0) & (at < n)).all(-1)
+    source = spot[(batch[:, None] * n + at[..., 0].clamp(0, n - 1)) * n + at[..., 1].clamp(0, n - 1)]  # [U, R]
+    reached &= source >= 0
     which, slot = reached.nonzero().unbind(1)
     pieces = box[which].clone()
     corner = at[which, slot].to(box.dtype)
     pieces[..., 0] = (lo[which] - corner).clamp(0, 1)
     pieces[..., 1] = (hi[which] - corner).clamp(0, 1)
-    source = source[which, slot]
-    use = warm[source]
-    return warm, source[use], pieces[use].flatten(1)
+    return source[which, slot], pieces.flatten(1)

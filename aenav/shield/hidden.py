@@ -10,7 +10,10 @@ step). Each grid it is moved a step on and refined against what the grids say: n
 (were it out of one, it would be seen, and tracked as any other), and in the older frames it was in
 an occupied cell, as :func:`~aenav.shield.tracked.track` tests its boxes. A box none of whose
 hypotheses is in a wall is dropped. Boxes enter from the tracks of the grid before the newest
-(``prior``): those of a source out of the walls whose obstacle may now be in one.
+(``prior``): those of a source out of the walls whose obstacle may now be in one. Where a box, moved on, reaches
+an occupied cell out of the walls, the obstacle may be the one that stepped out there (:func:`emerged`): the
+tracker starts that source from the box (``GridHistory.emerge``), not from scratch, where the wall's cells would
+let it have come out at any speed.
 
 Not sound, by choice: only a source seen nowhere a step later goes in (one that may also have
 walked on beside the wall is taken to have), only one whose velocity is known closely
@@ -97,6 +100,19 @@ def hide(hidden: Hidden | None, prior: Tracks | None, frames: list[torch.Tensor]
     if not bool(alive.any()):
         return None
     return Hidden(batch[alive], boxes[alive])
+
+
+def emerged(hidden: Hidden | None, now: torch.Tensor, walls: torch.Tensor) -> Hidden | None:
+    """The boxes of ``hidden`` (those of the grid before the newest) moved a step on that may have stepped out of
+    the walls (``[B, N, N]`` bool) into a cell occupied ``now`` (``[B, N, N]`` bool): where an obstacle that went in
+    is, if it is the one that came out there (None if none). Tracked from scratch, an obstacle that steps out of
+    a wall may have come out at any speed (the wall's cells are occupied in every older frame); its carried box
+    says which (:func:`~aenav.shield.binned.track_binned`'s ``emerged``)."""
+    if hidden is None or not len(hidden):
+        return None
+    boxes, reflects = _moved(hidden.boxes, walls.shape[-1])
+    out = _touches(boxes, hidden.batch, now & ~walls) & ~reflects
+    return Hidden(hidden.batch[out], boxes[out]) if bool(out.any()) else None
 
 
 def _gone_in(prior: Tracks, now: torch.Tensor, walls: torch.Tensor) -> tuple[torch.Tensor, ...]:

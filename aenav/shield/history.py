@@ -10,7 +10,7 @@ from functools import partial
 import torch
 
 from aenav.shield.binned import track_binned
-from aenav.shield.hidden import Hidden, hide
+from aenav.shield.hidden import Hidden, emerged, hide
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import LEVELS, PRIOR_LEVELS, Tracks, summed, track
 from aenav.shield.walls import wall_cells
@@ -61,8 +61,12 @@ class GridHistory:
         self._hidden: Hidden | None = None  # obstacles tracked into walls (:mod:`aenav.shield.hidden`)
         self._hidden_at: torch.Tensor | None = None  # [B]: grids seen when they were made
         self._hidden_for: torch.Tensor | None = None  # the newest frame they were made for
+        self._emerged: Hidden | None = None  # the hidden boxes of the grid before that may have stepped out
         self.prior_levels = PRIOR_LEVELS  # the refinements of a carried hull (a lever may change it)
         self.warm_walls = True
+        self.emerge = True
+        """Among :attr:`walls`, a source that a hidden obstacle may have stepped out into starts from its box
+        (:func:`~aenav.shield.hidden.emerged`; binned tracks only); False: from scratch (a lever may change it)."""
         """Among :attr:`walls`, a source beside a wall may start from the carried hulls (its wall cells fed it
         nothing untracked: :func:`track`'s ``walls``); False: from scratch, as before (a lever may change it)."""
         self.frames: list[torch.Tensor] = []
@@ -84,7 +88,7 @@ class GridHistory:
     def reset(self) -> None:
         self.frames, self.moving, self._changed, self._seen, self._fresh = [], None, None, None, None
         self._walls, self._still = None, None
-        self._hidden = self._hidden_at = self._hidden_for = None
+        self._hidden = self._hidden_at = self._hidden_for = self._emerged = None
         self._tracks, self._tracks_at, self._tables, self._made = None, None, {}, None
 
     def state_dict(self) -> dict:
@@ -122,6 +126,7 @@ class GridHistory:
             self._tracks, self._tracks_at = self._tracks.rows(mask), self._tracks_at[mask]
         if self._hidden_at is not None:
             self._hidden = None if self._hidden is None else self._hidden.rows(mask)
+            self._emerged = None if self._emerged is None else self._emerged.rows(mask)
             self._hidden_at, self._hidden_for = self._hidden_at[mask], self.frames[-1] if self.frames else None
 
     def restart(self, rows: torch.Tensor) -> None:
@@ -208,7 +213,7 @@ class GridHistory:
         """The memory of the robots ``rows`` alone (a view for planning part of the batch)."""
         part = GridHistory(self.settle, self.depth, self.levels, self.carry, self.track_radius, self.track_bins,
                            self.wall_after)  # fmt: skip
-        part.prior_levels, part.warm_walls = self.prior_levels, self.warm_walls
+        part.prior_levels, part.warm_walls, part.emerge = self.prior_levels, self.warm_walls, self.emerge
         part.frames = [f[rows] for f in self.frames]
         if self.moving is not None:
             part.moving, part._changed = self.moving[rows], self._changed[rows]
@@ -221,6 +226,7 @@ class GridHistory:
         if self._hidden_at is not None and ascending:
             mask = torch.zeros_like(self._hidden_at, dtype=torch.bool).index_fill(0, rows, True)
             part._hidden = None if self._hidden is None else self._hidden.rows(mask)
+            part._emerged = None if self._emerged is None else self._emerged.rows(mask)
             part._hidden_at = self._hidden_at[rows]
             part._hidden_for = part.frames[-1] if self._hidden_for is self.frames[-1] else None
         return part
@@ -263,18 +269,21 @@ class GridHistory:
             if self.carry and tracks is not None:
                 self._tracks, self._tracks_at = tracks, self._seen.clone()
                 if walls is not None and peer["walls"] is not None and torch.equal(walls, peer["walls"]):
-                    ghosts = self._take_hidden(peer["hidden"])  # the same tracks into the same walls
+                    ghosts = self._take_hidden(peer["hidden"], peer["emerged"])  # the same tracks into the same walls
             if peer["out"] is not None:
                 within = near <= reach
                 out = [b & within for b in peer["out"][: len(steps)]]
                 apart = None if peer["apart"] is None else [b & within for b in peer["apart"][: len(steps)]]
                 self._made = {"call": call, "tracks": tracks, "out": out, "walls": walls, "hidden": ghosts,
-                              "apart": apart}  # fmt: skip
+                              "emerged": self._emerged_now, "apart": apart}  # fmt: skip
                 return self._with_hidden(out, apart, hidden)
         if walls is not None and self.carry and ghosts is None:
             ghosts = self._hidden_now(prior, walls)
         if sources is not None and tracks is None:
-            tracker = track if self.track_bins is None else partial(track_binned, bins=self.track_bins)
+            tracker = track
+            if self.track_bins is not None:
+                out_of_walls = self._emerged_now if walls is not None and self.carry and self.emerge else None
+                tracker = partial(track_binned, bins=self.track_bins, emerged=out_of_walls)
             tracks = tracker(self.frames, sources=sources, levels=self.levels, prior=prior,
                              prior_levels=self.prior_levels, tables=self._summed(),
                              walls=walls if self.warm_walls else None)  # fmt: skip
@@ -290,7 +299,8 @@ class GridHistory:
             out = [b | held for b in out]
             if ghosts is not None and len(ghosts):
                 apart = [h & within for h in ghosts.bound(tuple(steps), len(centre), n)]
-        self._made = {"call": call, "tracks": tracks, "out": out, "walls": walls, "hidden": ghosts, "apart": apart}
+        self._made = {"call": call, "tracks": tracks, "out": out, "walls": walls, "hidden": ghosts,
+                      "emerged": self._emerged_now, "apart": apart}  # fmt: skip
         return self._with_hidden(out, apart, hidden)
 
     def _with_hidden(self, out: list[torch.Tensor], apart: list[torch.Tensor] | None, hidden: bool
@@ -309,10 +319,18 @@ class GridHistory:
         if old is not None:
             ok = self._hidden_at == self._seen - 1 if len(self._hidden_at) == len(self._seen) else None
             old = None if ok is None else old if bool(ok.all()) else old.rows(ok, renumber=False)
-        return self._take_hidden(hide(old, prior, self.frames, walls, self._summed()))
+        out = emerged(old, self.frames[-1] > 0.5, walls)
+        return self._take_hidden(hide(old, prior, self.frames, walls, self._summed()), out)
 
-    def _take_hidden(self, hidden: Hidden | None) -> Hidden | None:
+    @property
+    def _emerged_now(self) -> Hidden | None:
+        """:func:`emerged` at the newest grid (None where the hidden boxes were made for an older one)."""
+        return self._emerged if self.frames and self._hidden_for is self.frames[-1] else None
+
+    def _take_hidden(self, hidden: Hidden | None, out: Hidden | None = None) -> Hidden | None:
+        """Keep ``hidden`` (and ``out``, those of the grid before that may have stepped out) for the newest grid."""
         self._hidden, self._hidden_at, self._hidden_for = hidden, self._seen.clone(), self.frames[-1]
+        self._emerged = out
         return hidden
 
     def _reachable_around(self, centre: torch.Tensor, steps: tuple[int, ...], cell_size: float, reach: int,
@@ -351,12 +369,14 @@ class GridHistory:
             if torch.equal(sources, their_sources) and same_prior:
                 tracks = made["tracks"]
         if (sources is None) != (their_sources is None) or (sources is not None and tracks is None):
-            return {"tracks": tracks, "out": None, "walls": made["walls"], "hidden": made["hidden"], "apart": None}
+            return {"tracks": tracks, "out": None, "walls": made["walls"], "hidden": made["hidden"],
+                    "emerged": made["emerged"], "apart": None}  # fmt: skip
         takes = (centre.shape == their_centre.shape and torch.equal(centre, their_centre) and exempt == their_exempt
                  and steps == their_steps[: len(steps)] and reach <= their_reach)  # fmt: skip
         out = made["out"] if takes else None
         apart = made["apart"] if takes else None
-        return {"tracks": tracks, "out": out, "walls": made["walls"], "hidden": made["hidden"], "apart": apart}
+        return {"tracks": tracks, "out": out, "walls": made["walls"], "hidden": made["hidden"],
+                "emerged": made["emerged"], "apart": apart}  # fmt: skip
 
     def _summed(self) -> list[torch.Tensor]:
         """The summed tables of the frames but the newest, each made once while it stays remembered (a

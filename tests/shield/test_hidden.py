@@ -78,6 +78,25 @@ def test_a_source_beside_a_wall_starts_from_the_carried_hulls():
     assert widths[True] < widths[False]
 
 
+def test_an_obstacle_stepping_out_of_a_wall_starts_from_its_hidden_box():
+    grids, cells = _crossing(60)
+    out = next(t for t, (row, _) in enumerate(cells) if row >= WALL[1])  # its first grid out of the wall again
+    robot = _robot(WALL[1] + 2, cells[out][1])
+    widths = {}
+    for emerge in (True, False):
+        history = GridHistory(depth=8, carry=True, track_bins=8, walls=WALL_AFTER)
+        history.emerge = emerge
+        for grid in grids[: out + 1]:
+            history.update(grid)
+            bounds = _bounds(history, robot)
+        tracks = history._tracks
+        source = (tracks.cells[:, 1:] == torch.tensor(cells[out])).all(1)
+        assert bool(tracks.carried[source].all()) == emerge  # from the box it went in with, or from scratch
+        assert bounds[0][0][cells[out + 1]] and bounds[1][0][cells[out + 2]]  # sound for it either way
+        widths[emerge] = int(bounds[1].sum())
+    assert widths[True] < widths[False]
+
+
 def test_hidden_obstacles_follow_their_robots():
     boxes = torch.tensor([[1.2, 1.4, 0.5, 0.5, 3.2, 3.4, 0.0, 0.0]]).repeat(3, 1)
     hidden = Hidden(torch.tensor([0, 2, 2]), boxes)

@@ -1,14 +1,25 @@
-"""What the walls levers' scripts share: ``--jobs`` processes, the command as their reports name it, the reports."""
+"""What the walls levers' scripts share: ``--jobs`` processes, the command as their reports name it, the reports,
+and the training-like episodes that their choices are made on."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import sys
+from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+from aenav.evaluation.rollout import rollout
+from aenav.evaluation.suites import WALLED
+from aenav.task import NavConfig, NavTask
+from aenav.task.outcomes import OUTCOMES
+
 ROOT = Path(__file__).resolve().parents[4]
+SEEDS = (7, 8, 9, 10)
+"""Env seeds of the training-like episodes that the walls levers choose on, one per ``walled`` suite (never its own)."""
+EPISODES = 200
+"""Episodes per training-like seed."""
 
 
 def pool_and_command(doc: str, script: str) -> tuple[ProcessPoolExecutor, str]:
@@ -26,3 +37,28 @@ def write(folder: Path, stem: str, record: dict, lines: list[str]) -> None:
     (folder / f"{stem}.json").write_text(json.dumps(record, indent=1))
     (folder / f"{stem}.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {folder / f'{stem}.md'}", file=sys.stderr)
+
+
+def training_like(policy: Callable[[], object], seeds: Sequence[int], episodes: int) -> dict[str, dict[str, float]]:
+    """Per ``walled`` suite (map kind and speed, in order), the outcome shares of ``policy()`` (a fresh one per suite)
+    on ``episodes`` of env seed ``seeds[i]``: maps like the suite's, never its episodes."""
+    out = {}
+    for seed, (kind, speed) in zip(seeds, WALLED, strict=True):
+        task = NavTask(NavConfig(moving=True, v_max=speed, map_kind=kind), seed=seed)
+        outcome = rollout(task, policy(), state=task.reset(episodes)).outcome
+        out[f"{kind}_{speed:g}"] = {o: float((outcome == i).float().mean()) for i, o in enumerate(OUTCOMES)}
+    return out
+
+
+def choice_lines(doc: str, command: str, torch_version: str, who: str, seeds: Sequence[int], episodes: int,
+                 rows: list[dict]) -> list[str]:  # fmt: skip
+    """A choice's report: one line per row (``rows[i]["row"]``, its ``"suites"`` as :func:`training_like` gives);
+    ``who`` (Markdown) says which planner the rows run."""
+    names = list(rows[0]["suites"])
+    lines = [f"# {doc.splitlines()[0]}", "", f"`{command}` (torch {torch_version}): {who}, env seeds "
+             f"{', '.join(map(str, seeds))}, {episodes} episodes each; success (collision, timeout).", "",
+             "| row | " + " | ".join(names) + " |", "| --- |" + " ---: |" * len(names)]  # fmt: skip
+    for r in rows:
+        cells = [f"{s['success']:.1%} ({s['collision']:.1%}, {s['truncated']:.1%})" for s in r["suites"].values()]
+        lines.append(f"| {r['row']} | " + " | ".join(cells) + " |")
+    return lines

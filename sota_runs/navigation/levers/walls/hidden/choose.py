@@ -26,17 +26,11 @@ import torch
 
 import aenav.shield.hidden as hidden_module
 from aenav.evaluation.policies import load_policy
-from aenav.evaluation.rollout import rollout
-from aenav.evaluation.suites import WALLED
-from aenav.task import NavConfig, NavTask
-from aenav.task.outcomes import OUTCOMES
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the walls lever: its scripts' command line
-from jobs import pool_and_command, write
+from jobs import EPISODES, SEEDS, choice_lines, pool_and_command, training_like, write
 
 HERE = Path(__file__).resolve().parent
-EPISODES = 200
-SEEDS = (7, 8, 9, 10)
 ROWS = (
     ("neither (the code before)", "shield[hidden=false]:astar", False, hidden_module.PLACE_WIDTH),
     ("warm", "shield[hidden=false]:astar", True, hidden_module.PLACE_WIDTH),
@@ -49,28 +43,21 @@ def run(row: tuple[str, str, bool, float]) -> dict:
     label, spec, warm, width = row
     torch.set_num_threads(1)
     hidden_module.PLACE_WIDTH = width
-    out = {"row": label, "policy": spec, "warm_walls": warm, "place_width": width, "suites": {}}
-    for seed, (kind, speed) in zip(SEEDS, WALLED, strict=True):
-        task = NavTask(NavConfig(moving=True, v_max=speed, map_kind=kind), seed=seed)
+
+    def policy():
         policy = load_policy(spec)[1]
         policy.history.warm_walls = warm
-        episodes = rollout(task, policy, state=task.reset(EPISODES))
-        share = {o: float((episodes.outcome == i).float().mean()) for i, o in enumerate(OUTCOMES)}
-        out["suites"][f"{kind}_{speed:g}"] = share
-    return out
+        return policy
+
+    suites = training_like(policy, SEEDS, EPISODES)
+    return {"row": label, "policy": spec, "warm_walls": warm, "place_width": width, "suites": suites}
 
 
 def main() -> None:
     pool, command = pool_and_command(__doc__, __file__)
     with pool:
         rows = list(pool.map(run, ROWS))
-    names = list(rows[0]["suites"])
-    lines = [f"# {__doc__.splitlines()[0]}", "", f"`{command}` (torch {torch.__version__}): `shield:astar`, env seeds "
-             f"{', '.join(map(str, SEEDS))}, {EPISODES} episodes each; success (collision, timeout).", "",
-             "| row | " + " | ".join(names) + " |", "| --- |" + " ---: |" * len(names)]  # fmt: skip
-    for r in rows:
-        cells = [f"{s['success']:.1%} ({s['collision']:.1%}, {s['truncated']:.1%})" for s in r["suites"].values()]
-        lines.append(f"| {r['row']} | " + " | ".join(cells) + " |")
+    lines = choice_lines(__doc__, command, torch.__version__, "`shield:astar`", SEEDS, EPISODES, rows)
     write(HERE, "choose", {"command": command, "torch": torch.__version__, "rows": rows}, lines)
 
 

@@ -1,0 +1,62 @@
+"""Among walls: an obstacle stepping out of a wall tracked from where its hidden box puts it, on training-like episodes.
+
+An obstacle that comes out of a wall is a new source, and no carried box reaches it (a wall's cells are no motion
+sources), so it was tracked from scratch; the wall's cells, occupied in every older frame, then let it have come out
+at any speed, and its bound is as wide as untracked for a few grids (``../hidden/anatomy.md``: most collisions left
+among walls were such boxed-in steps). Where the obstacle was followed into the wall (``aenav.shield.hidden``), its
+box moved a step on says where it is and how fast it goes: ``GridHistory.emerge`` lets a source that such a box
+reaches start from it, as from a carried box (``aenav.shield.hidden.emerged``, ``track_binned``'s ``emerged``). Not
+sound: another obstacle may have been in the wall unseen. It acts only where walls are inferred, so no committed
+figure on the paper's maps moves (``../false_walls.md``).
+
+Each row is a shielded planner on training-like episodes: env seeds 7-10 (one per map kind and speed, as
+``../pieces/choose.py``), ``EPISODES`` each, never the ``walled`` suite's; ``emerge`` off and on, the rest as
+committed. The suite's figures are ``shielded/eval.md`` and ``bare/eval.md``.
+
+    python sota_runs/navigation/levers/walls/emerged/choose.py [--jobs 2]   # -> choose.{md,json}
+"""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import torch
+
+from aenav.evaluation.policies import load_policy
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the walls lever: its scripts' command line
+from jobs import EPISODES, SEEDS, choice_lines, pool_and_command, training_like, write
+
+HERE = Path(__file__).resolve().parent
+FORECAST = "shield:forecast:sota_runs/navigation/final/forecast/seed0"
+POLICIES = (("shielded A*", "shield:astar"), ("shielded predictive_boxed", "shield:predictive_boxed"),
+            ("the shielded configuration", FORECAST))  # fmt: skip
+ROWS = tuple((f"{name}, emerge {'on' if on else 'off'}", spec, on) for name, spec in POLICIES for on in (False, True))
+
+
+def run(row: tuple[str, str, bool]) -> dict:
+    """One row: ``spec`` with ``emerge`` on or off in the shield's history and in its planner's, where it has one."""
+    label, spec, emerge = row
+    torch.set_num_threads(1)
+
+    def policy():
+        policy = load_policy(spec)[1]
+        for history in (policy.history, getattr(policy.policy, "history", None)):
+            if history is not None:
+                history.emerge = emerge
+        return policy
+
+    return {"row": label, "policy": spec, "emerge": emerge, "suites": training_like(policy, SEEDS, EPISODES)}
+
+
+def main() -> None:
+    pool, command = pool_and_command(__doc__, __file__)
+    with pool:
+        rows = list(pool.map(run, ROWS))
+    lines = choice_lines(__doc__, command, torch.__version__, "each row's shielded planner", SEEDS, EPISODES, rows)
+    write(HERE, "choose", {"command": command, "torch": torch.__version__, "rows": rows}, lines)
+
+
+if __name__ == "__main__":
+    main()
