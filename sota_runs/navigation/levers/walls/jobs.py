@@ -10,6 +10,8 @@ from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+import torch
+
 from aenav.evaluation.rollout import rollout
 from aenav.evaluation.suites import WALLED
 from aenav.task import NavConfig, NavTask
@@ -48,6 +50,16 @@ def training_like(policy: Callable[[], object], seeds: Sequence[int], episodes: 
         outcome = rollout(task, policy(), state=task.reset(episodes)).outcome
         out[f"{kind}_{speed:g}"] = {o: float((outcome == i).float().mean()) for i, o in enumerate(OUTCOMES)}
     return out
+
+
+def choose(doc: str, script: str, run: Callable[[tuple], dict], rows: Sequence[tuple], who: str, folder: Path) -> None:
+    """A choosing script's ``main``: ``run`` each of ``rows`` in the ``--jobs`` processes, and write choose.{md,json}
+    in ``folder`` (:func:`choice_lines`, ``who`` the planner the rows run)."""
+    pool, command = pool_and_command(doc, script)
+    with pool:
+        done = list(pool.map(run, rows))
+    lines = choice_lines(doc, command, torch.__version__, who, SEEDS, EPISODES, done)
+    write(folder, "choose", {"command": command, "torch": torch.__version__, "rows": done}, lines)
 
 
 def choice_lines(doc: str, command: str, torch_version: str, who: str, seeds: Sequence[int], episodes: int,

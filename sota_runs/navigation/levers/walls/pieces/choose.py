@@ -28,7 +28,7 @@ import aenav.shield.walls as walls_module
 from aenav.evaluation.policies import load_policy
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the walls lever: its scripts' command line
-from jobs import EPISODES, SEEDS, choice_lines, pool_and_command, training_like, write
+from jobs import EPISODES, SEEDS, choose, training_like
 
 HERE = Path(__file__).resolve().parent
 ROWS = (
@@ -56,11 +56,7 @@ def run(row: tuple[str, int | None]) -> dict:
 
 
 def main() -> None:
-    pool, command = pool_and_command(__doc__, __file__)
-    with pool:
-        rows = list(pool.map(run, ROWS))
-    lines = choice_lines(__doc__, command, torch.__version__, f"`{POLICY}`", SEEDS, EPISODES, rows)
-    write(HERE, "choose", {"command": command, "torch": torch.__version__, "rows": rows}, lines)
+    choose(__doc__, __file__, run, ROWS, f"`{POLICY}`", HERE)
 
 
 if __name__ == "__main__":
