@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Every run behind sota_runs/navigation/README.md, from the repository root:
-#   bash sota_runs/navigation/run.sh [final|route|predictive|forecast|ablation|route-ablation|forecast-ablation|evaluate|figures|report|all]
+#   bash sota_runs/navigation/run.sh [final|route|predictive|forecast|ablation|route-ablation|forecast-ablation|walls-forecast|evaluate|figures|report|all]
 # Runs go LANES at a time (default 2, one thread each) on a 2-core CPU; each writes metrics.json (and, for the final
 # runs, agent.pt) to sota_runs/navigation/<group>/<row>/seed<k>/. Training checkpoints are deleted (large).
 set -euo pipefail
@@ -89,6 +89,21 @@ forecast() {  # issue 15's learned forecast of the obstacles for the tracked pla
     train_forecaster "$dir" "$seed" &
     [ "$(jobs -r | wc -l)" -lt "${LANES:-2}" ] || wait -n
   done
+  wait
+}
+
+walls_forecast() {  # levers/walls/mixed_forecast: the final forecaster's training on forecast.map_kind=mixed (moving
+  # obstacles over rooms, mazes, walls, clusters and scatter), seeds 0 and 1, then each evaluated on the walled suite
+  local d=$OUT/levers/walls/mixed_forecast
+  for seed in 0 1; do
+    mkdir -p "$d/seed$seed"
+    [ -f "$d/seed$seed/metrics.json" ] || train_forecaster "$d/seed$seed" "$seed" forecast.map_kind=mixed &
+  done
+  wait
+  $PY -m aenav.evaluate --suites walled --episodes 500 --threads 1 --out "$d/shielded" \
+    --policy "forecast+shield=shield:forecast:$d/seed0,forecast_seed1+shield=shield:forecast:$d/seed1" &
+  $PY -m aenav.evaluate --suites walled --episodes 500 --threads 1 --out "$d/bare" \
+    --policy "forecast=forecast:$d/seed0,forecast_seed1=forecast:$d/seed1" &
   wait
 }
 
@@ -210,9 +225,10 @@ case "${1:-all}" in
   forecast) forecast ;;
   route-ablation) route_ablation ;;
   forecast-ablation) forecast_ablation ;;
+  walls-forecast) walls_forecast ;;
   evaluate) evaluate ;;
   figures) figures ;;
   report) report ;;
   all) final; route; predictive; forecast; ablation; route_ablation; forecast_ablation; evaluate; figures; report ;;
-  *) echo "usage: $0 [final|route|predictive|forecast|ablation|route-ablation|forecast-ablation|evaluate|figures|report|all]"; exit 2 ;;
+  *) echo "usage: $0 [final|route|predictive|forecast|ablation|route-ablation|forecast-ablation|walls-forecast|evaluate|figures|report|all]"; exit 2 ;;
 esac

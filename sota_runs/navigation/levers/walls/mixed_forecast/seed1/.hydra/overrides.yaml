@@ -1,0 +1,8 @@
+- forecast.seed=1
+- forecast.speed_mix=4
+- forecast.updates=6000
+- forecast.channels=16
+- forecast.dilations=[1,2,3,4]
+- forecast.map_kind=mixed
+- logger=none
+- progress=false
