@@ -12,6 +12,7 @@ from pathlib import Path
 
 import torch
 
+from aenav.evaluation.policies import load_policy
 from aenav.evaluation.rollout import rollout
 from aenav.evaluation.suites import WALLED
 from aenav.task import NavConfig, NavTask
@@ -39,6 +40,23 @@ def write(folder: Path, stem: str, record: dict, lines: list[str]) -> None:
     (folder / f"{stem}.json").write_text(json.dumps(record, indent=1))
     (folder / f"{stem}.md").write_text("\n".join(lines) + "\n")
     print(f"wrote {folder / f'{stem}.md'}", file=sys.stderr)
+
+
+def shielded(spec: str, **history: object) -> Callable[[], object]:
+    """A maker of fresh ``spec`` policies (a shielded planner) with ``history``'s attributes (a lever's switches:
+    ``warm_walls``, ``emerge``) set on its shield's ``GridHistory`` and on its planner's, where it has one."""
+
+    def make() -> object:
+        policy = load_policy(spec)[1]
+        for memory in (policy.history, getattr(policy.policy, "history", None)):
+            for name, value in history.items():
+                if memory is not None:
+                    if not hasattr(memory, name):
+                        raise AttributeError(f"GridHistory has no {name!r}")
+                    setattr(memory, name, value)
+        return policy
+
+    return make
 
 
 def training_like(policy: Callable[[], object], seeds: Sequence[int], episodes: int) -> dict[str, dict[str, float]]:

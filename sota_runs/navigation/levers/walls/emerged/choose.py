@@ -23,10 +23,8 @@ from pathlib import Path
 
 import torch
 
-from aenav.evaluation.policies import load_policy
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the walls lever: its scripts' command line
-from jobs import EPISODES, SEEDS, choose, training_like
+from jobs import EPISODES, SEEDS, choose, shielded, training_like
 
 HERE = Path(__file__).resolve().parent
 FORECAST = "shield:forecast:sota_runs/navigation/final/forecast/seed0"
@@ -39,15 +37,8 @@ def run(row: tuple[str, str, bool]) -> dict:
     """One row: ``spec`` with ``emerge`` on or off in the shield's history and in its planner's, where it has one."""
     label, spec, emerge = row
     torch.set_num_threads(1)
-
-    def policy():
-        policy = load_policy(spec)[1]
-        for history in (policy.history, getattr(policy.policy, "history", None)):
-            if history is not None:
-                history.emerge = emerge
-        return policy
-
-    return {"row": label, "policy": spec, "emerge": emerge, "suites": training_like(policy, SEEDS, EPISODES)}
+    suites = training_like(shielded(spec, emerge=emerge), SEEDS, EPISODES)
+    return {"row": label, "policy": spec, "emerge": emerge, "suites": suites}
 
 
 def main() -> None:

@@ -25,10 +25,9 @@ from pathlib import Path
 import torch
 
 import aenav.shield.hidden as hidden_module
-from aenav.evaluation.policies import load_policy
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the walls lever: its scripts' command line
-from jobs import EPISODES, SEEDS, choose, training_like
+from jobs import EPISODES, SEEDS, choose, shielded, training_like
 
 HERE = Path(__file__).resolve().parent
 ROWS = (
@@ -44,12 +43,7 @@ def run(row: tuple[str, str, bool, float]) -> dict:
     torch.set_num_threads(1)
     hidden_module.PLACE_WIDTH = width
 
-    def policy():
-        policy = load_policy(spec)[1]
-        policy.history.warm_walls = warm
-        return policy
-
-    suites = training_like(policy, SEEDS, EPISODES)
+    suites = training_like(shielded(spec, warm_walls=warm), SEEDS, EPISODES)
     return {"row": label, "policy": spec, "warm_walls": warm, "place_width": width, "suites": suites}
 
 

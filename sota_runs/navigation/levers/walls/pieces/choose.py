@@ -25,10 +25,9 @@ from pathlib import Path
 import torch
 
 import aenav.shield.walls as walls_module
-from aenav.evaluation.policies import load_policy
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the walls lever: its scripts' command line
-from jobs import EPISODES, SEEDS, choose, training_like
+from jobs import EPISODES, SEEDS, choose, shielded, training_like
 
 HERE = Path(__file__).resolve().parent
 ROWS = (
@@ -45,13 +44,7 @@ def run(row: tuple[str, int | None]) -> dict:
     label, joined = row
     torch.set_num_threads(1)
     walls_module.JOINED = joined
-
-    def policy():
-        policy = load_policy(POLICY)[1]
-        policy.history.emerge = False
-        return policy
-
-    suites = training_like(policy, SEEDS, EPISODES)
+    suites = training_like(shielded(POLICY, emerge=False), SEEDS, EPISODES)
     return {"row": label, "policy": POLICY, "joined": joined, "suites": suites}
 
 
