@@ -71,8 +71,8 @@ def track_binned(frames: Sequence[torch.Tensor], *, sources: torch.Tensor | None
                  walls: torch.Tensor | None = None, emerged: Hidden | None = None) -> BinnedTracks:  # fmt: skip
     """:func:`~aenav.shield.tracked.track`, a source's hypotheses kept per velocity bin (module doc).
     A ``prior`` that is not :class:`BinnedTracks` of the same ``bins`` is not carried. ``emerged``: boxes (in map
-    cells, a step on) of obstacles that may have stepped out of a wall (:func:`~aenav.shield.hidden.emerged`),
-    carried as the prior's are, into the sources they reach: a source out of a wall starts from where the
+    cells, a step on) of obstacles that may have stepped out of a wall (:func:`~aenav.shield.hidden.hide`'s second
+    result), carried as the prior's are, into the sources they reach: a source out of a wall starts from where the
     obstacle followed in there is, not from scratch (not sound: another obstacle may have been in the wall
     unseen, as :mod:`~aenav.shield.hidden` says)."""
     check_track(frames, speed, levels, prior_levels, prior, tables)

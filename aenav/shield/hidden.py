@@ -11,9 +11,9 @@ step). Each grid it is moved a step on and refined against what the grids say: n
 an occupied cell, as :func:`~aenav.shield.tracked.track` tests its boxes. A box none of whose
 hypotheses is in a wall is dropped. Boxes enter from the tracks of the grid before the newest
 (``prior``): those of a source out of the walls whose obstacle may now be in one. Where a box, moved on, reaches
-an occupied cell out of the walls, the obstacle may be the one that stepped out there (:func:`emerged`): the
-tracker starts that source from the box (``GridHistory.emerge``), not from scratch, where the wall's cells would
-let it have come out at any speed.
+an occupied cell out of the walls, the obstacle may be the one that stepped out there (:func:`hide`'s second
+result): the tracker starts that source from the box (``GridHistory.emerge``), not from scratch, where the
+wall's cells would let it have come out at any speed.
 
 Not sound, by choice: only a source seen nowhere a step later goes in (one that may also have
 walked on beside the wall is taken to have), only one whose velocity is known closely
@@ -66,21 +66,26 @@ class Hidden:
 
 def hide(hidden: Hidden | None, prior: Tracks | None, frames: list[torch.Tensor], walls: torch.Tensor,
          tables: list[torch.Tensor], levels: int = PRIOR_LEVELS,
-         new_levels: int = LEVELS) -> Hidden | None:  # fmt: skip
+         new_levels: int = LEVELS) -> tuple[Hidden | None, Hidden | None]:  # fmt: skip
     """The hidden boxes at the newest of ``frames`` (``[B, N, N]`` each, oldest first; ``walls`` ``[B, N, N]``
     bool the cells taken for walls there; ``tables`` :func:`summed` of each frame but the newest): ``hidden``,
     those of the grid before, moved a step on, and the boxes of ``prior`` (the tracks made on the grid before)
-    whose obstacle may have stepped into a wall, each refined ``levels`` times (module doc); None if none."""
+    whose obstacle may have stepped into a wall, each refined ``levels`` times (module doc); None if none. And
+    those of ``hidden`` moved on that may have stepped out of the walls (:func:`_stepped_out`; None if none)."""
     n = walls.shape[-1]
-    parts = [] if hidden is None else [(hidden.batch, *_moved(hidden.boxes, n), hidden.batch < 0)]
+    parts, out = [], None
+    if hidden is not None:
+        moved, reflects = _moved(hidden.boxes, n)
+        parts.append((hidden.batch, moved, reflects, hidden.batch < 0))
+        out = _stepped_out(hidden.batch, moved, reflects, frames[-1] > 0.5, walls)
     if prior is not None and len(prior.boxes):
         parts.append(_gone_in(prior, frames[-1] > 0.5, walls))
     if not parts or not sum(len(p[0]) for p in parts):
-        return None
+        return None, out
     batch, boxes, reflects, new = (torch.cat(x) for x in zip(*parts, strict=True))
     keep = _touches(boxes, batch, walls) & ~reflects  # only a box with a wall's cell in reach can hold one
     if not bool(keep.any()):
-        return None
+        return None, out
     batch, boxes, new = batch[keep], boxes[keep], new[keep]
     past = _Past(torch.stack([*tables, summed(walls)]), n, boxes.dtype)
     past.coef = past.coef + 1  # frame j back of the newest at j = 0 .. H − 1: the walls now, then the older frames
@@ -98,21 +103,20 @@ def hide(hidden: Hidden | None, prior: Tracks | None, frames: list[torch.Tensor]
     box = boxes.view(-1, 2, 4)
     alive &= ((box[..., 1] - box[..., 0]) <= PLACE_WIDTH).all(1)
     if not bool(alive.any()):
-        return None
-    return Hidden(batch[alive], boxes[alive])
+        return None, out
+    return Hidden(batch[alive], boxes[alive]), out
 
 
-def emerged(hidden: Hidden | None, now: torch.Tensor, walls: torch.Tensor) -> Hidden | None:
-    """The boxes of ``hidden`` (those of the grid before the newest) moved a step on that may have stepped out of
-    the walls (``[B, N, N]`` bool) into a cell occupied ``now`` (``[B, N, N]`` bool): where an obstacle that went in
-    is, if it is the one that came out there (None if none). Tracked from scratch, an obstacle that steps out of
-    a wall may have come out at any speed (the wall's cells are occupied in every older frame); its carried box
-    says which (:func:`~aenav.shield.binned.track_binned`'s ``emerged``)."""
-    if hidden is None or not len(hidden):
-        return None
-    boxes, reflects = _moved(hidden.boxes, walls.shape[-1])
-    out = _touches(boxes, hidden.batch, now & ~walls) & ~reflects
-    return Hidden(hidden.batch[out], boxes[out]) if bool(out.any()) else None
+def _stepped_out(batch: torch.Tensor, moved: torch.Tensor, reflects: torch.Tensor, now: torch.Tensor,
+                 walls: torch.Tensor) -> Hidden | None:  # fmt: skip
+    """Of the hidden boxes of the grid before the newest, moved a step on (robots ``batch`` ``[G]``, boxes ``moved``
+    ``[G, 8]``, whether each may have reflected ``[G]``), those that may have stepped out of the walls (``[B, N, N]``
+    bool) into a cell occupied ``now`` (``[B, N, N]`` bool): where an obstacle that went in is, if it is the one
+    that came out there (None if none). Tracked from scratch, an obstacle that steps out of a wall may have come
+    out at any speed (the wall's cells are occupied in every older frame); its carried box says which
+    (:func:`~aenav.shield.binned.track_binned`'s ``emerged``)."""
+    out = _touches(moved, batch, now & ~walls) & ~reflects
+    return Hidden(batch[out], moved[out]) if bool(out.any()) else None
 
 
 def _gone_in(prior: Tracks, now: torch.Tensor, walls: torch.Tensor) -> tuple[torch.Tensor, ...]:

@@ -10,7 +10,7 @@ from functools import partial
 import torch
 
 from aenav.shield.binned import track_binned
-from aenav.shield.hidden import Hidden, emerged, hide
+from aenav.shield.hidden import Hidden, hide
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import LEVELS, PRIOR_LEVELS, Tracks, summed, track
 from aenav.shield.walls import wall_cells
@@ -64,11 +64,12 @@ class GridHistory:
         self._emerged: Hidden | None = None  # the hidden boxes of the grid before that may have stepped out
         self.prior_levels = PRIOR_LEVELS  # the refinements of a carried hull (a lever may change it)
         self.warm_walls = True
-        self.emerge = True
-        """Among :attr:`walls`, a source that a hidden obstacle may have stepped out into starts from its box
-        (:func:`~aenav.shield.hidden.emerged`; binned tracks only); False: from scratch (a lever may change it)."""
         """Among :attr:`walls`, a source beside a wall may start from the carried hulls (its wall cells fed it
         nothing untracked: :func:`track`'s ``walls``); False: from scratch, as before (a lever may change it)."""
+        self.emerge = True
+        """Among :attr:`walls`, a source that a hidden obstacle may have stepped out into starts from its box
+        (:func:`~aenav.shield.hidden.hide`'s second result; binned tracks only); False: from scratch (a lever may
+        change it)."""
         self.frames: list[torch.Tensor] = []
         self.moving: torch.Tensor | None = None
         self._changed: torch.Tensor | None = None
@@ -319,12 +320,12 @@ class GridHistory:
         if old is not None:
             ok = self._hidden_at == self._seen - 1 if len(self._hidden_at) == len(self._seen) else None
             old = None if ok is None else old if bool(ok.all()) else old.rows(ok, renumber=False)
-        out = emerged(old, self.frames[-1] > 0.5, walls)
-        return self._take_hidden(hide(old, prior, self.frames, walls, self._summed()), out)
+        return self._take_hidden(*hide(old, prior, self.frames, walls, self._summed()))
 
     @property
     def _emerged_now(self) -> Hidden | None:
-        """:func:`emerged` at the newest grid (None where the hidden boxes were made for an older one)."""
+        """:func:`hide`'s boxes that may have stepped out of the walls at the newest grid (None where the hidden boxes
+        were made for an older one)."""
         return self._emerged if self.frames and self._hidden_for is self.frames[-1] else None
 
     def _take_hidden(self, hidden: Hidden | None, out: Hidden | None = None) -> Hidden | None:

@@ -5,9 +5,9 @@ sources), so it was tracked from scratch; the wall's cells, occupied in every ol
 at any speed, and its bound is as wide as untracked for a few grids (``../hidden/anatomy.md``: most collisions left
 among walls were such boxed-in steps). Where the obstacle was followed into the wall (``aenav.shield.hidden``), its
 box moved a step on says where it is and how fast it goes: ``GridHistory.emerge`` lets a source that such a box
-reaches start from it, as from a carried box (``aenav.shield.hidden.emerged``, ``track_binned``'s ``emerged``). Not
-sound: another obstacle may have been in the wall unseen. It acts only where walls are inferred, so no committed
-figure on the paper's maps moves (``../false_walls.md``).
+reaches start from it, as from a carried box (``aenav.shield.hidden.hide``'s second result, ``track_binned``'s
+``emerged``). Not sound: another obstacle may have been in the wall unseen. It acts only where walls are
+inferred, so no committed figure on the paper's maps moves (``../false_walls.md``).
 
 Each row is a shielded planner on training-like episodes: env seeds 7-10 (one per map kind and speed, as
 ``../pieces/choose.py``), ``EPISODES`` each, never the ``walled`` suite's; ``emerge`` off and on, the rest as
