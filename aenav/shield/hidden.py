@@ -17,10 +17,11 @@ wall's cells would let it have come out at any speed.
 
 Not sound, by choice: only a source seen nowhere a step later goes in (one that may also have
 walked on beside the wall is taken to have), only one whose velocity is known closely
-(:data:`VELOCITY_WIDTH`), and a box is dropped once it is too wide to help (:data:`PLACE_WIDTH`) or
-may have reflected off the map's border. An obstacle that was in a wall before the walls were
-inferred, or that went in untracked (far from the robot), stays unseen. The shield keeps clear of the
-hidden boxes only where it can (:class:`~aenav.shield.filter.SafetyShield`'s ``hidden``).
+(:data:`VELOCITY_WIDTH`), and a box is dropped once it is too wide to help (:data:`PLACE_WIDTH`),
+may have reflected off the map's border, or has been in there :data:`LIFE` grids. An obstacle that was
+in a wall before the walls were inferred, or that went in untracked (far from the robot), stays unseen.
+The shield keeps clear of the hidden boxes only where it can (:class:`~aenav.shield.filter.SafetyShield`'s
+``hidden``).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from __future__ import annotations
 import torch
 
 from aenav.shield.tracked import _EPS, LEVELS, PRIOR_LEVELS, Tracks, _hull, _paint, _Past, _refine, summed
+from aenav.task.config import check_int
 
 VELOCITY_WIDTH = 0.5
 """Cells per step: a source's box goes into a wall only if its velocity is known that closely on both axes (two
@@ -39,13 +41,22 @@ PLACE_WIDTH = 2.0
 it says too little to be worth keeping clear of; chosen on training-like episodes
 (``sota_runs/navigation/levers/walls/hidden/choose.md``)."""
 
+LIFE: int | None = 20
+"""Grids a hidden box is kept after it went in (None: while it may hold its obstacle). A box whose velocity allows an
+obstacle all but still in the wall stays consistent with every grid, and where it can step out stays shut (a door
+beside it) long after its obstacle came out elsewhere. Not sound: a slow obstacle may still be in there. Chosen on
+training-like episodes among 5, 10, 20 and None (``sota_runs/navigation/levers/walls/life/choose.md``; the
+``hidden_life`` of :class:`~aenav.shield.history.GridHistory`)."""
+
 
 class Hidden:
     """Boxes of obstacles that may be in a wall: per box its robot ``batch`` ``[G]`` and the box ``[G, 8]``
-    (per axis, rows then columns: place low, high in cells of the map, velocity low, high in cells per step)."""
+    (per axis, rows then columns: place low, high in cells of the map, velocity low, high in cells per step), and
+    ``age`` ``[G]``: the grids it has been moved on since it went in (0: it went in at the newest; None: all 0)."""
 
-    def __init__(self, batch: torch.Tensor, boxes: torch.Tensor) -> None:
+    def __init__(self, batch: torch.Tensor, boxes: torch.Tensor, age: torch.Tensor | None = None) -> None:
         self.batch, self.boxes = batch, boxes
+        self.age = torch.zeros_like(batch) if age is None else age
 
     def __len__(self) -> int:
         return len(self.batch)
@@ -61,32 +72,38 @@ class Hidden:
         batch = self.batch[keep]
         if renumber:
             batch = (mask.long().cumsum(0) - 1)[batch]
-        return Hidden(batch, self.boxes[keep])
+        return Hidden(batch, self.boxes[keep], self.age[keep])
 
 
 def hide(hidden: Hidden | None, prior: Tracks | None, frames: list[torch.Tensor], walls: torch.Tensor,
-         tables: list[torch.Tensor], levels: int = PRIOR_LEVELS,
-         new_levels: int = LEVELS) -> tuple[Hidden | None, Hidden | None]:  # fmt: skip
+         tables: list[torch.Tensor], levels: int = PRIOR_LEVELS, new_levels: int = LEVELS,
+         life: int | None = LIFE) -> tuple[Hidden | None, Hidden | None]:  # fmt: skip
     """The hidden boxes at the newest of ``frames`` (``[B, N, N]`` each, oldest first; ``walls`` ``[B, N, N]``
     bool the cells taken for walls there; ``tables`` :func:`summed` of each frame but the newest): ``hidden``,
     those of the grid before, moved a step on, and the boxes of ``prior`` (the tracks made on the grid before)
-    whose obstacle may have stepped into a wall, each refined ``levels`` times (module doc); None if none. And
-    those of ``hidden`` moved on that may have stepped out of the walls (:func:`_stepped_out`; None if none)."""
+    whose obstacle may have stepped into a wall, each refined ``levels`` times (module doc); None if none; with
+    ``life``, none moved on ``life`` grids or more since it went in (:data:`LIFE`). And those of ``hidden`` moved on
+    that may have stepped out of the walls (:func:`_stepped_out`; None if none)."""
+    if life is not None:
+        check_int("life", life, minimum=1)
     n = walls.shape[-1]
     parts, out = [], None
     if hidden is not None:
         moved, reflects = _moved(hidden.boxes, n)
-        parts.append((hidden.batch, moved, reflects, hidden.batch < 0))
-        out = _stepped_out(hidden.batch, moved, reflects, frames[-1] > 0.5, walls)
+        parts.append((hidden.batch, moved, reflects, hidden.age + 1))
+        out = _stepped_out(hidden, moved, reflects, frames[-1] > 0.5, walls)
     if prior is not None and len(prior.boxes):
         parts.append(_gone_in(prior, frames[-1] > 0.5, walls))
     if not parts or not sum(len(p[0]) for p in parts):
         return None, out
-    batch, boxes, reflects, new = (torch.cat(x) for x in zip(*parts, strict=True))
+    batch, boxes, reflects, age = (torch.cat(x) for x in zip(*parts, strict=True))
     keep = _touches(boxes, batch, walls) & ~reflects  # only a box with a wall's cell in reach can hold one
+    if life is not None:
+        keep &= age < life
     if not bool(keep.any()):
         return None, out
-    batch, boxes, new = batch[keep], boxes[keep], new[keep]
+    batch, boxes, age = batch[keep], boxes[keep], age[keep]
+    new = age == 0
     past = _Past(torch.stack([*tables, summed(walls)]), n, boxes.dtype)
     past.coef = past.coef + 1  # frame j back of the newest at j = 0 .. H − 1: the walls now, then the older frames
     here = torch.zeros(len(boxes), 2, 1, dtype=boxes.dtype, device=boxes.device)
@@ -104,26 +121,26 @@ def hide(hidden: Hidden | None, prior: Tracks | None, frames: list[torch.Tensor]
     alive &= ((box[..., 1] - box[..., 0]) <= PLACE_WIDTH).all(1)
     if not bool(alive.any()):
         return None, out
-    return Hidden(batch[alive], boxes[alive]), out
+    return Hidden(batch[alive], boxes[alive], age[alive]), out
 
 
-def _stepped_out(batch: torch.Tensor, moved: torch.Tensor, reflects: torch.Tensor, now: torch.Tensor,
+def _stepped_out(hidden: Hidden, moved: torch.Tensor, reflects: torch.Tensor, now: torch.Tensor,
                  walls: torch.Tensor) -> Hidden | None:  # fmt: skip
-    """Of the hidden boxes of the grid before the newest, moved a step on (robots ``batch`` ``[G]``, boxes ``moved``
-    ``[G, 8]``, whether each may have reflected ``[G]``), those that may have stepped out of the walls (``[B, N, N]``
+    """Of the ``hidden`` boxes of the grid before the newest, moved a step on (boxes ``moved`` ``[G, 8]``, whether
+    each may have reflected ``[G]``), those that may have stepped out of the walls (``[B, N, N]``
     bool) into a cell occupied ``now`` (``[B, N, N]`` bool): where an obstacle that went in is, if it is the one
     that came out there (None if none). Tracked from scratch, an obstacle that steps out of a wall may have come
     out at any speed (the wall's cells are occupied in every older frame); its carried box says which
     (:func:`~aenav.shield.binned.track_binned`'s ``emerged``)."""
-    out = _touches(moved, batch, now & ~walls) & ~reflects
-    return Hidden(batch[out], moved[out]) if bool(out.any()) else None
+    out = _touches(moved, hidden.batch, now & ~walls) & ~reflects
+    return Hidden(hidden.batch[out], moved[out], hidden.age[out] + 1) if bool(out.any()) else None
 
 
 def _gone_in(prior: Tracks, now: torch.Tensor, walls: torch.Tensor) -> tuple[torch.Tensor, ...]:
     """The boxes of ``prior`` that go into a wall, a step on (in map cells: robot ``[G]``, boxes ``[G, 8]``,
-    and ``[G]`` flags: may have reflected, new): those of a source out of the walls whose velocity is known
-    closely (:data:`VELOCITY_WIDTH`) and that is seen nowhere a step later: none of its boxes moved a step on
-    reaches a cell occupied ``now`` out of the walls (there, it is tracked as any other)."""
+    whether each may have reflected ``[G]``, and their age ``[G]``, 0): those of a source out of the walls whose
+    velocity is known closely (:data:`VELOCITY_WIDTH`) and that is seen nowhere a step later: none of its boxes moved a
+    step on reaches a cell occupied ``now`` out of the walls (there, it is tracked as any other)."""
     cells = prior.cells[prior.source]
     boxes = prior.boxes.clone()
     boxes[:, [0, 1]] += cells[:, 1:2].to(boxes.dtype)
@@ -135,8 +152,7 @@ def _gone_in(prior: Tracks, now: torch.Tensor, walls: torch.Tensor) -> tuple[tor
     box = prior.boxes.view(-1, 2, 4)
     sharp = ((box[..., 3] - box[..., 2]) <= VELOCITY_WIDTH).all(1)
     gone = (out & ~seen)[prior.source] & sharp
-    return cells[gone, 0], moved[gone], reflects[gone], torch.ones(int(gone.sum()), dtype=torch.bool,
-                                                                   device=boxes.device)  # fmt: skip
+    return cells[gone, 0], moved[gone], reflects[gone], torch.zeros_like(cells[gone, 0])
 
 
 def _moved(boxes: torch.Tensor, n: int) -> tuple[torch.Tensor, torch.Tensor]:

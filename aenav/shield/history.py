@@ -10,7 +10,7 @@ from functools import partial
 import torch
 
 from aenav.shield.binned import track_binned
-from aenav.shield.hidden import Hidden, hide
+from aenav.shield.hidden import LIFE, Hidden, hide
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import LEVELS, PRIOR_LEVELS, Tracks, summed, track
 from aenav.shield.walls import wall_cells
@@ -70,6 +70,9 @@ class GridHistory:
         """Among :attr:`walls`, a source that a hidden obstacle may have stepped out into starts from its box
         (:func:`~aenav.shield.hidden.hide`'s second result; binned tracks only); False: from scratch (a lever may
         change it)."""
+        self.hidden_life = LIFE
+        """Among :attr:`walls`, the grids a hidden box is kept after it went in (:data:`~aenav.shield.hidden.LIFE`;
+        a lever may change it)."""
         self.frames: list[torch.Tensor] = []
         self.moving: torch.Tensor | None = None
         self._changed: torch.Tensor | None = None
@@ -215,6 +218,7 @@ class GridHistory:
         part = GridHistory(self.settle, self.depth, self.levels, self.carry, self.track_radius, self.track_bins,
                            self.wall_after)  # fmt: skip
         part.prior_levels, part.warm_walls, part.emerge = self.prior_levels, self.warm_walls, self.emerge
+        part.hidden_life = self.hidden_life
         part.frames = [f[rows] for f in self.frames]
         if self.moving is not None:
             part.moving, part._changed = self.moving[rows], self._changed[rows]
@@ -261,7 +265,7 @@ class GridHistory:
             walls = self.walls
             if walls is not None:  # no obstacle is tracked in a wall: it stays where it is (module doc)
                 sources = sources & ~walls
-        levels = (self.levels, self.prior_levels, self.track_bins)
+        levels = (self.levels, self.prior_levels, self.track_bins, self.warm_walls, self.emerge, self.hidden_life)
         call = (list(self.frames), centre, tuple(steps), reach, exempt_own_cell, sources, prior, levels)
         peer = self._peers_call(call)
         ghosts = None
@@ -320,7 +324,7 @@ class GridHistory:
         if old is not None:
             ok = self._hidden_at == self._seen - 1 if len(self._hidden_at) == len(self._seen) else None
             old = None if ok is None else old if bool(ok.all()) else old.rows(ok, renumber=False)
-        return self._take_hidden(*hide(old, prior, self.frames, walls, self._summed()))
+        return self._take_hidden(*hide(old, prior, self.frames, walls, self._summed(), life=self.hidden_life))
 
     @property
     def _emerged_now(self) -> Hidden | None:

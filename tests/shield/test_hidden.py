@@ -97,11 +97,42 @@ def test_an_obstacle_stepping_out_of_a_wall_starts_from_its_hidden_box():
     assert widths[True] < widths[False]
 
 
+def test_a_hidden_box_is_kept_for_its_life_alone():
+    grids, cells = _crossing(60)
+    hidden_from = next(t for t, (row, _) in enumerate(cells) if row >= WALL[0])
+    out = next(t for t, (row, _) in enumerate(cells) if row >= WALL[1])
+    robot = _robot(WALL[1] + 1, cells[out][1] + 2)
+    life = 2
+    assert out - hidden_from > life + 1  # it is in the wall longer than that
+    kept = {}
+    for limit in (None, life):
+        history = GridHistory(depth=8, carry=True, track_bins=8, walls=WALL_AFTER)
+        history.hidden_life = limit
+        kept[limit] = []
+        for grid in grids[:out]:
+            history.update(grid)
+            _bounds(history, robot)
+            kept[limit].append(history.hidden_bounds is not None)
+    assert all(kept[None][hidden_from:])  # followed all the way through the wall
+    assert kept[life][hidden_from : hidden_from + life] == kept[None][hidden_from : hidden_from + life]
+    assert not any(kept[life][hidden_from + life :])  # dropped after its life, none going in since
+
+
+def test_a_bad_hidden_life_names_itself():
+    grids, _ = _crossing(WALL_AFTER + 8)
+    history = GridHistory(depth=8, carry=True, track_bins=8, walls=WALL_AFTER)
+    history.hidden_life = 0
+    with pytest.raises(ValueError, match="life"):
+        for grid in grids:
+            history.update(grid)
+            _bounds(history, _robot(WALL[1] + 1, 5))
+
+
 def test_hidden_obstacles_follow_their_robots():
     boxes = torch.tensor([[1.2, 1.4, 0.5, 0.5, 3.2, 3.4, 0.0, 0.0]]).repeat(3, 1)
-    hidden = Hidden(torch.tensor([0, 2, 2]), boxes)
+    hidden = Hidden(torch.tensor([0, 2, 2]), boxes, torch.tensor([4, 5, 6]))
     part = hidden.rows(torch.tensor([False, False, True]))
-    assert part.batch.tolist() == [0, 0] and len(part) == 2
+    assert part.batch.tolist() == [0, 0] and len(part) == 2 and part.age.tolist() == [5, 6]
     kept = hidden.rows(torch.tensor([True, False, True]), renumber=False)
     assert kept.batch.tolist() == [0, 2, 2]
     (one,) = hidden.bound((1,), 3, 10)  # rows 1.7-1.9, columns 3.2-3.4 a step on
