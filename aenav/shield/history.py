@@ -58,6 +58,9 @@ class GridHistory:
         never). They count only where the longer history tracks (``depth`` > 3)."""
         self._walls: torch.Tensor | object | None = None  # :attr:`walls` once made for the newest grid, else _UNMADE
         self._still: torch.Tensor | None = None  # [B, N, N]: occupied in every grid of the episode so far
+        # [B]: no wall in the episode's still cells at some grid: none later either (they only shrink), so
+        # wall_cells is not made for them again (on the paper's maps, for no robot)
+        self._wall_free: torch.Tensor | None = None
         self._hidden: Hidden | None = None  # obstacles tracked into walls (:mod:`aenav.shield.hidden`)
         self._hidden_at: torch.Tensor | None = None  # [B]: grids seen when they were made
         self._hidden_for: torch.Tensor | None = None  # the newest frame they were made for
@@ -91,7 +94,7 @@ class GridHistory:
 
     def reset(self) -> None:
         self.frames, self.moving, self._changed, self._seen, self._fresh = [], None, None, None, None
-        self._walls, self._still = None, None
+        self._walls, self._still, self._wall_free = None, None, None
         self._hidden = self._hidden_at = self._hidden_for = self._emerged = None
         self._tracks, self._tracks_at, self._tables, self._made = None, None, {}, None
 
@@ -109,6 +112,7 @@ class GridHistory:
         )
         if self._still is None and self.frames:  # saved before walls were inferred: still since the newest grid
             self._still = self.frames[-1] > 0.5
+        self._wall_free = None if self._seen is None else torch.zeros_like(self._seen, dtype=torch.bool)
         self._walls = _UNMADE
 
     @property
@@ -125,6 +129,7 @@ class GridHistory:
         if self.moving is not None:
             self.moving, self._changed = self.moving[mask], self._changed[mask]
             self._seen, self._fresh, self._still = self._seen[mask], self._fresh[mask], self._still[mask]
+            self._wall_free = self._wall_free[mask]
             self._walls = _UNMADE
         if self._tracks is not None:
             self._tracks, self._tracks_at = self._tracks.rows(mask), self._tracks_at[mask]
@@ -159,12 +164,14 @@ class GridHistory:
             self._seen = torch.zeros(batch, dtype=torch.long, device=device)
             self._changed = torch.zeros(batch, dtype=torch.bool, device=device)
             self._still = grid > 0.5
+            self._wall_free = torch.zeros(batch, dtype=torch.bool, device=device)
         else:
             differs = (self.frames[-1] != grid).flatten(1).any(1) & ~self._fresh
             self._changed = self._changed | differs
             self.moving = self._changed | (self._seen < self.settle)
             occupied = grid > 0.5
             self._still = torch.where(self._fresh[:, None, None], occupied, self._still & occupied)
+            self._wall_free = self._wall_free & ~self._fresh
         self._seen = self._seen + 1
         self._fresh = torch.zeros_like(self._changed)
         self.frames = [*self.frames[1 - self.depth :], grid.clone()]
@@ -187,10 +194,12 @@ class GridHistory:
         if self._walls is _UNMADE:
             self._walls = None
             if self.wall_after is not None and self._seen is not None and self.depth > 3:
-                old = (self._seen >= self.wall_after) & self.moving & ~self._fresh
+                old = (self._seen >= self.wall_after) & self.moving & ~self._fresh & ~self._wall_free
                 if bool(old.any()):
                     walls = wall_cells(self._still & old[:, None, None])
-                    self._walls = walls if bool(walls.any()) else None
+                    has = walls.flatten(1).any(1)
+                    self._wall_free = self._wall_free | (old & ~has)
+                    self._walls = walls if bool(has.any()) else None
         return self._walls
 
     def _update_rows(self, grid: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
@@ -209,6 +218,7 @@ class GridHistory:
         occupied = grid[rows] > 0.5
         still = torch.where(self._fresh[rows, None, None], occupied, self._still[rows] & occupied)
         self._still = self._still.index_copy(0, rows, still)
+        self._wall_free = self._wall_free & ~self._fresh  # the restarted robots' (those of rows among them) afresh
         self._fresh = self._fresh.index_fill(0, rows, False)
         self._walls = _UNMADE
         return moving
@@ -223,6 +233,7 @@ class GridHistory:
         if self.moving is not None:
             part.moving, part._changed = self.moving[rows], self._changed[rows]
             part._seen, part._fresh, part._still = self._seen[rows], self._fresh[rows], self._still[rows]
+            part._wall_free = self._wall_free[rows]
             part._walls = _UNMADE
         ascending = len(rows) == len(set(rows.tolist())) and bool((rows[1:] > rows[:-1]).all())  # once each
         if self._tracks is not None and ascending:

@@ -91,6 +91,27 @@ def test_walls_come_after_enough_grids_and_only_of_cells_still_since_the_first()
     assert history.walls is None  # a new episode has seen no grid of its own
 
 
+def test_a_robot_found_without_walls_is_not_looked_at_again_until_its_next_episode():
+    room = _room_grids(3 * WALL_AFTER)
+    grids = []
+    for t, walled in enumerate(room):  # robot 0 in the room, robot 1 among obstacles that never line up
+        scattered = torch.zeros(1, N, N)
+        scattered[0, 8, 3 + t % 30] = scattered[0, 30, 35 - t % 30] = 1.0
+        grids.append(torch.cat((walled, scattered)))
+    history = GridHistory(depth=8, walls=WALL_AFTER)
+    for k, grid in enumerate(grids, 1):
+        if k == 2 * WALL_AFTER:  # robot 1 starts an episode on the room's map: its walls come after as many grids
+            history.restart(torch.tensor([1]))
+        history.update(grid if k < 2 * WALL_AFTER else torch.cat((grid[:1], grid[:1])))
+        fresh_ago = k - 2 * WALL_AFTER + 1 if k >= 2 * WALL_AFTER else k
+        walls = history.walls
+        assert (walls is not None) == (k >= WALL_AFTER)  # robot 0's
+        if walls is not None:  # what wall_cells makes of every robot's still cells, wall-free ones looked at or not
+            assert torch.equal(walls, wall_cells(history._still & (history._seen >= WALL_AFTER)[:, None, None]))
+            assert bool(walls[1].any()) == (k >= 2 * WALL_AFTER and fresh_ago >= WALL_AFTER)
+        assert history._wall_free.tolist() == [False, WALL_AFTER <= k < 2 * WALL_AFTER]
+
+
 def test_a_map_that_stays_has_no_walls():
     history = GridHistory(depth=8, settle=1, walls=WALL_AFTER)
     for _ in range(WALL_AFTER + 2):
