@@ -8,6 +8,9 @@ checks every step against the grid of its own time by the task's own collision r
 the octile distance field on maps that do not move, the straight-line distance where they do, the
 field over the map's walls where obstacles move among them (generated maps: the true walls).
 Its success on a suite estimates the share of episodes that any planner can solve there.
+``blind_walls``: it plans as if the obstacles inside a wall at the call were not there (they are in no
+grid), so its success separates what a grid-only planner loses to obstacles it cannot see from what it
+loses to not knowing the visible ones' motion (``sota_runs/navigation/levers/walls/blind/``).
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ import torch
 from aenav.planners.astar import FieldCache
 from aenav.planners.search import check_search, euclidean_cost, per_row_cost, search_headings
 from aenav.task import NavConfig, NavState, NavTask
+from aenav.task.config import check_bool
 from aenav.task.obstacles import move_obstacles
 
 
@@ -26,9 +30,10 @@ class OraclePlanner:
     name = "oracle"
     privileged = True
 
-    def __init__(self, horizon: int = 3, branching: int = 8, beam: int = 16) -> None:
+    def __init__(self, horizon: int = 3, branching: int = 8, beam: int = 16, blind_walls: bool = False) -> None:
         check_search(horizon=horizon, branching=branching, beam=beam)
-        self.horizon, self.branching, self.beam = horizon, branching, beam
+        check_bool("blind_walls", blind_walls)
+        self.horizon, self.branching, self.beam, self.blind_walls = horizon, branching, beam, blind_walls
         self._fields = FieldCache(moves=True)
         self._wall_fields = FieldCache(moves=True)
         self._tasks: dict[tuple, NavTask] = {}
@@ -53,9 +58,10 @@ class OraclePlanner:
         task = self._task(config)
         if config.moving:
             grids, obstacles, velocities = [], state.obstacles, state.velocities
+            active = self._seen(state, config) if self.blind_walls else state.active
             for _ in range(self.horizon):  # step d + 1 meets the grid after d + 1 obstacle moves
                 obstacles, velocities = move_obstacles(obstacles, velocities, config.dt, config.map_size)
-                grids.append(task.occupancy(obstacles, state.active, state.walls))
+                grids.append(task.occupancy(obstacles, active, state.walls))
             cost = euclidean_cost(state.target)
             walled = state.walls.flatten(1).any(1) if state.walls.numel() else None
             if walled is not None and bool(walled.any()):
@@ -67,6 +73,16 @@ class OraclePlanner:
         heading, _ = search_headings(task, state.position, state.target, grids, cost, branching=self.branching,
                                      beam=self.beam)  # fmt: skip
         return heading
+
+    @staticmethod
+    def _seen(state: NavState, config: NavConfig) -> torch.Tensor:
+        """``[B, K]``: the active obstacles whose cell is no wall's (those a grid can show)."""
+        if not state.walls.numel():
+            return state.active
+        n = state.walls.shape[-1]
+        cell = (state.obstacles / config.cell_size).floor().long().clamp(0, n - 1)  # (column, row)
+        robot = torch.arange(len(cell), device=cell.device)[:, None]
+        return state.active & (state.walls[robot, cell[..., 1], cell[..., 0]] < 0.5)
 
     def _task(self, config: NavConfig) -> NavTask:
         key = tuple(sorted(vars(config).items()))

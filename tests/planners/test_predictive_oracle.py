@@ -3,6 +3,7 @@ motion estimate, and their argument checks."""
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import pytest
@@ -41,6 +42,32 @@ def test_oracle_avoids_an_obstacle_that_crosses_the_straight_path():
     oracle = rollout(task, OraclePlanner(), state=crossing_episode(task))
     assert straight.rates()["collision"] == 1.0  # the episode is a real crossing
     assert oracle.rates()["success"] == 1.0
+
+
+def _out_of_a_wall(task: NavTask) -> NavState:
+    """A robot heading east along y = 2.05 just above a wall, and one obstacle walking north through the wall at
+    1 m/s that steps out of it into the robot's cell as the robot gets there."""
+    obstacles, velocities = torch.tensor([[[2.05, 1.55]]]), torch.tensor([[[0.0, 1.0]]])
+    active = torch.ones(1, 1, dtype=torch.bool)
+    walls = torch.zeros(1, 40, 40)
+    walls[0, 15:20, 19:22] = 1.0  # rows 15-19: the obstacle is in it for its first five steps
+    return NavState(grid=task.occupancy(obstacles, active, walls), position=torch.tensor([[1.55, 2.05]]),
+                    target=torch.tensor([[3.05, 2.05]]), steps=torch.zeros(1, dtype=torch.long),
+                    obstacles=obstacles, velocities=velocities, active=active, walls=walls)  # fmt: skip
+
+
+def test_a_wall_blind_oracle_plans_as_if_the_obstacles_in_walls_were_not_there():
+    task = NavTask(NavConfig(moving=True), seed=0)
+    state = _out_of_a_wall(task)
+    absent = dataclasses.replace(state, active=torch.zeros_like(state.active))
+    blind = OraclePlanner(blind_walls=True).act_privileged(state, task.config)
+    assert torch.equal(blind, OraclePlanner().act_privileged(absent, task.config))
+    assert rollout(task, OraclePlanner(), state=_out_of_a_wall(task)).rates()["success"] == 1.0
+    assert rollout(task, OraclePlanner(blind_walls=True), state=_out_of_a_wall(task)).rates()["collision"] == 1.0
+    open_map = crossing_episode(task)  # no walls: it sees every obstacle, as the oracle does
+    assert rollout(task, OraclePlanner(blind_walls=True), state=open_map).rates()["success"] == 1.0
+    with pytest.raises(ValueError, match="blind_walls"):
+        OraclePlanner(blind_walls="yes")
 
 
 def test_oracle_never_collides_on_maps_that_do_not_move():
