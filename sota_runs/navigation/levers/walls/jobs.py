@@ -59,6 +59,16 @@ def shielded(spec: str, **history: object) -> Callable[[], object]:
     return make
 
 
+def shielded_row(row: tuple[str, str, dict[str, object]]) -> dict:
+    """A choosing script's row ``(label, spec, switches)``: :func:`training_like` of the shielded planner ``spec`` with
+    ``switches`` (one or more :class:`~aenav.shield.history.GridHistory` attributes) set as :func:`shielded` sets them,
+    in one thread (a ``--jobs`` process's); the record names the switches beside the policy."""
+    label, spec, switches = row
+    torch.set_num_threads(1)
+    suites = training_like(shielded(spec, **switches), SEEDS, EPISODES)
+    return {"row": label, "policy": spec, **switches, "suites": suites}
+
+
 def training_like(policy: Callable[[], object], seeds: Sequence[int], episodes: int) -> dict[str, dict[str, float]]:
     """Per ``walled`` suite (map kind and speed, in order), the outcome shares of ``policy()`` (a fresh one per suite)
     on ``episodes`` of env seed ``seeds[i]``: maps like the suite's, never its episodes."""

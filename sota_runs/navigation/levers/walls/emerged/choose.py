@@ -21,28 +21,19 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import torch
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the walls lever: its scripts' command line
-from jobs import EPISODES, SEEDS, choose, shielded, training_like
+from jobs import choose, shielded_row
 
 HERE = Path(__file__).resolve().parent
 FORECAST = "shield:forecast:sota_runs/navigation/final/forecast/seed0"
 POLICIES = (("shielded A*", "shield:astar"), ("shielded predictive_boxed", "shield:predictive_boxed"),
             ("the shielded configuration", FORECAST))  # fmt: skip
-ROWS = tuple((f"{name}, emerge {'on' if on else 'off'}", spec, on) for name, spec in POLICIES for on in (False, True))
-
-
-def run(row: tuple[str, str, bool]) -> dict:
-    """One row: ``spec`` with ``emerge`` on or off in the shield's history and in its planner's, where it has one."""
-    label, spec, emerge = row
-    torch.set_num_threads(1)
-    suites = training_like(shielded(spec, emerge=emerge), SEEDS, EPISODES)
-    return {"row": label, "policy": spec, "emerge": emerge, "suites": suites}
+ROWS = tuple((f"{name}, emerge {'on' if on else 'off'}", spec, {"emerge": on}) for name, spec in POLICIES
+             for on in (False, True))  # fmt: skip
 
 
 def main() -> None:
-    choose(__doc__, __file__, run, ROWS, "each row's shielded planner", HERE)
+    choose(__doc__, __file__, shielded_row, ROWS, "each row's shielded planner", HERE)
 
 
 if __name__ == "__main__":

@@ -21,10 +21,8 @@ from __future__ import annotations
 import sys
 from pathlib import Path
 
-import torch
-
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the walls lever: its scripts' command line
-from jobs import EPISODES, SEEDS, choose, shielded, training_like
+from jobs import choose, shielded_row
 
 HERE = Path(__file__).resolve().parent
 FORECAST = "sota_runs/navigation/final/forecast/seed0"
@@ -34,21 +32,17 @@ PLANNERS = (("shielded A*", "shield:astar", None),
              f"shield:forecast[hidden=false]:{FORECAST}"))  # fmt: skip
 LIVES = (None, 5, 10, 20)
 ROWS = tuple(
-    [(f"{name}, hidden_life {life}", spec, life) for name, spec, _ in PLANNERS for life in LIVES]
-    + [(f"{name}, its search ignores the hidden boxes", bare, None) for name, _, bare in PLANNERS if bare]
+    [(f"{name}, hidden_life {life}", spec, {"hidden_life": life}) for name, spec, _ in PLANNERS for life in LIVES]
+    + [
+        (f"{name}, its search ignores the hidden boxes", bare, {"hidden_life": None})
+        for name, _, bare in PLANNERS
+        if bare
+    ]
 )
 
 
-def run(row: tuple[str, str, int | None]) -> dict:
-    """One row: ``spec`` with ``hidden_life`` set in the shield's history and in its planner's, where it has one."""
-    label, spec, life = row
-    torch.set_num_threads(1)
-    suites = training_like(shielded(spec, hidden_life=life), SEEDS, EPISODES)
-    return {"row": label, "policy": spec, "hidden_life": life, "suites": suites}
-
-
 def main() -> None:
-    choose(__doc__, __file__, run, ROWS, "each row's shielded planner", HERE)
+    choose(__doc__, __file__, shielded_row, ROWS, "each row's shielded planner", HERE)
 
 
 if __name__ == "__main__":
