@@ -13,7 +13,7 @@ from aenav.shield.binned import track_binned
 from aenav.shield.hidden import LIFE, Hidden, hide
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import LEVELS, PRIOR_LEVELS, Tracks, summed, track
-from aenav.shield.walls import wall_cells
+from aenav.shield.walls import EARLY_AFTER, EARLY_RUN, wall_cells
 from aenav.task.config import check_bool, check_int
 from aenav.task.window import paste_around, window_around
 
@@ -74,6 +74,9 @@ class GridHistory:
         (:func:`~aenav.shield.hidden.hide`'s second result; binned tracks only); False: from scratch (a lever may
         change it)."""
         self.hidden_life = LIFE
+        self.early_run = EARLY_RUN
+        """Still cells in a run this long make walls from :data:`~aenav.shield.walls.EARLY_AFTER` grids of an episode
+        on, before :attr:`wall_after` (None: not before it; a lever may change it)."""
         """Among :attr:`walls`, the grids a hidden box is kept after it went in (:data:`~aenav.shield.hidden.LIFE`;
         a lever may change it)."""
         self.frames: list[torch.Tensor] = []
@@ -189,17 +192,25 @@ class GridHistory:
     @property
     def walls(self) -> torch.Tensor | None:
         """``[B, N, N]`` bool: the cells taken for walls (:func:`wall_cells`) around the robots whose obstacles
-        move and that have seen :attr:`wall_after` grids, or None where there are none. Made when first asked
-        for after each grid (the bounds ask only where obstacles move)."""
+        move and that have seen :attr:`wall_after` grids (or :data:`~aenav.shield.walls.EARLY_AFTER`, where a run of
+        :attr:`early_run` makes them walls), or None where there are none. Made when first asked for after each grid
+        (the bounds ask only where obstacles move)."""
         if self._walls is _UNMADE:
             self._walls = None
             if self.wall_after is not None and self._seen is not None and self.depth > 3:
-                old = (self._seen >= self.wall_after) & self.moving & ~self._fresh & ~self._wall_free
+                looked = self.moving & ~self._fresh
+                old = (self._seen >= self.wall_after) & looked & ~self._wall_free
+                walls = None
                 if bool(old.any()):
                     walls = wall_cells(self._still & old[:, None, None])
                     has = walls.flatten(1).any(1)
-                    self._wall_free = self._wall_free | (old & ~has)
-                    self._walls = walls if bool(has.any()) else None
+                    self._wall_free = self._wall_free | (old & ~has)  # for good: a run of RUN is the last rule
+                if self.early_run is not None:
+                    early = (self._seen >= EARLY_AFTER) & (self._seen < self.wall_after) & looked
+                    if bool(early.any()):
+                        soon = wall_cells(self._still & early[:, None, None], gate=self.early_run)
+                        walls = soon if walls is None else walls | soon
+                self._walls = walls if walls is not None and bool(walls.any()) else None
         return self._walls
 
     def _update_rows(self, grid: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
@@ -228,7 +239,7 @@ class GridHistory:
         part = GridHistory(self.settle, self.depth, self.levels, self.carry, self.track_radius, self.track_bins,
                            self.wall_after)  # fmt: skip
         part.prior_levels, part.warm_walls, part.emerge = self.prior_levels, self.warm_walls, self.emerge
-        part.hidden_life = self.hidden_life
+        part.hidden_life, part.early_run = self.hidden_life, self.early_run
         part.frames = [f[rows] for f in self.frames]
         if self.moving is not None:
             part.moving, part._changed = self.moving[rows], self._changed[rows]
@@ -276,7 +287,8 @@ class GridHistory:
             walls = self.walls
             if walls is not None:  # no obstacle is tracked in a wall: it stays where it is (module doc)
                 sources = sources & ~walls
-        levels = (self.levels, self.prior_levels, self.track_bins, self.warm_walls, self.emerge, self.hidden_life)
+        levels = (self.levels, self.prior_levels, self.track_bins, self.warm_walls, self.emerge, self.hidden_life,
+                  self.early_run)  # fmt: skip
         call = (list(self.frames), centre, tuple(steps), reach, exempt_own_cell, sources, prior, levels)
         peer = self._peers_call(call)
         ghosts = None

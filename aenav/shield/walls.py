@@ -38,6 +38,15 @@ JOINED: int | None = 2
 the rest. Lone still cells and pairs off the border stay obstacles. None: runs alone (a lever may change it:
 ``sota_runs/navigation/levers/walls/pieces/``)."""
 
+EARLY_RUN: int | None = 8
+"""A run of still cells this long makes an episode a map with walls from :data:`EARLY_AFTER` grids on, before
+:data:`WALL_AFTER` (where a run of :data:`RUN` does): the walls then come at once (its pieces, :data:`JOINED`), and
+eight obstacles standing still in a line are rarer than four (None: not before :data:`WALL_AFTER`;
+``sota_runs/navigation/levers/walls/early/``)."""
+
+EARLY_AFTER = 4
+"""Grids of an episode after which a run of :data:`EARLY_RUN` still cells is taken for a wall."""
+
 WALL_AFTER = 12
 """Grids of an episode after which the tracked planners and the shield take its still runs for walls
 (``walls=``). Chosen on training-like scatter maps (env seeds 7-11, 1,000 episodes each, every grid of 200
@@ -46,19 +55,16 @@ steps): after 8 grids, runs of obstacles that stood still were taken for walls i
 (``sota_runs/navigation/levers/walls/false_walls.md``)."""
 
 
-def wall_cells(still: torch.Tensor) -> torch.Tensor:
+def wall_cells(still: torch.Tensor, gate: int = RUN) -> torch.Tensor:
     """``[B, N, N]`` bool: the cells of ``still`` (occupied in every grid so far, ``[B, N, N]`` bool) that
     lie in a row or column run of :data:`RUN` of them, or (in the episodes with such a run) have :data:`JOINED`
-    still neighbours, grown by :data:`GROW` steps within ``still``."""
+    still neighbours, grown by :data:`GROW` steps within ``still``; with ``gate`` longer than :data:`RUN`, only in
+    the episodes that have a run of ``gate`` (:data:`EARLY_RUN`)."""
     x = still[:, None].float()  # [B, 1, N, N]
     ring = F.pad(x, (1, 1, 1, 1), value=1.0)  # the map's border counts as a wall's cell (a piece ending on it)
-    walls = torch.zeros_like(ring)
-    for kernel in ((1, RUN), (RUN, 1)):
-        # a run's start: RUN still cells from there (a min over the window), then every cell of it
-        start = -F.max_pool2d(-ring, kernel, stride=1)
-        pad = (RUN - 1, RUN - 1, 0, 0) if kernel[0] == 1 else (0, 0, RUN - 1, RUN - 1)
-        walls = walls.maximum(F.max_pool2d(F.pad(start, pad), kernel, stride=1))
-    walls = walls[..., 1:-1, 1:-1] * x
+    walls = _runs(ring, RUN)[..., 1:-1, 1:-1] * x
+    if gate > RUN:  # an episode without so long a run has no walls yet
+        walls = walls * _runs(ring, gate)[..., 1:-1, 1:-1].mul(x).flatten(1).amax(1)[:, None, None, None]
     if JOINED is not None:  # a map with walls: its short pieces too
         neighbours = F.avg_pool2d(ring, 3, stride=1) * 9 - x  # [B, 1, N, N]: still 8-neighbours, the border's too
         pieces = (neighbours > JOINED - 0.5) * x * walls.flatten(1).amax(1)[:, None, None, None]
@@ -66,3 +72,15 @@ def wall_cells(still: torch.Tensor) -> torch.Tensor:
     for _ in range(GROW):
         walls = F.max_pool2d(walls, 3, stride=1, padding=1) * x
     return walls[:, 0] > 0.5
+
+
+def _runs(ring: torch.Tensor, run: int) -> torch.Tensor:
+    """``ring`` ``[B, 1, N + 2, N + 2]`` (the still cells, the border's ring occupied): 1 on the cells of every row or
+    column run of ``run`` occupied cells."""
+    out = torch.zeros_like(ring)
+    for kernel in ((1, run), (run, 1)):
+        # a run's start: ``run`` still cells from there (a min over the window), then every cell of it
+        start = -F.max_pool2d(-ring, kernel, stride=1)
+        pad = (run - 1, run - 1, 0, 0) if kernel[0] == 1 else (0, 0, run - 1, run - 1)
+        out = out.maximum(F.max_pool2d(F.pad(start, pad), kernel, stride=1))
+    return out

@@ -12,7 +12,7 @@ from aenav.evaluation import rollout
 from aenav.planners import TrackedPlanner
 from aenav.shield import SafetyShield
 from aenav.shield.history import GridHistory
-from aenav.shield.walls import RUN, WALL_AFTER, wall_cells
+from aenav.shield.walls import EARLY_AFTER, EARLY_RUN, RUN, WALL_AFTER, wall_cells
 from aenav.task import NavConfig, NavTask
 
 N = 40
@@ -82,6 +82,7 @@ def test_walls_come_after_enough_grids_and_only_of_cells_still_since_the_first()
     for grid in grids[1:]:
         grid[0, 30, 5:15] = 1.0  # a wall's shape, but free in the first grid
     history = GridHistory(depth=8, walls=WALL_AFTER)
+    history.early_run = None  # runs of four alone (the room's wall is long enough for the early rule)
     for k, grid in enumerate(grids, 1):
         history.update(grid)
         assert (history.walls is not None) == (k >= WALL_AFTER)
@@ -99,6 +100,7 @@ def test_a_robot_found_without_walls_is_not_looked_at_again_until_its_next_episo
         scattered[0, 8, 3 + t % 30] = scattered[0, 30, 35 - t % 30] = 1.0
         grids.append(torch.cat((walled, scattered)))
     history = GridHistory(depth=8, walls=WALL_AFTER)
+    history.early_run = None  # the cache is for the runs of four, the last rule
     for k, grid in enumerate(grids, 1):
         if k == 2 * WALL_AFTER:  # robot 1 starts an episode on the room's map: its walls come after as many grids
             history.restart(torch.tensor([1]))
@@ -110,6 +112,23 @@ def test_a_robot_found_without_walls_is_not_looked_at_again_until_its_next_episo
             assert torch.equal(walls, wall_cells(history._still & (history._seen >= WALL_AFTER)[:, None, None]))
             assert bool(walls[1].any()) == (k >= 2 * WALL_AFTER and fresh_ago >= WALL_AFTER)
         assert history._wall_free.tolist() == [False, WALL_AFTER <= k < 2 * WALL_AFTER]
+
+
+@pytest.mark.parametrize("length", [EARLY_RUN - 1, EARLY_RUN])
+def test_a_long_run_makes_walls_early_and_a_short_one_waits(length):
+    grids = []
+    for t in range(WALL_AFTER + 1):  # a run of ``length`` still cells, a piece of three, and one obstacle sliding along
+        grid = torch.zeros(1, N, N)
+        grid[0, 20, 5 : 5 + length] = grid[0, 30, 10:13] = grid[0, 5, 2 + t] = 1.0
+        grids.append(grid)
+    history = GridHistory(depth=8, walls=WALL_AFTER)
+    for k, grid in enumerate(grids, 1):
+        history.update(grid)
+        early = k >= EARLY_AFTER and length >= EARLY_RUN
+        assert (history.walls is not None) == (early or k >= WALL_AFTER), k
+        if history.walls is not None:  # the map's walls at once: its short piece too
+            assert history.walls[0, 20, 5 : 5 + length].all() and history.walls[0, 30, 10:13].all()
+            assert int(history.walls.sum()) == length + 3
 
 
 def test_a_map_that_stays_has_no_walls():

@@ -1,7 +1,8 @@
 """Where the wall rule takes obstacles for walls: the paper's maps, whose obstacles all move.
 
 ``aenav.shield.walls`` takes for walls the cells occupied in every grid of an episode so far, after ``walls`` grids,
-in a straight run of four (or joined to one). On the paper's maps there are no walls, only obstacles, and a slow one
+in a straight run of four (or joined to one); where a run of eight exists, after 4 grids already (``EARLY_RUN``, on in
+every count here). On the paper's maps there are no walls, only obstacles, and a slow one
 stays in its cell for many steps: four of them standing in a line would be taken for a wall, and an obstacle taken
 for a wall is no longer tracked. Obstacles move whatever the robot does, so every grid of an episode (200 steps)
 is the same under any policy, and the count is exact for every planner. Two counts, per obstacle speed v_max:
