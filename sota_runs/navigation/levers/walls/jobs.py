@@ -23,6 +23,10 @@ SEEDS = (7, 8, 9, 10)
 """Env seeds of the training-like episodes that the walls levers choose on, one per ``walled`` suite (never its own)."""
 EPISODES = 200
 """Episodes per training-like seed."""
+SHIELDED = (("shielded A*", "shield:astar"), ("shielded predictive_boxed", "shield:predictive_boxed"),
+            ("the shielded configuration", "shield:forecast:sota_runs/navigation/final/forecast/seed0"))  # fmt: skip
+"""(name, spec) of the shielded planners a walls lever is chosen for: the strongest classical planners and the
+configuration, each behind the shield."""
 
 
 def pool_and_command(doc: str, script: str) -> tuple[ProcessPoolExecutor, str]:

@@ -21,13 +21,10 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the walls lever: its scripts' command line
-from jobs import choose, shielded_row
+from jobs import SHIELDED, choose, shielded_row
 
 HERE = Path(__file__).resolve().parent
-FORECAST = "shield:forecast:sota_runs/navigation/final/forecast/seed0"
-POLICIES = (("shielded A*", "shield:astar"), ("shielded predictive_boxed", "shield:predictive_boxed"),
-            ("the shielded configuration", FORECAST))  # fmt: skip
-ROWS = tuple((f"{name}, early_run {run}", spec, {"early_run": run}) for name, spec in POLICIES for run in (None, 8))
+ROWS = tuple((f"{name}, early_run {run}", spec, {"early_run": run}) for name, spec in SHIELDED for run in (None, 8))
 
 
 def main() -> None:

@@ -22,13 +22,10 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # the walls lever: its scripts' command line
-from jobs import choose, shielded_row
+from jobs import SHIELDED, choose, shielded_row
 
 HERE = Path(__file__).resolve().parent
-FORECAST = "shield:forecast:sota_runs/navigation/final/forecast/seed0"
-POLICIES = (("shielded A*", "shield:astar"), ("shielded predictive_boxed", "shield:predictive_boxed"),
-            ("the shielded configuration", FORECAST))  # fmt: skip
-ROWS = tuple((f"{name}, emerge {'on' if on else 'off'}", spec, {"emerge": on}) for name, spec in POLICIES
+ROWS = tuple((f"{name}, emerge {'on' if on else 'off'}", spec, {"emerge": on}) for name, spec in SHIELDED
              for on in (False, True))  # fmt: skip
 
 
