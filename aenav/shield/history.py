@@ -74,11 +74,11 @@ class GridHistory:
         (:func:`~aenav.shield.hidden.hide`'s second result; binned tracks only); False: from scratch (a lever may
         change it)."""
         self.hidden_life = LIFE
+        """Among :attr:`walls`, the grids a hidden box is kept after it went in (:data:`~aenav.shield.hidden.LIFE`;
+        a lever may change it)."""
         self.early_run = EARLY_RUN
         """Still cells in a run this long make walls from :data:`~aenav.shield.walls.EARLY_AFTER` grids of an episode
         on, before :attr:`wall_after` (None: not before it; a lever may change it)."""
-        """Among :attr:`walls`, the grids a hidden box is kept after it went in (:data:`~aenav.shield.hidden.LIFE`;
-        a lever may change it)."""
         self.frames: list[torch.Tensor] = []
         self.moving: torch.Tensor | None = None
         self._changed: torch.Tensor | None = None
