@@ -21,7 +21,7 @@ from aenav.planners.astar import FieldCache
 from aenav.planners.search import check_search, euclidean_cost, per_row_cost, search_headings
 from aenav.task import NavConfig, NavState, NavTask
 from aenav.task.config import check_bool
-from aenav.task.obstacles import move_obstacles
+from aenav.task.obstacles import move_obstacles, obstacle_cells
 
 
 class OraclePlanner:
@@ -79,10 +79,8 @@ class OraclePlanner:
         """``[B, K]``: the active obstacles whose cell is no wall's (those a grid can show)."""
         if not state.walls.numel():
             return state.active
-        n = state.walls.shape[-1]
-        cell = (state.obstacles / config.cell_size).floor().long().clamp(0, n - 1)  # (column, row)
-        robot = torch.arange(len(cell), device=cell.device)[:, None]
-        return state.active & (state.walls[robot, cell[..., 1], cell[..., 0]] < 0.5)
+        cells = obstacle_cells(state.obstacles, state.walls.shape[-1], config.cell_size)
+        return state.active & (state.walls.flatten(1).gather(1, cells) < 0.5)
 
     def _task(self, config: NavConfig) -> NavTask:
         key = tuple(sorted(vars(config).items()))

@@ -17,6 +17,10 @@ from aenav.shield.walls import EARLY_AFTER, EARLY_RUN, wall_cells
 from aenav.task.config import check_bool, check_int
 from aenav.task.window import paste_around, window_around
 
+SWITCHES = ("prior_levels", "warm_walls", "emerge", "hidden_life", "early_run")
+"""The attributes of a :class:`GridHistory` that levers set after it is made: a subset keeps them, and a peer's tracks
+are taken only where they are the same."""
+
 _UNMADE = object()
 """What :attr:`GridHistory.walls` holds until it is first asked for after a grid."""
 
@@ -238,8 +242,8 @@ class GridHistory:
         """The memory of the robots ``rows`` alone (a view for planning part of the batch)."""
         part = GridHistory(self.settle, self.depth, self.levels, self.carry, self.track_radius, self.track_bins,
                            self.wall_after)  # fmt: skip
-        part.prior_levels, part.warm_walls, part.emerge = self.prior_levels, self.warm_walls, self.emerge
-        part.hidden_life, part.early_run = self.hidden_life, self.early_run
+        for name in SWITCHES:
+            setattr(part, name, getattr(self, name))
         part.frames = [f[rows] for f in self.frames]
         if self.moving is not None:
             part.moving, part._changed = self.moving[rows], self._changed[rows]
@@ -287,8 +291,7 @@ class GridHistory:
             walls = self.walls
             if walls is not None:  # no obstacle is tracked in a wall: it stays where it is (module doc)
                 sources = sources & ~walls
-        levels = (self.levels, self.prior_levels, self.track_bins, self.warm_walls, self.emerge, self.hidden_life,
-                  self.early_run)  # fmt: skip
+        levels = (self.levels, self.track_bins, *(getattr(self, name) for name in SWITCHES))
         call = (list(self.frames), centre, tuple(steps), reach, exempt_own_cell, sources, prior, levels)
         peer = self._peers_call(call)
         ghosts = None

@@ -97,8 +97,14 @@ def rasterise(centres: torch.Tensor, active: torch.Tensor, grid_size: int, cell_
 
     A centre on the far border (x = L) belongs to the last cell.
     """
+    return cells_to_grid(obstacle_cells(centres, grid_size, cell_size), active, grid_size)
+
+
+def obstacle_cells(centres: torch.Tensor, grid_size: int, cell_size: float) -> torch.Tensor:
+    """Flat index ``row · N + column`` ``[B, K]`` of the cell that holds each obstacle's centre ``[B, K, 2]`` (x, y):
+    the cell it occupies (a centre on the far border belongs to the last cell)."""
     ij = torch.floor(centres / cell_size).clamp_(0, grid_size - 1).long()
-    return cells_to_grid(ij[..., 1] * grid_size + ij[..., 0], active, grid_size)
+    return ij[..., 1] * grid_size + ij[..., 0]
 
 
 def cells_to_grid(cells: torch.Tensor, active: torch.Tensor, grid_size: int) -> torch.Tensor:
