@@ -4,7 +4,7 @@ A hidden box (``aenav.shield.hidden``) is kept while some hypothesis of it may s
 velocity allows an obstacle all but still there stays consistent with every grid, for as long as the episode
 lasts, and the cells where it can step out stay in the tracked planners' bound: a door beside it is shut to the
 space-time search long after its obstacle came out elsewhere (scratch traces of timeouts on training-like rooms:
-the robot pacing before such a door for a hundred steps). ``GridHistory.hidden_life`` drops a box once it has been
+the robot pacing before such a door until the episode ran out of steps). ``GridHistory.hidden_life`` drops a box once it has been
 moved on that many grids since it went in (``aenav.shield.hidden.LIFE``; None: never). Not sound: a slow obstacle may
 still be in the wall. The other row per planner keeps the boxes but lets the planner's search ignore them
 (``[hidden=false]``; the shield still keeps clear of them where it can). It acts only where walls are inferred, so
