@@ -13,7 +13,7 @@ from aenav.shield.binned import track_binned
 from aenav.shield.hidden import LIFE, Hidden, hide
 from aenav.shield.reachable import reachable
 from aenav.shield.tracked import LEVELS, PRIOR_LEVELS, Tracks, summed, track
-from aenav.shield.walls import EARLY_AFTER, EARLY_RUN, wall_cells
+from aenav.shield.walls import EARLY_AFTER, EARLY_RUN, RUN, wall_cells
 from aenav.task.config import check_bool, check_int
 from aenav.task.window import paste_around, window_around
 
@@ -62,8 +62,9 @@ class GridHistory:
         never). They count only where the longer history tracks (``depth`` > 3)."""
         self._walls: torch.Tensor | object | None = None  # :attr:`walls` once made for the newest grid, else _UNMADE
         self._still: torch.Tensor | None = None  # [B, N, N]: occupied in every grid of the episode so far
-        # [B]: no wall in the episode's still cells at some grid: none later either (they only shrink), so
-        # wall_cells is not made for them again (on the paper's maps, for no robot)
+        # [B, 2]: at some grid of the episode, no wall in its still cells (column 0) or no run of early_run (column
+        # 1): none later either (they only shrink), so wall_cells is not made for them again by that rule (on the
+        # paper's maps, for no robot after its first look)
         self._wall_free: torch.Tensor | None = None
         self._hidden: Hidden | None = None  # obstacles tracked into walls (:mod:`aenav.shield.hidden`)
         self._hidden_at: torch.Tensor | None = None  # [B]: grids seen when they were made
@@ -119,7 +120,7 @@ class GridHistory:
         )
         if self._still is None and self.frames:  # saved before walls were inferred: still since the newest grid
             self._still = self.frames[-1] > 0.5
-        self._wall_free = None if self._seen is None else torch.zeros_like(self._seen, dtype=torch.bool)
+        self._wall_free = None if self._seen is None else _no_free(self._seen)
         self._walls = _UNMADE
 
     @property
@@ -171,14 +172,14 @@ class GridHistory:
             self._seen = torch.zeros(batch, dtype=torch.long, device=device)
             self._changed = torch.zeros(batch, dtype=torch.bool, device=device)
             self._still = grid > 0.5
-            self._wall_free = torch.zeros(batch, dtype=torch.bool, device=device)
+            self._wall_free = _no_free(self._seen)
         else:
             differs = (self.frames[-1] != grid).flatten(1).any(1) & ~self._fresh
             self._changed = self._changed | differs
             self.moving = self._changed | (self._seen < self.settle)
             occupied = grid > 0.5
             self._still = torch.where(self._fresh[:, None, None], occupied, self._still & occupied)
-            self._wall_free = self._wall_free & ~self._fresh
+            self._wall_free = self._wall_free & ~self._fresh[:, None]
         self._seen = self._seen + 1
         self._fresh = torch.zeros_like(self._changed)
         self.frames = [*self.frames[1 - self.depth :], grid.clone()]
@@ -203,19 +204,31 @@ class GridHistory:
             self._walls = None
             if self.wall_after is not None and self._seen is not None and self.depth > 3:
                 looked = self.moving & ~self._fresh
-                old = (self._seen >= self.wall_after) & looked & ~self._wall_free
+                old = (self._seen >= self.wall_after) & looked & ~self._wall_free[:, 0]
                 walls = None
                 if bool(old.any()):
-                    walls = wall_cells(self._still & old[:, None, None])
-                    has = walls.flatten(1).any(1)
-                    self._wall_free = self._wall_free | (old & ~has)  # for good: a run of RUN is the last rule
+                    walls = self._wall_cells(old)
+                    self._found_free(0, old, walls)  # for good: a run of RUN is the last rule
                 if self.early_run is not None:
                     early = (self._seen >= EARLY_AFTER) & (self._seen < self.wall_after) & looked
+                    early &= ~self._wall_free[:, 1]
                     if bool(early.any()):
-                        soon = wall_cells(self._still & early[:, None, None], gate=self.early_run)
+                        soon = self._wall_cells(early, gate=self.early_run)
+                        self._found_free(1, early, soon)  # till wall_after: no run of early_run comes later
                         walls = soon if walls is None else walls | soon
                 self._walls = walls if walls is not None and bool(walls.any()) else None
         return self._walls
+
+    def _wall_cells(self, looked: torch.Tensor, gate: int = RUN) -> torch.Tensor:
+        """:func:`wall_cells` of the robots ``looked`` ``[B]`` (none for the others), made of their rows alone: its
+        pools cost per robot looked at, and a batch's robots come to a rule's first grid a few at a time."""
+        walls = torch.zeros_like(self._still)
+        walls[looked] = wall_cells(self._still[looked], gate=gate)
+        return walls
+
+    def _found_free(self, rule: int, looked: torch.Tensor, walls: torch.Tensor) -> None:
+        """Mark the robots ``looked`` at whose ``walls`` by ``rule`` (a column of :attr:`_wall_free`) are none."""
+        self._wall_free[:, rule] |= looked & ~walls.flatten(1).any(1)
 
     def _update_rows(self, grid: torch.Tensor, rows: torch.Tensor) -> torch.Tensor:
         # Missing older frames are all occupied: the bound of no history, as after a restart.
@@ -233,7 +246,8 @@ class GridHistory:
         occupied = grid[rows] > 0.5
         still = torch.where(self._fresh[rows, None, None], occupied, self._still[rows] & occupied)
         self._still = self._still.index_copy(0, rows, still)
-        self._wall_free = self._wall_free & ~self._fresh  # the restarted robots' (those of rows among them) afresh
+        # the restarted robots' (those of rows among them) afresh
+        self._wall_free = self._wall_free & ~self._fresh[:, None]
         self._fresh = self._fresh.index_fill(0, rows, False)
         self._walls = _UNMADE
         return moving
@@ -424,6 +438,11 @@ class GridHistory:
             return None
         ok = self._tracks_at == self._seen - 1
         return tracks if ok.all() else tracks.rows(ok, renumber=False)
+
+
+def _no_free(seen: torch.Tensor) -> torch.Tensor:
+    """A :attr:`GridHistory._wall_free` for the robots of ``seen``, none of them found free of walls yet."""
+    return torch.zeros(len(seen), 2, dtype=torch.bool, device=seen.device)
 
 
 def reach_in_cells(steps: int, step_size: float, cell_size: float) -> int:

@@ -111,7 +111,30 @@ def test_a_robot_found_without_walls_is_not_looked_at_again_until_its_next_episo
         if walls is not None:  # what wall_cells makes of every robot's still cells, wall-free ones looked at or not
             assert torch.equal(walls, wall_cells(history._still & (history._seen >= WALL_AFTER)[:, None, None]))
             assert bool(walls[1].any()) == (k >= 2 * WALL_AFTER and fresh_ago >= WALL_AFTER)
-        assert history._wall_free.tolist() == [False, WALL_AFTER <= k < 2 * WALL_AFTER]
+        assert history._wall_free[:, 0].tolist() == [False, WALL_AFTER <= k < 2 * WALL_AFTER]
+
+
+def test_a_robot_found_without_a_long_run_is_not_looked_at_early_again_until_its_next_episode():
+    steps = WALL_AFTER + EARLY_AFTER + 2
+    grids = []
+    for t in range(steps):  # robot 0 beside a long run (walls early), robot 1 among obstacles that never line up
+        grid = torch.zeros(2, N, N)
+        grid[0, 20, 5 : 5 + EARLY_RUN] = grid[0, 5, 2 + t] = 1.0
+        grid[1, 8, 3 + t] = grid[1, 30, 35 - t] = 1.0
+        grids.append(grid)
+    history = GridHistory(depth=8, walls=WALL_AFTER)
+    restart = WALL_AFTER // 2  # robot 1 starts an episode on robot 0's map: its walls come as early
+    for k, grid in enumerate(grids, 1):
+        if k == restart:
+            history.restart(torch.tensor([1]))
+        history.update(grid if k < restart else torch.cat((grid[:1], grid[:1])))
+        seen = history._seen
+        walls = history.walls
+        early = (seen >= EARLY_AFTER) & (seen < WALL_AFTER)
+        made = wall_cells(history._still & early[:, None, None], gate=EARLY_RUN)  # every robot looked at
+        made |= wall_cells(history._still & (seen >= WALL_AFTER)[:, None, None])
+        assert walls is not None and torch.equal(walls, made) if k >= EARLY_AFTER else walls is None, k
+        assert history._wall_free[:, 1].tolist() == [False, EARLY_AFTER <= k < restart], k
 
 
 @pytest.mark.parametrize("length", [EARLY_RUN - 1, EARLY_RUN])
