@@ -59,28 +59,33 @@ def wall_cells(still: torch.Tensor, gate: int = RUN) -> torch.Tensor:
     """``[B, N, N]`` bool: the cells of ``still`` (occupied in every grid so far, ``[B, N, N]`` bool) that
     lie in a row or column run of :data:`RUN` of them, or (in the episodes with such a run) have :data:`JOINED`
     still neighbours, grown by :data:`GROW` steps within ``still``; with ``gate`` longer than :data:`RUN`, only in
-    the episodes that have a run of ``gate`` (:data:`EARLY_RUN`)."""
-    x = still[:, None].float()  # [B, 1, N, N]
-    ring = F.pad(x, (1, 1, 1, 1), value=1.0)  # the map's border counts as a wall's cell (a piece ending on it)
-    walls = _runs(ring, RUN)[..., 1:-1, 1:-1] * x
+    the episodes that have a run of ``gate`` (:data:`EARLY_RUN`). Windows of bytes along the contiguous rows (the
+    columns transposed), not pools of floats, which take many times as long for a batch of robots: the same cells."""
+    n = still.shape[-1]
+    ring = F.pad(still, (1, 1, 1, 1), value=True)  # the map's border counts as a wall's cell (a piece ending on it)
+    both = torch.stack((ring, ring.mT)).view(torch.uint8)  # [2, B, N + 2, N + 2]: the columns as rows too
+    walls = _runs(both, RUN)[..., 1:-1, 1:-1] & still
     if gate > RUN:  # an episode without so long a run has no walls yet
-        walls = walls * _runs(ring, gate)[..., 1:-1, 1:-1].mul(x).flatten(1).amax(1)[:, None, None, None]
+        walls &= (_runs(both, gate)[..., 1:-1, 1:-1] & still).flatten(1).any(1)[:, None, None]
     if JOINED is not None:  # a map with walls: its short pieces too
-        neighbours = F.avg_pool2d(ring, 3, stride=1) * 9 - x  # [B, 1, N, N]: still 8-neighbours, the border's too
-        pieces = (neighbours > JOINED - 0.5) * x * walls.flatten(1).amax(1)[:, None, None, None]
-        walls = walls.maximum(pieces)
+        threes = both[0].unfold(-2, 3, 1).sum(-1, dtype=torch.uint8)  # [B, N, N + 2]: each cell's column of three
+        neighbours = threes[..., :n] + threes[..., 1 : n + 1] + threes[..., 2:] - still.view(torch.uint8)
+        walls |= (neighbours >= JOINED) & still & walls.flatten(1).any(1)[:, None, None]
     for _ in range(GROW):
-        walls = F.max_pool2d(walls, 3, stride=1, padding=1) * x
-    return walls[:, 0] > 0.5
+        walls = _grown(walls) & still
+    return walls
 
 
-def _runs(ring: torch.Tensor, run: int) -> torch.Tensor:
-    """``ring`` ``[B, 1, N + 2, N + 2]`` (the still cells, the border's ring occupied): 1 on the cells of every row or
-    column run of ``run`` occupied cells."""
-    out = torch.zeros_like(ring)
-    for kernel in ((1, run), (run, 1)):
-        # a run's start: ``run`` still cells from there (a min over the window), then every cell of it
-        start = -F.max_pool2d(-ring, kernel, stride=1)
-        pad = (run - 1, run - 1, 0, 0) if kernel[0] == 1 else (0, 0, run - 1, run - 1)
-        out = out.maximum(F.max_pool2d(F.pad(start, pad), kernel, stride=1))
-    return out
+def _runs(both: torch.Tensor, run: int) -> torch.Tensor:
+    """``both`` ``[2, B, N + 2, N + 2]`` uint8 (the still cells with the border's ring occupied, and their transpose):
+    True on the cells of every row or column run of ``run`` occupied cells."""
+    start = both.unfold(-2, run, 1).amin(-1)  # a run's start: ``run`` still cells from there
+    cover = F.pad(start, (0, 0, run - 1, run - 1)).unfold(-2, run, 1).amax(-1)  # then every cell of it
+    return (cover[0] | cover[1].mT).bool()
+
+
+def _grown(x: torch.Tensor) -> torch.Tensor:
+    """``x`` ``[B, N, N]`` bool and its 8-neighbours."""
+    n = x.shape[-1]
+    rows = F.pad(x.view(torch.uint8), (1, 1, 1, 1)).unfold(-2, 3, 1).amax(-1)  # [B, N, N + 2]
+    return (rows[..., :n] | rows[..., 1 : n + 1] | rows[..., 2:]).bool()

@@ -12,7 +12,7 @@ from aenav.evaluation import rollout
 from aenav.planners import TrackedPlanner
 from aenav.shield import SafetyShield
 from aenav.shield.history import GridHistory
-from aenav.shield.walls import EARLY_AFTER, EARLY_RUN, RUN, WALL_AFTER, wall_cells
+from aenav.shield.walls import EARLY_AFTER, EARLY_RUN, GROW, JOINED, RUN, WALL_AFTER, wall_cells
 from aenav.task import NavConfig, NavTask
 
 N = 40
@@ -50,6 +50,44 @@ def test_where_a_map_has_walls_its_short_pieces_are_walls_and_lone_still_cells_a
     assert not walls[8, 6:8].any() and not walls[5, 8]
     without_run = wall_cells(_still(*pieces[1:]))[0]  # no run of RUN: a map of obstacles, none of them a wall
     assert not without_run.any()
+
+
+def _walls_by_hand(still: torch.Tensor, gate: int) -> torch.Tensor:
+    """:func:`wall_cells` of one map ``[N, N]``, cell by cell as its docstring says."""
+    n = still.shape[0]
+
+    def at(i: int, j: int) -> bool:  # the ring of cells beyond the border counts as still, and nothing further
+        inside = 0 <= i < n and 0 <= j < n
+        return bool(still[i, j]) if inside else -1 <= i <= n and -1 <= j <= n
+
+    def in_run(i: int, j: int, run: int) -> bool:
+        along = ((0, 1), (1, 0))
+        return any(all(at(i + (s + k) * di, j + (s + k) * dj) for k in range(run))
+                   for di, dj in along for s in range(-run + 1, 1))  # fmt: skip
+
+    cells = [(i, j) for i in range(n) for j in range(n) if still[i, j]]
+    walls = {c for c in cells if in_run(*c, RUN)}
+    if not any(in_run(*c, gate) for c in cells):
+        walls = set()
+    if walls and JOINED is not None:
+        near = [(di, dj) for di in (-1, 0, 1) for dj in (-1, 0, 1) if di or dj]
+        walls |= {(i, j) for i, j in cells if sum(at(i + di, j + dj) for di, dj in near) >= JOINED}
+    for _ in range(GROW):
+        walls |= {(i, j) for i, j in cells if any((i + di, j + dj) in walls for di in (-1, 0, 1) for dj in (-1, 0, 1))}
+    out = torch.zeros(n, n, dtype=torch.bool)
+    for c in walls:
+        out[c] = True
+    return out
+
+
+@pytest.mark.parametrize("gate", [RUN, EARLY_RUN])
+def test_the_walls_are_the_cells_that_the_rules_name_on_random_maps(gate):
+    generator = torch.Generator().manual_seed(0)
+    still = torch.rand(24, 12, 12, generator=generator) < torch.linspace(0.05, 0.7, 24)[:, None, None]
+    still[:6, 5, :] = True  # some maps with a long wall
+    walls = wall_cells(still, gate=gate)
+    for b in range(len(still)):
+        assert torch.equal(walls[b], _walls_by_hand(still[b], gate)), b
 
 
 def test_without_joined_pieces_only_the_runs_are_walls(monkeypatch):
