@@ -16,16 +16,20 @@ FORMAT = "aenav.forecast"
 VERSION = 1
 
 
-def forecast_inputs(frames: torch.Tensor, seen: torch.Tensor) -> torch.Tensor:
+def forecast_inputs(frames: torch.Tensor, seen: torch.Tensor, *, channels_last: bool = False) -> torch.Tensor:
     """``[B, 2·D + 1, N, N]``: the ``D`` frames ``[B, D, N, N]`` (oldest first) where they belong to
     the episode (the last ``seen`` ``[B]`` of them; earlier ones are zeroed), one constant plane per
     frame saying which do, and a plane of ones (the zero padding beyond it marks the border, where
-    obstacles reflect)."""
+    obstacles reflect). ``channels_last``: laid out so in memory, as the convolutions read them at
+    inference, written there at once (not made and then copied)."""
     batch, depth, n, _ = frames.shape
     valid = torch.arange(depth, device=frames.device) >= depth - seen.clamp(max=depth)[:, None]
-    planes = valid[:, :, None, None].to(frames.dtype).expand(batch, depth, n, n)
-    ones = torch.ones(batch, 1, n, n, dtype=frames.dtype, device=frames.device)
-    return torch.cat(((frames > 0.5).to(frames.dtype) * planes, planes, ones), 1)
+    layout = torch.channels_last if channels_last else torch.contiguous_format
+    out = torch.empty(batch, 2 * depth + 1, n, n, dtype=frames.dtype, device=frames.device, memory_format=layout)
+    out[:, :depth] = (frames > 0.5) & valid[:, :, None, None]
+    out[:, depth : 2 * depth] = valid[:, :, None, None]
+    out[:, 2 * depth] = 1
+    return out
 
 
 class ForecastNet(nn.Module):
@@ -78,7 +82,7 @@ class ForecastNet(nn.Module):
     def probabilities(self, frames: torch.Tensor, seen: torch.Tensor) -> torch.Tensor:
         """``[B, horizon, N, N]`` occupancy probabilities from frames ``[B, D, N, N]`` and ``seen`` ``[B]``
         (channels last: on CPU the dilated convolutions run about twice as fast so, to float rounding)."""
-        inputs = forecast_inputs(frames, seen).contiguous(memory_format=torch.channels_last)
+        inputs = forecast_inputs(frames, seen, channels_last=True)
         return torch.sigmoid(self(inputs)).contiguous()
 
     @torch.no_grad()
@@ -113,7 +117,7 @@ class ForecastNet(nn.Module):
         beyond the map not zeroed yet."""
         if self.config.velocity_bank:  # its motion evidence reads cells beyond the window: made on the whole grid
             return self._whole_map_features(frames, seen, origin, side)
-        return forecast_inputs(_crop(frames, origin, side), seen).contiguous(memory_format=torch.channels_last)
+        return forecast_inputs(_crop(frames, origin, side), seen, channels_last=True)
 
     def _whole_map_features(self, frames: torch.Tensor, seen: torch.Tensor, origin: torch.Tensor, side: int
                             ) -> torch.Tensor:  # fmt: skip

@@ -67,10 +67,12 @@ def window_sums(grid: torch.Tensor, *, outside: float) -> torch.Tensor:
     """``[B, N + 2, N + 2]``: the sum of the 3×3 cells around every cell of ``grid`` ``[B, N, N]``
     and of the ring just beyond its border (entry ``[b, i + 1, j + 1]``: centre cell (i, j), i, j in
     -1..N), cells beyond the border reading ``outside``; :func:`sum_around` reads it. Made once for a
-    grid that many points read (a search's nodes): one pooling, not a window per point. Exact where
-    the values are small integers (0/1 grids), whatever order the pooling adds them in."""
-    padded = torch.nn.functional.pad(grid[:, None], (2, 2, 2, 2), value=outside)
-    return torch.nn.functional.avg_pool2d(padded, 3, stride=1, divisor_override=1)[:, 0]
+    grid that many points read (a search's nodes), not a window per point: columns of three summed along
+    the contiguous rows, then three of them (a pooling takes many times as long for a batch). Exact where
+    the values are small integers (0/1 grids), whatever order they are added in."""
+    padded = torch.nn.functional.pad(grid, (2, 2, 2, 2), value=outside)
+    threes = padded.unfold(-2, 3, 1).sum(-1)  # [B, N + 2, N + 4]
+    return threes[..., :-2] + threes[..., 1:-1] + threes[..., 2:]
 
 
 def sum_around(sums: torch.Tensor, position: torch.Tensor, cell_size: float, *, grid_index: torch.Tensor
