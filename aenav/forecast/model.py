@@ -26,7 +26,7 @@ def forecast_inputs(frames: torch.Tensor, seen: torch.Tensor, *, channels_last: 
     valid = torch.arange(depth, device=frames.device) >= depth - seen.clamp(max=depth)[:, None]
     layout = torch.channels_last if channels_last else torch.contiguous_format
     out = torch.empty(batch, 2 * depth + 1, n, n, dtype=frames.dtype, device=frames.device, memory_format=layout)
-    out[:, :depth] = (frames > 0.5) & valid[:, :, None, None]
+    torch.gt(frames, 0.5, out=out[:, :depth]).mul_(valid[:, :, None, None])  # no bool made and copied in
     out[:, depth : 2 * depth] = valid[:, :, None, None]
     out[:, 2 * depth] = 1
     return out

@@ -447,7 +447,8 @@ def _paint(
         cols = torch.stack((f[:, 1], e[:, 1], f[:, 1], e[:, 1]))
         marks = torch.zeros(batch * width * width, device=boxes.device, dtype=torch.int32)
         marks.index_add_(0, (image.T + rows * width + cols).flatten(), signs)
-        canvases.append(marks.view(batch, width, width).cumsum(1).cumsum(2)[:, :side, :side] > 0)
+        counts = marks.view(batch, width, width).cumsum(1, dtype=torch.int32).cumsum(2, dtype=torch.int32)  # not int64
+        canvases.append(counts[:, :side, :side] > 0)
     return _fold(torch.cat(canvases), pad, n).split(batch)
 
 
