@@ -221,7 +221,7 @@ class GridHistory:
 
     def _wall_cells(self, looked: torch.Tensor, gate: int = RUN) -> torch.Tensor:
         """:func:`wall_cells` of the robots ``looked`` ``[B]`` (none for the others), made of their rows alone: its
-        pools cost per robot looked at, and a batch's robots come to a rule's first grid a few at a time."""
+        windows cost per robot looked at, and a batch's robots come to a rule's first grid a few at a time."""
         walls = torch.zeros_like(self._still)
         walls[looked] = wall_cells(self._still[looked], gate=gate)
         return walls

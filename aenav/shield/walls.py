@@ -61,6 +61,8 @@ def wall_cells(still: torch.Tensor, gate: int = RUN) -> torch.Tensor:
     still neighbours, grown by :data:`GROW` steps within ``still``; with ``gate`` longer than :data:`RUN`, only in
     the episodes that have a run of ``gate`` (:data:`EARLY_RUN`). Windows of bytes along the contiguous rows (the
     columns transposed), not pools of floats, which take many times as long for a batch of robots: the same cells."""
+    if still.dtype != torch.bool:  # its bytes are read as such below
+        raise TypeError(f"wall_cells: still must be a bool tensor, got {still.dtype}")
     n = still.shape[-1]
     ring = F.pad(still, (1, 1, 1, 1), value=True)  # the map's border counts as a wall's cell (a piece ending on it)
     both = torch.stack((ring, ring.mT)).view(torch.uint8)  # [2, B, N + 2, N + 2]: the columns as rows too

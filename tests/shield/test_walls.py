@@ -90,6 +90,11 @@ def test_the_walls_are_the_cells_that_the_rules_name_on_random_maps(gate):
         assert torch.equal(walls[b], _walls_by_hand(still[b], gate)), b
 
 
+def test_still_cells_that_are_not_bool_are_refused_by_name():
+    with pytest.raises(TypeError, match=r"still must be a bool tensor, got torch\.float32"):
+        wall_cells(torch.ones(1, 10, 10))
+
+
 def test_without_joined_pieces_only_the_runs_are_walls(monkeypatch):
     monkeypatch.setattr(walls_module, "JOINED", None)
     walls = wall_cells(_still((0, 1, slice(2, 2 + RUN)), (0, 3, slice(4, 7))))[0]
