@@ -105,6 +105,7 @@ class PredictivePlanner:
     @torch.inference_mode()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
         grid, position, target = grid.float(), position.float(), target.float()
+        self.history.restart_new_targets(target)  # a robot given a new target starts afresh, as aenav.Policy's do
         moving = self.history.update(grid)
         return self._plan(self.history, moving, grid, position, target, self._field(self._fields, grid, target, moving))
 

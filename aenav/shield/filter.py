@@ -225,9 +225,11 @@ class SafetyShield(HeadingFilter):
 
     @torch.inference_mode()
     def act(self, grid: torch.Tensor, position: torch.Tensor, target: torch.Tensor) -> torch.Tensor:
+        self.history.restart_new_targets(target.float())  # a robot given a new target starts afresh
         return self.filter(self.policy.act(grid, position, target), grid, position)
 
     @torch.inference_mode()
     def act_privileged(self, state: NavState, config: NavConfig) -> torch.Tensor:
         """The privileged planner's heading, filtered as any other (the shield itself sees only the grid)."""
+        self.history.restart_new_targets(state.target.float())
         return self.filter(act_with_state(self.policy, state, config), state.grid, state.position)

@@ -99,12 +99,24 @@ class GridHistory:
         self._made: dict | None = None  # the last bounds_around call's inputs and results, for a peer to take
         self.hidden_bounds: list[torch.Tensor] | None = None
         """Per step of the last :meth:`bounds_around`, where the obstacles tracked into walls may be (None: none)."""
+        self._target: torch.Tensor | None = None  # [B, 2]: the targets last handed to restart_new_targets
 
     def reset(self) -> None:
         self.frames, self.moving, self._changed, self._seen, self._fresh = [], None, None, None, None
         self._walls, self._still, self._wall_free = None, None, None
         self._hidden = self._hidden_at = self._hidden_for = self._emerged = None
         self._tracks, self._tracks_at, self._tables, self._made = None, None, {}, None
+        self._target = None
+
+    def restart_new_targets(self, target: torch.Tensor) -> None:
+        """Robots whose target ``[B, 2]`` differs from the last call's start new episodes (:meth:`restart`), as
+        :class:`aenav.Policy`'s memories do: a planner or shield kept across episodes without a reset then does not
+        read a robot's new map as its old one's."""
+        if self._target is not None and self._target.shape == target.shape and self.frames:
+            rows = (self._target != target).any(-1).nonzero().squeeze(1)
+            if len(rows):
+                self.restart(rows)
+        self._target = target.clone()
 
     def state_dict(self) -> dict:
         """What the history holds (a training checkpoint of a shielded env saves it)."""
@@ -134,6 +146,8 @@ class GridHistory:
     def keep(self, mask: torch.Tensor) -> None:
         """Go on with the robots of ``mask`` ``[B]`` only (the others' episodes are over)."""
         self.frames = [f[mask] for f in self.frames]
+        if self._target is not None and len(self._target) == len(mask):
+            self._target = self._target[mask]
         if self.moving is not None:
             self.moving, self._changed = self.moving[mask], self._changed[mask]
             self._seen, self._fresh, self._still = self._seen[mask], self._fresh[mask], self._still[mask]

@@ -142,3 +142,22 @@ def test_latency_on_moving_maps_meets_changing_grids():
     timing = latency(shield, NavConfig(moving=True), calls=8, batch=8)
     assert timing["one_robot_p99_ms"] > 0
     assert shield.history.moving.all()  # the grids it was timed on moved: the moving path was timed
+
+
+def test_a_robot_given_a_new_target_starts_a_new_episode_in_the_shield_and_the_planner_it_wraps():
+    config = NavConfig(moving=True)
+    task = NavTask(config, seed=3)
+    state = task.reset(3)
+    shield = load_policy("shield:predictive_tracked")[1]
+    shield.reset(3)
+    histories = (shield.history, shield.policy.history)
+    for _ in range(4):
+        shield.act(state.grid, state.position, state.target)
+        state, _ = task.step(state, torch.zeros(3))
+    assert [h.seen.tolist() for h in histories] == [[4, 4, 4]] * 2
+    target = state.target.clone()
+    target[1] = target[1].flip(0)  # robot 1's new episode (a target of its own map, as a user would hand it)
+    shield.act(state.grid, state.position, target)
+    assert [h.seen.tolist() for h in histories] == [[5, 1, 5]] * 2  # the others go on
+    shield.act(state.grid, state.position, target)  # the same targets: nobody restarts
+    assert [h.seen.tolist() for h in histories] == [[6, 2, 6]] * 2
