@@ -111,10 +111,13 @@ class GridHistory:
     def restart_new_targets(self, target: torch.Tensor) -> None:
         """Robots whose target ``[B, 2]`` differs from the last call's start new episodes (:meth:`restart`), as
         :class:`aenav.Policy`'s memories do: a planner or shield kept across episodes without a reset then does not
-        read a robot's new map as its old one's."""
+        read a robot's new map as its old one's. Where every robot's target changed, all start afresh, as after
+        :meth:`reset` (no placeholder grids to test motion against)."""
         if self._target is not None and self._target.shape == target.shape and self.frames:
             rows = (self._target != target).any(-1).nonzero().squeeze(1)
-            if len(rows):
+            if len(rows) == len(target):
+                self.reset()
+            elif len(rows):
                 self.restart(rows)
         self._target = target.clone()
 

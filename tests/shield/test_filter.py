@@ -161,3 +161,5 @@ def test_a_robot_given_a_new_target_starts_a_new_episode_in_the_shield_and_the_p
     assert [h.seen.tolist() for h in histories] == [[5, 1, 5]] * 2  # the others go on
     shield.act(state.grid, state.position, target)  # the same targets: nobody restarts
     assert [h.seen.tolist() for h in histories] == [[6, 2, 6]] * 2
+    shield.act(state.grid, state.position, target.flip(1))  # every robot's: all start afresh, as after a reset
+    assert [h.seen.tolist() for h in histories] == [[1, 1, 1]] * 2 and all(len(h.frames) == 1 for h in histories)
