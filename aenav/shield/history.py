@@ -114,7 +114,8 @@ class GridHistory:
         read a robot's new map as its old one's. Where every robot's target changed, all start afresh, as after
         :meth:`reset` (no placeholder grids to test motion against)."""
         if self._target is not None and self._target.shape == target.shape and self.frames:
-            rows = (self._target != target).any(-1).nonzero().squeeze(1)
+            # a robot its caller restarted (restart: its target unknown, NaN) is not restarted again
+            rows = ((self._target != target).any(-1) & ~self._target.isnan().any(-1)).nonzero().squeeze(1)
             if len(rows) == len(target):
                 self.reset()
             elif len(rows):
@@ -170,6 +171,8 @@ class GridHistory:
         if not self.frames:
             return
         self.frames = [f.index_fill(0, rows, 1.0) for f in self.frames]
+        if self._target is not None and len(self._target) == len(self._seen):
+            self._target = self._target.index_fill(0, rows, float("nan"))
         self._changed, self._seen = self._changed.index_fill(0, rows, False), self._seen.index_fill(0, rows, 0)
         self._fresh = self._fresh.index_fill(0, rows, True)
         self._walls = _UNMADE
